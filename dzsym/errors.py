@@ -1,0 +1,42 @@
+"""The package's own exceptions.
+
+Every error dzsym raises on bad input is a :class:`DzsymError`; each subclass also
+subclasses the builtin a caller would naturally catch (``ValueError``, ``TypeError``,
+``RuntimeError``), in the manner of python-control's ``ControlDimension``.
+Messages name the field, the value and, where there is one, the fix.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "DzsymError",
+    "ModelError",
+    "DerivationError",
+    "UnsupportedExpressionError",
+    "CodegenError",
+    "SimulationError",
+]
+
+
+class DzsymError(Exception):
+    """Root of every error raised by dzsym."""
+
+
+class ModelError(DzsymError, ValueError):
+    """A plant, dead zone or design parameter is out of its admissible range or of the wrong shape."""
+
+
+class DerivationError(DzsymError, ValueError):
+    """A derivation is ill-formed: an undeclared symbol, a hypothesis that is not a relation, ..."""
+
+
+class UnsupportedExpressionError(DzsymError, TypeError):
+    """An expression node that a translator (to z3, to CasADi) cannot represent faithfully."""
+
+
+class CodegenError(DzsymError, RuntimeError):
+    """Code generation or compilation failed; the message carries the compiler's own output."""
+
+
+class SimulationError(DzsymError, RuntimeError):
+    """A closed-loop integration blew up: the message names the time and the signal."""

@@ -1,0 +1,177 @@
+"""The papers' two example plants with the values their simulations use.
+
+Each example bundles a plant, the true parameter values (known to a simulation, never to the
+controller), the dead zone and its known bounds, the reference, the initial state and the design
+parameters. Values the papers do not state are marked as ours in the field ``choices``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import sympy as sp
+
+from dzsym.model.deadzone import DeadZone, DeadZoneBounds
+from dzsym.model.plants import PlantA, PlantB
+
+__all__ = ["Example", "wang2004_example", "lugre_link_example", "bundled_examples", "LUGRE_READING"]
+
+
+@dataclass(frozen=True)
+class Example:
+    """A plant with everything a simulation of it needs."""
+
+    name: str
+    source: str
+    plant: PlantA | PlantB
+    true_values: dict
+    dead_zone: DeadZone
+    bounds: DeadZoneBounds
+    reference: sp.Expr
+    initial_state: tuple
+    design: dict
+    initial_estimates: dict = field(default_factory=dict)
+    choices: dict = field(default_factory=dict)
+
+    @property
+    def time(self) -> sp.Symbol:
+        return self.plant.time
+
+
+def wang2004_example() -> Example:
+    """Paper 001 eq. (22) (from Wang, Su and Hong 2004) with section V's values.
+
+    Notes
+    -----
+    The text lost the derivative dots; we read eq. (22) as
+    ``x'' = a1 (1 - e^-x)/(1 + e^-x) - a2 (x'^2 + 2x) sin(x') - 0.5 a3 x sin(3t) + b u``, which in
+    class A form (``x'' + sum a_i Y_i = b u``) gives the regressors below.
+    """
+    t = sp.Symbol("t", real=True)
+    x1, x2 = sp.symbols("x_1 x_2", real=True)
+    a1, a2, a3 = sp.symbols("a_1 a_2 a_3", real=True)
+    b = sp.Symbol("b", positive=True)
+    regressors = (
+        -(1 - sp.exp(-x1)) / (1 + sp.exp(-x1)),
+        (x2**2 + 2 * x1) * sp.sin(x2),
+        sp.Rational(1, 2) * x1 * sp.sin(3 * t),
+    )
+    plant = PlantA("wang2004", (x1, x2), (a1, a2, a3), regressors, b, t)
+    return Example(
+        name="wang2004",
+        source="paper 001 eq. (22) and section V",
+        plant=plant,
+        true_values={a1: 1.0, a2: 1.0, a3: 1.0, b: 1.0},
+        dead_zone=DeadZone(b_r=0.5, b_l=-0.6, m_r=1.0),
+        bounds=DeadZoneBounds(b_r=(0.1, 0.6), b_l=(-0.7, -0.1), m=(0.85, 1.25)),
+        reference=sp.Rational(5, 2) * sp.sin(t),
+        initial_state=(-2.5, 3.5),
+        design={
+            "k_d": 10.0,
+            "gamma": 0.5,
+            "eta": 0.5,
+            "lambda": 10.0,
+            "eps": 0.1,
+            "k_star": 2.5,
+            "delta": 0.01,
+            "gamma_inf": 0.1,
+            "h": 1.0,
+        },
+        initial_estimates={"case 1": 0.85, "case 2": 0.35},
+        choices={
+            "gamma_inf, h": "not stated by paper 001; gamma_inf = 0.1, h = 1 satisfy its HJI condition (13) "
+            "with k_d = 10, delta = 0.01",
+        },
+    )
+
+
+#: The reading of paper 000's lost symbols: the eight values in the order the text lists them,
+#: inertia first (the value 3.4 for J, 0.01 for the Stribeck velocity v_s).
+LUGRE_READING = {
+    "J": 3.4,
+    "sigma_0": 340.0,
+    "sigma_1": 11.0,
+    "sigma_2": 1.557,
+    "sigma_3": 0.14,
+    "F_s": 5.0,
+    "F_c": 10.0,
+    "v_s": 0.01,
+}
+
+
+def lugre_link_example() -> Example:
+    """Paper 000 section 4: a single link with LuGre friction and a dead zone, in class B form.
+
+    Notes
+    -----
+    ``J q'' = u - F``, ``F = sigma1 z + sigma2 z' + sigma3 q'``, ``z' = q' - sigma0 |q'| z / g(q')``,
+    ``g(q') = F_c + (F_s - F_c) exp(-(q'/v_s)^2)``. Class B form: ``x = [q, q']``, ``w = 1/J``,
+    ``Theta = [sigma1, sigma2, sigma3]``, ``Z = [z, z]`` (two observers of one z),
+    ``f = [0, -q', -q']``, ``G = [[-1, 0, 0], [0, sigma0 |q'|/g, 0]]``,
+    ``B = diag(-sigma0 |q'|/g)`` twice, ``a = [q', q']``.
+
+    The text lost which of its eight values (3.4, 340, 11, 1.557, 0.14, 5, 10, 0.01) belongs to
+    which symbol. We read them in the order it names the symbols, inertia first:
+    :data:`LUGRE_READING`. The last value 0.01 is then the Stribeck velocity and J = 3.4 a plausible
+    link inertia; with it F_s < F_c, unusual but harmless (g stays between 5 and 10). Under this
+    reading the paper's projection upper bounds (0.04, 0.2, 0.1) exclude the true
+    ``|Psi| = Theta/m``: :func:`dzsym.model.conditions.check_projection_bounds` reports it.
+    """
+    t = sp.Symbol("t", real=True)
+    q, qd = sp.symbols("q qdot", real=True)
+    z1, z2 = sp.symbols("z_1 z_2", real=True)
+    s1, s2, s3 = sp.symbols("sigma_1 sigma_2 sigma_3", positive=True)
+    r = {name: sp.nsimplify(value) for name, value in LUGRE_READING.items()}
+    g = r["F_c"] + (r["F_s"] - r["F_c"]) * sp.exp(-((qd / r["v_s"]) ** 2))
+    coupling = r["sigma_0"] * sp.Abs(qd) / g
+    plant = PlantB(
+        name="lugre_link",
+        states=(q, qd),
+        unmeasured=(z1, z2),
+        parameters=(s1, s2, s3),
+        parameter_signs=(1, 1, 1),
+        input_gain=1 / r["J"],
+        f0=sp.S.Zero,
+        f=(0, -qd, -qd),
+        G=[[-1, 0, 0], [0, coupling, 0]],
+        B=[[-coupling, 0], [0, -coupling]],
+        a=(qd, qd),
+        time=t,
+    )
+    return Example(
+        name="lugre_link",
+        source="paper 000 section 4 (symbols reconstructed, see LUGRE_READING)",
+        plant=plant,
+        true_values={s1: r["sigma_1"], s2: r["sigma_2"], s3: r["sigma_3"]},
+        dead_zone=DeadZone(b_r=0.5, b_l=-0.6, m_r=1.0),
+        bounds=DeadZoneBounds(b_r=(0.1, 0.6), b_l=(-0.7, -0.1), m=(0.85, 1.25)),
+        reference=sp.sin(sp.Rational(2, 5) * t),
+        initial_state=(0.5, 0.0, 0.0, 0.0),
+        design={
+            "k_d": 5.0,
+            "lambda": 5.0,
+            "eps": 0.01,
+            "eta": 1.0,
+            "Gamma": (1.0, 1.0, 1.0),
+            "gamma_beta": 1.0,
+            "k_star": 2.5,
+            "P_z": (1.0, 1.0),
+            "Q_z": (0.0, 0.0),
+            "Phi_bounds": (0.1, 2.0),
+            "Psi_bounds": ((0.001, 0.04), (0.001, 0.2), (0.001, 0.1)),
+            "beta_bounds": (0.0, 2.0),
+        },
+        initial_estimates={"Phi": 1.1, "Psi": (0.0, 0.0, 0.0), "beta": 0.0, "Z_hat": (0.0, 0.0)},
+        choices={
+            "symbols": "the eight values read in the text's order, inertia first (LUGRE_READING)",
+            "x(0)": "q(0) = 0.5 (the text's 'initial values 0.5 and 1.1 for [lost] and Phi'), q'(0) = 0, z(0) = 0",
+            "lambda, eps": "the text's 'values 0.01 and 5' read as eps = 0.01, lambda = 5",
+            "k_d, eta, Gamma, gamma_beta, P_z, beta_max": "not stated by paper 000; ours",
+            "dead zone": "as in paper 001 (b_r = 0.5, b_l = -0.6, m = 1) with the same bounds",
+        },
+    )
+
+
+def bundled_examples() -> dict:
+    """The two bundled examples by name."""
+    return {example.name: example for example in (wang2004_example(), lugre_link_example())}

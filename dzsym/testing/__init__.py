@@ -1,0 +1,1 @@
+"""Reusable hypothesis strategies and property helpers for dead-zone control laws."""
