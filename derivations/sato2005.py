@@ -1,0 +1,105 @@
+"""Law S: Sato and Tsuruta's adaptive H-infinity law (paper 001 eqs. 12-19).
+
+    v = -k_d s + phi_hat u_fd + Y^T theta_hat + v_h,   v_h = -s/(2 delta)
+    theta_hat' = -gamma Y s,   phi_hat' = -eta u_fd s
+    V = s^2/(2 b m) + |theta_hat - theta|^2/(2 gamma) + (phi_hat - phi)^2/(2 eta)
+    HJI (eq. 13):  -k_d + (1/gamma_inf^2 - 1/delta)/4 + h <= 0
+    claim S1:  V' <= -h s^2 - delta v_h^2 + gamma_inf^2 (d/m)^2     (pointwise, any d)
+
+Paper 001 eq. (21) prints ``1/gamma_inf`` where the derivation needs ``1/gamma_inf^2``; claim
+S1-eq21 states its first line as printed and is expected to be refuted.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from dzsym.derive.class_a import class_a_closed_loop, class_a_signals, filtered_error_rate
+from dzsym.derive.closed_loop import AdaptiveLaw
+from dzsym.derive.derivation import REFUTED, Claim, Derivation, Hypothesis
+from dzsym.model.examples import wang2004_example
+
+EXAMPLE = wang2004_example()
+PLANT = EXAMPLE.plant
+SIGNALS = class_a_signals(len(PLANT.coefficients))
+s, u_fd, Y, d = SIGNALS.s, SIGNALS.u_fd, SIGNALS.Y, SIGNALS.d
+
+k_d, gamma, eta, delta, lam = sp.symbols("k_d gamma eta delta lambda", positive=True)
+gamma_inf, h = sp.symbols("gamma_inf h", positive=True)
+theta_hat = sp.symbols(f"thetahat_1:{len(Y) + 1}", real=True)
+phi_hat = sp.Symbol("phihat", real=True)
+v_h = -s / (2 * delta)
+
+LAW = AdaptiveLaw(
+    name="sato2005",
+    title="Law S (Sato and Tsuruta 2005): adaptive H-infinity law without saturation",
+    source="paper 001 eqs. (14)-(17)",
+    plant_class="A",
+    command=-k_d * s + phi_hat * u_fd + sum(y * th for y, th in zip(Y, theta_hat)) + v_h,
+    estimates={**{th: -gamma * y * s for th, y in zip(theta_hat, Y)}, phi_hat: -eta * u_fd * s},
+    design=(k_d, gamma, eta, delta, lam),
+)
+
+m = sp.Symbol("m", positive=True)
+
+
+def lyapunov(slope) -> sp.Expr:
+    """Paper 001 eq. (19)."""
+    b = PLANT.gain
+    theta = [a / (b * slope) for a in PLANT.coefficients]
+    phi = 1 / (b * slope)
+    return (
+        s**2 / (2 * b * slope)
+        + sum((th - tr) ** 2 for th, tr in zip(theta_hat, theta)) / (2 * gamma)
+        + (phi_hat - phi) ** 2 / (2 * eta)
+    )
+
+
+HJI = Hypothesis(
+    "HJI", -k_d + (1 / gamma_inf**2 - 1 / delta) / 4 + h <= 0, "HJI condition, paper 001 eq. (13)"
+)
+
+
+def _eq21_first_line(gain_term) -> sp.Expr:
+    return -sp.Rational(1, 4) * (gain_term - 1 / delta) * s**2 - h * s**2 + v_h * s + d / m * s
+
+
+def derivation() -> Derivation:
+    """The pointwise derivation of S1 and of eq. (21) as printed and as corrected."""
+    return Derivation(
+        name="sato2005",
+        title=LAW.title,
+        source=LAW.source,
+        dynamics={s: filtered_error_rate(PLANT, SIGNALS, LAW.command, m), **LAW.estimates},
+        lyapunov=lyapunov(m),
+        signals=SIGNALS.all,
+        unknowns=(*PLANT.coefficients, PLANT.gain, m),
+        design=(k_d, gamma, eta, delta, gamma_inf, h),
+        hypotheses=(HJI,),
+        claims=(
+            Claim("S1", -h * s**2 - delta * v_h**2 + gamma_inf**2 * (d / m) ** 2,
+                  "V' <= -h s^2 - delta v_h^2 + gamma_inf^2 (d/m)^2 (paper 001 theorem 1, eq. 21)"),
+            Claim("S1-eq21", _eq21_first_line(1 / gamma_inf),
+                  "V' <= -(1/gamma_inf - 1/delta) s^2/4 - h s^2 + v_h s + (d/m) s: eq. (21) as printed",
+                  expect=REFUTED),
+            Claim("S1-eq21-corrected", _eq21_first_line(1 / gamma_inf**2),
+                  "eq. (21)'s first line with 1/gamma_inf^2, as eq. (13) needs"),
+        ),
+    )
+
+
+def derivations() -> list:
+    return [derivation()]
+
+
+DESIGN_VALUES = {k_d: 10.0, gamma: 0.5, eta: 0.5, delta: 0.01, lam: 10.0}
+
+
+def closed_loop(*, case: str = "case 1"):
+    """Law S on paper 001's plant (eq. 22) with section V's values."""
+    start = EXAMPLE.initial_estimates[case]
+    return class_a_closed_loop(
+        LAW, EXAMPLE, SIGNALS, lam=lam, eps=None, lyapunov_terms=lyapunov,
+        design_values=DESIGN_VALUES, initial_estimates={e: start for e in LAW.estimates},
+        extra_outputs={"v_h": v_h},
+    )

@@ -1,0 +1,96 @@
+"""Law W: Wang, Su and Hong (Automatica 2004), as restated in paper 001 eqs. (9)-(11).
+
+    v = -k_d s + phi_hat u_fd + Y^T theta_hat - k* sat(s/eps)
+    theta_hat' = -gamma Y s_eps,   phi_hat' = -eta u_fd s_eps,   k* >= rho/m_min
+    V = s_eps^2/(2 b m) + |theta_hat - theta|^2/(2 gamma) + (phi_hat - phi)^2/(2 eta)
+    claim W1:  V' <= -k_d s_eps^2
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from dzsym.derive.class_a import class_a_closed_loop, class_a_signals, filtered_error_rate
+from dzsym.derive.closed_loop import AdaptiveLaw
+from dzsym.derive.derivation import Claim, Derivation, Hypothesis
+from dzsym.model.examples import wang2004_example
+from dzsym.model.filtered_error import sat, tuning_error
+
+EXAMPLE = wang2004_example()
+PLANT = EXAMPLE.plant
+SIGNALS = class_a_signals(len(PLANT.coefficients))
+s, u_fd, Y, d = SIGNALS.s, SIGNALS.u_fd, SIGNALS.Y, SIGNALS.d
+
+k_d, gamma, eta, eps, k_star, lam = sp.symbols("k_d gamma eta epsilon k_star lambda", positive=True)
+theta_hat = sp.symbols(f"thetahat_1:{len(Y) + 1}", real=True)
+phi_hat = sp.Symbol("phihat", real=True)
+s_eps = tuning_error(s, eps)
+
+LAW = AdaptiveLaw(
+    name="wang2004",
+    title="Law W (Wang, Su and Hong 2004): robust adaptive law with a boundary layer",
+    source="paper 001 eqs. (9)-(11)",
+    plant_class="A",
+    command=-k_d * s + phi_hat * u_fd + sum(y * th for y, th in zip(Y, theta_hat)) - k_star * sat(s / eps),
+    estimates={**{th: -gamma * y * s_eps for th, y in zip(theta_hat, Y)}, phi_hat: -eta * u_fd * s_eps},
+    design=(k_d, gamma, eta, eps, k_star, lam),
+)
+
+#: The unknown common slope and the known bounds of paper 001 (A4) and eq. (6).
+m = sp.Symbol("m", positive=True)
+m_min, m_max, rho = sp.symbols("m_min m_max rho", positive=True)
+
+
+def lyapunov(slope) -> sp.Expr:
+    """``V`` of paper 001 for law W, with ``theta = a/(b m)`` and ``phi = 1/(b m)``."""
+    b = PLANT.gain
+    theta = [a / (b * slope) for a in PLANT.coefficients]
+    phi = 1 / (b * slope)
+    return (
+        s_eps**2 / (2 * b * slope)
+        + sum((th - tr) ** 2 for th, tr in zip(theta_hat, theta)) / (2 * gamma)
+        + (phi_hat - phi) ** 2 / (2 * eta)
+    )
+
+
+HYPOTHESES = (
+    Hypothesis("disturbance bound", sp.Abs(d) <= rho, "|d(v)| <= rho (paper 001 eq. 5)"),
+    Hypothesis("slope bounds", sp.And(m_min <= m, m <= m_max), "m in [m_min, m_max] (A4)"),
+    Hypothesis("robust gain", k_star >= rho / m_min, "k* >= rho/m_min (after eq. 11)"),
+)
+
+
+def derivation() -> Derivation:
+    """The pointwise derivation of claim W1."""
+    return Derivation(
+        name="wang2004",
+        title=LAW.title,
+        source=LAW.source,
+        dynamics={s: filtered_error_rate(PLANT, SIGNALS, LAW.command, m), **LAW.estimates},
+        lyapunov=lyapunov(m),
+        signals=SIGNALS.all,
+        unknowns=(*PLANT.coefficients, PLANT.gain, m),
+        design=(k_d, gamma, eta, eps, k_star, m_min, m_max, rho),
+        hypotheses=HYPOTHESES,
+        claims=(
+            Claim("W1", -k_d * s_eps**2, "V' <= -k_d s_eps^2 along law W (Wang et al. 2004, paper 001 sec. III)"),
+        ),
+        metadata={"command": LAW.command, "slope": m, "disturbance": d, "gain": k_star,
+                  "bounds": (m_min, m_max, rho)},
+    )
+
+
+def derivations() -> list:
+    return [derivation()]
+
+
+DESIGN_VALUES = {k_d: 10.0, gamma: 0.5, eta: 0.5, eps: 0.1, k_star: 2.5, lam: 10.0}
+
+
+def closed_loop(*, case: str = "case 1"):
+    """Law W on paper 001's plant (eq. 22) with section V's values; ``case`` picks the initial estimates."""
+    start = EXAMPLE.initial_estimates[case]
+    return class_a_closed_loop(
+        LAW, EXAMPLE, SIGNALS, lam=lam, eps=eps, lyapunov_terms=lyapunov,
+        design_values=DESIGN_VALUES, initial_estimates={e: start for e in LAW.estimates},
+    )

@@ -1,0 +1,1 @@
+"""Derivations: the user-facing declaration of a closed loop, its Lyapunov candidate and its claims."""

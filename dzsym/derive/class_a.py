@@ -1,0 +1,138 @@
+"""Class A (paper 001): pointwise signals, the filtered-error dynamics and the closed loop.
+
+Notes
+-----
+Paper 001 eq. (8): ``s' = Lambda_v^T x_tilde + x^(n) - x_d^(n) = x^(n) - u_fd`` with
+``u_fd = x_d^(n) - Lambda_v^T x_tilde`` and ``x^(n) = -sum a_i Y_i + b u``, ``u = m v + d(v)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from dzsym.derive.closed_loop import AdaptiveLaw, ClosedLoop
+from dzsym.errors import ModelError
+from dzsym.model.deadzone import dead_zone
+from dzsym.model.filtered_error import lambda_v_vector, lambda_vector, tuning_error
+from dzsym.model.plants import PlantA
+
+__all__ = ["ClassASignals", "class_a_signals", "filtered_error_rate", "class_a_closed_loop", "DEAD_ZONE_SYMBOLS"]
+
+#: The true dead zone's parameters as closed-loop parameters.
+DEAD_ZONE_SYMBOLS = sp.symbols("b_r b_l m_r m_l", real=True)
+
+
+@dataclass(frozen=True)
+class ClassASignals:
+    """Pointwise values: ``s``, ``u_fd``, the regressors ``Y_i`` and the dead-zone disturbance ``d``."""
+
+    s: sp.Symbol
+    u_fd: sp.Symbol
+    Y: tuple
+    d: sp.Symbol
+
+    @property
+    def all(self) -> tuple:
+        return (self.s, self.u_fd, *self.Y, self.d)
+
+
+def class_a_signals(count: int) -> ClassASignals:
+    """The pointwise signal symbols for a plant with ``count`` regressors."""
+    return ClassASignals(
+        s=sp.Symbol("s", real=True),
+        u_fd=sp.Symbol("u_fd", real=True),
+        Y=tuple(sp.Symbol(f"Y_{i + 1}", real=True) for i in range(count)),
+        d=sp.Symbol("d", real=True),
+    )
+
+
+def filtered_error_rate(plant: PlantA, signals: ClassASignals, command, slope) -> sp.Expr:
+    """``s' = -sum a_i Y_i + b (m v + d) - u_fd`` in pointwise symbols."""
+    if len(signals.Y) != len(plant.coefficients):
+        raise ModelError(f"{len(signals.Y)} regressor signals for {len(plant.coefficients)} coefficients")
+    regression = sum(a * y for a, y in zip(plant.coefficients, signals.Y))
+    return -regression + plant.gain * (slope * command + signals.d) - signals.u_fd
+
+
+def _reference_derivatives(reference, t, order):
+    return [sp.diff(reference, t, k) for k in range(order + 1)]
+
+
+def class_a_closed_loop(
+    law: AdaptiveLaw,
+    example,
+    signals: ClassASignals,
+    *,
+    lam: sp.Symbol,
+    eps: sp.Symbol | None,
+    lyapunov_terms,
+    design_values: dict,
+    initial_estimates: dict,
+    extra_outputs=None,
+) -> ClosedLoop:
+    """The closed loop of a class-A law on ``example``'s plant, with the true dead zone.
+
+    ``lyapunov_terms(true_slope)`` returns ``V`` in pointwise symbols and true parameters (used for
+    the ``V`` output); ``design_values`` maps the law's design symbols to numbers.
+    """
+    plant: PlantA = example.plant
+    t, n = plant.time, plant.order
+    x = plant.states
+    ref = _reference_derivatives(example.reference, t, n)
+    x_tilde = [x[k] - ref[k] for k in range(n)]
+    Lam, Lam_v = lambda_vector(n, lam), lambda_v_vector(n, lam)
+    s_def = sum(c * e for c, e in zip(Lam, x_tilde))
+    u_fd_def = ref[n] - sum(c * e for c, e in zip(Lam_v, x_tilde))
+    definitions = {signals.s: s_def, signals.u_fd: u_fd_def}
+    definitions.update(dict(zip(signals.Y, plant.regressors)))
+
+    def realize(expr):
+        return sp.sympify(expr).xreplace(definitions)
+
+    b_r, b_l, m_r, m_l = DEAD_ZONE_SYMBOLS
+    v_sym = sp.Symbol("v", real=True)
+    dz = dead_zone(v_sym, b_r, b_l, m_r, m_l)
+    command = realize(law.command)
+    u = dz.xreplace({v_sym: command})
+    estimates = tuple(law.estimates)
+    states = tuple(x) + estimates
+    rhs = tuple(plant.rates(u)) + tuple(realize(rate) for rate in law.estimates.values())
+
+    truth = dict(example.true_values)
+    dz_values = {b_r: example.dead_zone.b_r, b_l: example.dead_zone.b_l,
+                 m_r: example.dead_zone.m_r, m_l: example.dead_zone.m_l}
+    defaults = {**{k: float(v) for k, v in design_values.items()}, **truth, **dz_values}
+    parameters = tuple(design_values) + tuple(plant.coefficients) + (plant.gain,) + DEAD_ZONE_SYMBOLS
+
+    outputs = {f"x_tilde_{k + 1}": e for k, e in enumerate(x_tilde)}
+    outputs["x_d"] = ref[0]
+    outputs["s"] = s_def
+    if eps is not None:
+        outputs["s_eps"] = tuning_error(s_def, eps)
+    outputs["v"] = command
+    outputs["u"] = u
+    # d(v)/m = (u - m v)/m for the (equal-slope) true dead zone: the disturbance the laws fight.
+    outputs["d_over_m"] = (u - m_r * command) / m_r
+    outputs["V"] = realize(lyapunov_terms(m_r))
+    for name, expr in (extra_outputs or {}).items():
+        outputs[name] = realize(expr)
+    initial = tuple(example.initial_state) + tuple(float(initial_estimates[e]) for e in estimates)
+    return ClosedLoop(
+        name=law.name,
+        time=t,
+        states=states,
+        rhs=rhs,
+        parameters=parameters,
+        defaults=defaults,
+        initial_state=initial,
+        outputs=outputs,
+        laws={
+            "controller": {"v": command},
+            "adaptation": {str(e): realize(r) for e, r in law.estimates.items()},
+        },
+        command=v_sym,
+        dead_zone=dz,
+        switching={"s": s_def, "v": command},
+    )
