@@ -1,29 +1,30 @@
-"""The ``dzsym`` command line."""
+"""The ``dzsym`` command line.
+
+Each command lives in the subpackage that owns its idea and exposes ``register(commands)``,
+which adds its sub-parser and sets ``handler``; handlers return the exit code:
+0 all good, 1 something failed or was refuted, 2 undecided (unknown verdicts), 64 bad usage.
+Modules are kept light: a handler imports the heavy machinery it needs when it runs.
+"""
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 
-__all__ = ["main"]
+__all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAILED", "EXIT_UNKNOWN", "EXIT_USAGE"]
 
 EXIT_OK, EXIT_FAILED, EXIT_UNKNOWN, EXIT_USAGE = 0, 1, 2, 64
 
-
-def _cmd_list(args) -> int:
-    from dzsym.model.conditions import design_checks
-    from dzsym.model.examples import bundled_examples
-
-    worst = EXIT_OK
-    for example in bundled_examples().values():
-        plant = example.plant
-        print(f"{example.name}  ({type(plant).__name__}, n = {plant.order}; {example.source})")
-        for result in design_checks(example):
-            print(f"  [{result.status:>8}] {result.name}: {result.statement}")
-            if result.detail:
-                print(f"             {result.detail}")
-        print()
-    return worst
+#: Modules that register a command, in the order ``dzsym --help`` lists them.
+COMMAND_MODULES = (
+    "dzsym.commands.listing",
+    "dzsym.prove.command",
+    "dzsym.codegen.command",
+    "dzsym.simulate.command",
+    "dzsym.report.command",
+    "dzsym.benchmarks.command",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -31,15 +32,17 @@ def build_parser() -> argparse.ArgumentParser:
         prog="dzsym",
         description="Check, compile and test adaptive control laws for plants with an unknown dead zone.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="examples:\n  dzsym list            bundled models and their design-condition checks\n",
+        epilog="Run 'dzsym COMMAND --help' for a command's options and examples.",
     )
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
-    listing = commands.add_parser(
-        "list", help="bundled models and the results of their design-condition checks",
-        description="List the bundled example plants and the results of their design-condition checks "
-        "(robust gain, HJI, controllability and Lyapunov, observer dissipation, projection sets).",
-    )
-    listing.set_defaults(handler=_cmd_list)
+    for module_name in COMMAND_MODULES:
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as error:
+            if error.name == module_name:
+                continue  # a command not built yet
+            raise
+        module.register(commands)
     return parser
 
 
@@ -56,6 +59,8 @@ def main(argv=None) -> int:
     except DzsymError as error:
         print(f"dzsym {args.command}: error: {error}", file=sys.stderr)
         return EXIT_USAGE
+    except BrokenPipeError:
+        return EXIT_OK
 
 
 if __name__ == "__main__":

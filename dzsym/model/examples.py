@@ -161,12 +161,14 @@ def lugre_link_example() -> Example:
             "Psi_bounds": ((0.001, 0.04), (0.001, 0.2), (0.001, 0.1)),
             "beta_bounds": (0.0, 2.0),
         },
-        initial_estimates={"Phi": 1.1, "Psi": (0.0, 0.0, 0.0), "beta": 0.0, "Z_hat": (0.0, 0.0)},
+        initial_estimates={"Phi": 1.1, "Psi": (0.001, 0.001, 0.001), "beta": 0.0, "Z_hat": (0.0, 0.0)},
         choices={
             "symbols": "the eight values read in the text's order, inertia first (LUGRE_READING)",
             "x(0)": "q(0) = 0.5 (the text's 'initial values 0.5 and 1.1 for [lost] and Phi'), q'(0) = 0, z(0) = 0",
             "lambda, eps": "the text's 'values 0.01 and 5' read as eps = 0.01, lambda = 5",
             "k_d, eta, Gamma, gamma_beta, P_z, beta_max": "not stated by paper 000; ours",
+            "Psi_hat(0)": "paper 000 starts Psi_hat at 0, below its own lower edge 0.001; we start at the "
+            "lower edge so that the estimates start inside their sets, as the theorems assume",
             "dead zone": "as in paper 001 (b_r = 0.5, b_l = -0.6, m = 1) with the same bounds",
         },
     )
