@@ -1,0 +1,1 @@
+"""Code generation: sympy to CasADi, named Functions, C emission and compilation."""

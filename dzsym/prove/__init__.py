@@ -1,0 +1,1 @@
+"""Provers: region splitting, sympy sign reasoning, z3, numeric falsification, verdicts."""

@@ -1,0 +1,1 @@
+"""Derivation records and reports: terminal text, LaTeX/Markdown, JSON, HTML."""

@@ -1,0 +1,1 @@
+"""Closed-loop simulation through the generated functions."""
