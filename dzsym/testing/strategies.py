@@ -5,11 +5,14 @@ Built by construction (``@st.composite``), not by ``assume``, so every draw is v
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from hypothesis import strategies as st
 
 from dzsym.model.deadzone import DeadZone, DeadZoneBounds
 
-__all__ = ["finite_floats", "dead_zone_bounds", "dead_zones", "commands"]
+__all__ = ["finite_floats", "dead_zone_bounds", "dead_zones", "commands", "LoopDraw", "loop_draws", "STATE_BOXES",
+           "ESTIMATE_BOX"]
 
 
 def finite_floats(min_value, max_value):
@@ -40,3 +43,81 @@ def dead_zones(draw, *, bounds: DeadZoneBounds | None = None, equal_slopes=True)
 def commands(*, largest=50.0):
     """Dead-zone commands ``v``."""
     return finite_floats(-largest, largest)
+
+
+#: Boxes of initial plant states for the property tests, ``{state name: (low, high)}``. Paper 001's
+#: x(0) = [-2.5, 3.5] and paper 000's q(0) = 0.5 lie inside; z (the true bristle deflection) stays
+#: within the LuGre model's steady-state range |z| <= F_c/sigma_0 ~ 0.03.
+STATE_BOXES = {
+    "wang2004": {"x_1": (-3.0, 3.0), "x_2": (-4.0, 4.0)},
+    "lugre_link": {"q": (-1.0, 1.0), "qdot": (-0.5, 0.5), "z_1": (-0.02, 0.02), "Zhat_1": (-0.02, 0.02),
+                   "Zhat_2": (-0.02, 0.02)},
+}
+
+#: Boxes of initial estimates for laws without projection (paper 001's two cases span it).
+ESTIMATE_BOX = (0.35, 0.85)
+
+
+@dataclass(frozen=True)
+class LoopDraw:
+    """One random closed-loop configuration: parameter overrides and initial-state overrides."""
+
+    parameters: dict
+    initial_state: dict
+
+    def describe(self) -> str:
+        """A one-line summary for ``hypothesis.note``."""
+        values = {**self.parameters, **self.initial_state}
+        return ", ".join(f"{k}={v:.6g}" for k, v in values.items())
+
+
+def _set_values(loop, parameters):
+    """``{estimate name: (lo, hi)}`` of the loop's projection sets, as numbers."""
+    values = {**loop.defaults}
+    by_name = {str(p): p for p in loop.parameters}
+    for key, value in parameters.items():
+        values[by_name[key]] = value
+    return {str(e): (float(lo.xreplace(values)), float(hi.xreplace(values)))
+            for e, (lo, hi) in loop.projection.items()}
+
+
+@st.composite
+def loop_draws(draw, loop, *, bounds: DeadZoneBounds, state_box: dict, estimate_box=ESTIMATE_BOX,
+               vary_state=True, vary_estimates=True, extra: dict | None = None):
+    """A :class:`LoopDraw` for ``loop``: a dead zone inside ``bounds``, initial states in ``state_box``.
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+    bounds : DeadZoneBounds
+        The example's known bounds; ``b_r``, ``b_l`` and the common slope ``m_r = m_l`` are drawn in them.
+    state_box : dict
+        ``{state name: (low, high)}`` for the plant (and observer) states to vary. A state named
+        ``z_1`` also sets every other ``z_j`` (copies of one physical state).
+    estimate_box : (float, float)
+        Where unprojected estimates start; projected ones start anywhere inside their sets.
+    vary_state, vary_estimates : bool
+        Keep the loop's own initial state (or estimates) when false.
+    extra : dict, optional
+        ``{parameter name: strategy}`` for further parameters to draw.
+    """
+    zone = draw(dead_zones(bounds=bounds))
+    parameters = {"b_r": zone.b_r, "b_l": zone.b_l, "m_r": zone.m_r, "m_l": zone.m_l}
+    for name, strategy in (extra or {}).items():
+        parameters[name] = draw(strategy)
+    initial = {}
+    names = [str(s) for s in loop.states]
+    if vary_state:
+        for name, (lo, hi) in state_box.items():
+            if name in names:
+                initial[name] = draw(finite_floats(lo, hi))
+        if "z_1" in initial:
+            for name in names:
+                if name.startswith("z_") and name != "z_1":
+                    initial[name] = initial["z_1"]
+    if vary_estimates:
+        sets = _set_values(loop, parameters)
+        for name in loop.laws["adaptation"]:  # the estimates, in state order
+            lo, hi = sets.get(name, estimate_box)
+            initial[name] = draw(finite_floats(lo, hi))
+    return LoopDraw(parameters=parameters, initial_state=initial)

@@ -1,0 +1,385 @@
+"""Fixed-step RK4 (and, for smooth laws, CVODES) integration of a :class:`ClosedLoop`.
+
+The integration runs through the CasADi functions of :mod:`dzsym.codegen.functions` (compiled C
+by default): the generated ``trajectory`` function (a ``mapaccum`` of the RK4 step, which clips
+projected estimates to their sets after every step) is called chunk by chunk, so memory stays
+bounded and a blow-up is caught within one chunk of where it happens.
+
+Notes
+-----
+Argument order is ``(t, x, p)`` everywhere, as in :class:`~dzsym.derive.closed_loop.ClosedLoop`.
+After each chunk every state and every named output is checked: NaN, infinity, or a magnitude
+above its limit stops the run with :class:`~dzsym.errors.SimulationError`, whose message names the
+first offending signal and the time of the first sample where it went wrong.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dzsym.errors import ModelError, SimulationError
+
+__all__ = ["Trajectory", "simulate", "functions_for", "DEFAULT_LIMIT", "METHODS"]
+
+#: The magnitude above which any state or output counts as a blow-up, unless ``limits`` says otherwise.
+DEFAULT_LIMIT = 1e6
+#: The integration methods :func:`simulate` knows.
+METHODS = ("rk4", "cvodes")
+#: Steps per call of the generated trajectory function (rounded to a multiple of ``decimation``).
+CHUNK_STEPS = 2000
+
+_FUNCTION_CACHE: dict = {}
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A simulated closed-loop run: sample times and every state and output by name.
+
+    Parameters
+    ----------
+    name : str
+        The closed loop's name (``wang2004``, ``sato2005``, ``jasim_t1``, ``jasim_t2`` ...).
+    t : ndarray, shape (N,)
+        Sample times, ``t[0]`` the initial time.
+    signals : dict of str to ndarray, shape (N,)
+        Every state (``x_1``, ``thetahat_1``, ``Psihat_2`` ...) and every output of the loop
+        (``x_tilde_1``, ``x_d``, ``s``, ``s_eps``, ``v``, ``u``, ``V`` ...).
+    parameters : dict of str to float
+        The parameter values the run used, by name.
+    dt : float
+        The integration step (RK4) or the output spacing (CVODES).
+    method : str
+        ``"rk4"`` or ``"cvodes"``.
+    state_names, output_names : tuple of str
+        Which signals are states and which are outputs.
+
+    Examples
+    --------
+    >>> from derivations import wang2004                        # doctest: +SKIP
+    >>> run = simulate(wang2004.closed_loop(), t_final=2.0, dt=1e-3)  # doctest: +SKIP
+    >>> float(abs(run["x_tilde_1"][-1])) < 0.05                 # doctest: +SKIP
+    True
+    """
+
+    name: str
+    t: np.ndarray
+    signals: Mapping
+    parameters: Mapping
+    dt: float
+    method: str = "rk4"
+    state_names: tuple = ()
+    output_names: tuple = ()
+    metadata: Mapping = field(default_factory=dict)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self.signals[name]
+        except KeyError:
+            raise KeyError(f"trajectory {self.name!r} has no signal {name!r}; it has {sorted(self.signals)}") from None
+
+    def __contains__(self, name) -> bool:
+        return name in self.signals
+
+    @property
+    def names(self) -> tuple:
+        """All signal names, states first."""
+        return tuple(self.signals)
+
+    def states(self) -> np.ndarray:
+        """The states as an array of shape ``(N, n_states)`` in the loop's state order."""
+        return np.column_stack([self.signals[n] for n in self.state_names])
+
+    def window(self, t_start: float, t_end: float | None = None) -> Trajectory:
+        """The samples with ``t_start <= t <= t_end`` as a new :class:`Trajectory`."""
+        t_end = self.t[-1] if t_end is None else t_end
+        mask = (self.t >= t_start - 1e-12) & (self.t <= t_end + 1e-12)
+        if not mask.any():
+            raise ModelError(f"window [{t_start}, {t_end}] holds no sample of a run over [{self.t[0]}, {self.t[-1]}]")
+        return Trajectory(self.name, self.t[mask], {k: v[mask] for k, v in self.signals.items()},
+                          self.parameters, self.dt, self.method, self.state_names, self.output_names,
+                          self.metadata)
+
+    def envelope(self, name: str, t_start: float = 0.0, t_end: float | None = None) -> float:
+        """``max |signal|`` over ``[t_start, t_end]``."""
+        return float(np.max(np.abs(self.window(t_start, t_end)[name])))
+
+
+def functions_for(loop, *, compiled: bool = True, directory=None):
+    """The (cached) :class:`~dzsym.codegen.functions.LoopFunctions` of ``loop``.
+
+    The cache is keyed by the loop object itself (closed loops are immutable), so one compile
+    serves every run of a property test.
+    """
+    key = (id(loop), bool(compiled))
+    hit = _FUNCTION_CACHE.get(key)
+    if hit is not None and hit[0] is loop:
+        return hit[1]
+    from dzsym.codegen import functions as codegen
+
+    built = (codegen.compiled_loop_functions(loop, directory=directory) if compiled
+             else codegen.loop_functions(loop))
+    _FUNCTION_CACHE[key] = (loop, built)
+    return built
+
+
+def _as_float(field_name, value):
+    if isinstance(value, bool):
+        raise ModelError(f"{field_name}={value!r} must be a number")
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ModelError(f"{field_name}={value!r} must be a number") from None
+    return number
+
+
+def _initial_state(loop, initial_state) -> np.ndarray:
+    names = [str(s) for s in loop.states]
+    if initial_state is None:
+        x0 = np.array(loop.initial_state, dtype=float)
+    elif isinstance(initial_state, Mapping):
+        x0 = np.array(loop.initial_state, dtype=float)
+        for key, value in initial_state.items():
+            x0[loop.state_index(str(key))] = _as_float(f"initial_state[{key!r}]", value)
+    else:
+        x0 = np.asarray(initial_state, dtype=float).ravel()
+        if x0.shape != (len(names),):
+            raise ModelError(f"initial_state has {x0.size} entries for the {len(names)} states {names} "
+                             f"of closed loop {loop.name!r}")
+    if not np.all(np.isfinite(x0)):
+        raise ModelError(f"initial_state={x0.tolist()!r} must be finite")
+    return x0
+
+
+def projection_bounds(loop, parameter_values) -> dict:
+    """``{state index: (lower, upper)}`` of the projected estimates, as numbers."""
+    by_symbol = dict(zip(loop.parameters, parameter_values))
+    bounds = {}
+    for estimate, (lower, upper) in loop.projection.items():
+        lo = float(lower.xreplace(by_symbol)) if hasattr(lower, "xreplace") else float(lower)
+        hi = float(upper.xreplace(by_symbol)) if hasattr(upper, "xreplace") else float(upper)
+        bounds[loop.state_index(str(estimate))] = (lo, hi)
+    return bounds
+
+
+def _check_initial_estimates(loop, x0, bounds):
+    for index, (lo, hi) in bounds.items():
+        if not lo <= x0[index] <= hi:
+            name = str(loop.states[index])
+            raise ModelError(f"initial estimate {name}(0)={float(x0[index])!r} is outside its projection set "
+                             f"[{lo!r}, {hi!r}]; start it inside (the theorems assume so)")
+
+
+def _limits(names, limits, default_limit):
+    table = dict.fromkeys(names, float(default_limit))
+    for key, value in (limits or {}).items():
+        if key not in table:
+            raise ModelError(f"limits names the signal {key!r}, which the closed loop does not have; "
+                             f"it has {sorted(table)}")
+        bound = _as_float(f"limits[{key!r}]", value)
+        if not bound > 0:
+            raise ModelError(f"limits[{key!r}]={value!r} must be > 0")
+        table[key] = bound
+    return table
+
+
+def _screen(times, block, names, table, loop_name):
+    """Raise SimulationError at the first sample (earliest time) where a signal is bad."""
+    bounds = np.array([table[n] for n in names])[:, None]
+    bad = ~np.isfinite(block) | (np.abs(block) > bounds)
+    if not bad.any():
+        return
+    column = int(np.argmax(bad.any(axis=0)))
+    rows = np.flatnonzero(bad[:, column])
+    row = int(rows[0])
+    value = block[row, column]
+    what = "is NaN" if np.isnan(value) else "is infinite" if np.isinf(value) else \
+        f"= {value:.6g} exceeds its bound {table[names[row]]:.6g}"
+    others = [names[r] for r in rows[1:4]]
+    also = f" (also {', '.join(others)})" if others else ""
+    raise SimulationError(f"closed loop {loop_name!r}: signal {names[row]!r} {what} at t = {times[column]:.6g} s"
+                          f"{also}; reduce dt, shorten t_final, or widen limits[{names[row]!r}]")
+
+
+def _outputs_block(functions, times, X, p):
+    """Evaluate the outputs at the sample times: shape (n_outputs, N)."""
+    count = X.shape[1]
+    mapped = functions.outputs.map(count)
+    return np.array(mapped(times[None, :], X, np.tile(np.asarray(p)[:, None], (1, count))), dtype=float)
+
+
+def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = None,
+             initial_state=None, t0: float = 0.0, decimation: int = 1, compiled: bool = True,
+             limits: Mapping | None = None, default_limit: float = DEFAULT_LIMIT, method: str = "rk4",
+             functions=None, tolerance: float = 1e-8) -> Trajectory:
+    """Integrate ``loop`` from ``t0`` to ``t0 + t_final`` and return every state and output.
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+        The closed loop (``derivations.wang2004.closed_loop()`` ...).
+    t_final : float
+        The simulated duration in seconds (> 0); it must be a whole number of steps ``dt``.
+    dt : float
+        The RK4 step (``"rk4"``) or the output spacing (``"cvodes"``), > 0.
+    parameters : dict, optional
+        Overrides of the loop's default parameters, ``{name: value}`` (``{"b_r": 0.6, "m_r": 1.25}``).
+    initial_state : sequence or dict, optional
+        The full initial state in ``loop.states`` order, or ``{state name: value}`` overrides.
+        Projected estimates must start inside their sets.
+    t0 : float
+        The initial time.
+    decimation : int
+        Keep every ``decimation``-th step (>= 1).
+    compiled : bool
+        Use the compiled C functions (``True``) or CasADi's in-memory virtual machine.
+    limits : dict, optional
+        ``{signal name: bound}``: the run stops when ``|signal| > bound``.
+    default_limit : float
+        The bound for every signal ``limits`` does not name.
+    method : {"rk4", "cvodes"}
+        Fixed-step RK4 with exact projection, or CVODES (only for loops without projection, and
+        meant for smooth laws such as law S; the dead zone's kinks still cost it small steps).
+    functions : LoopFunctions, optional
+        Functions to use instead of building (and caching) them for ``loop``.
+    tolerance : float
+        Relative and absolute tolerance for CVODES.
+
+    Returns
+    -------
+    Trajectory
+
+    Raises
+    ------
+    SimulationError
+        NaN, infinity or a signal beyond its limit; the message names the signal and the time.
+    ModelError
+        A bad argument (named in the message), or an initial estimate outside its set.
+
+    Notes
+    -----
+    RK4 steps ``x_{k+1} = x_k + dt (k1 + 2 k2 + 2 k3 + k4)/6`` are taken by the generated
+    ``rk4_step``, which then clips each projected estimate to ``[lower, upper]``: with the
+    rates of paper 000 eqs. (12)-(13) (zero at the upper edge), this is the exact projection of the
+    continuous law, and an estimate never leaves its set.
+
+    Examples
+    --------
+    >>> from derivations import sato2005                              # doctest: +SKIP
+    >>> run = simulate(sato2005.closed_loop(), t_final=5.0, dt=1e-3,
+    ...                parameters={"b_r": 0.6, "b_l": -0.7})          # doctest: +SKIP
+    >>> run.envelope("x_tilde_1", 2.0)                                # doctest: +SKIP
+    """
+    if method not in METHODS:
+        raise ModelError(f"method={method!r} must be one of {METHODS}")
+    t_final = _as_float("t_final", t_final)
+    dt = _as_float("dt", dt)
+    t0 = _as_float("t0", t0)
+    if not (math.isfinite(t_final) and t_final > 0):
+        raise ModelError(f"t_final={t_final!r} must be a finite number > 0")
+    if not (math.isfinite(dt) and dt > 0):
+        raise ModelError(f"dt={dt!r} must be a finite number > 0")
+    if isinstance(decimation, bool) or not isinstance(decimation, int | np.integer) or decimation < 1:
+        raise ModelError(f"decimation={decimation!r} must be an integer >= 1")
+    decimation = int(decimation)
+    n_steps = int(round(t_final / dt))
+    if n_steps < 1 or abs(n_steps * dt - t_final) > 1e-9 * max(1.0, t_final):
+        raise ModelError(f"t_final={t_final!r} is not a whole number of steps dt={dt!r}; "
+                         f"use t_final = k * dt (k = {max(1, n_steps)} gives {max(1, n_steps) * dt!r})")
+    if n_steps % decimation:
+        raise ModelError(f"t_final/dt = {n_steps} steps is not a multiple of decimation={decimation}")
+
+    p = loop.parameter_vector(parameters)
+    x0 = _initial_state(loop, initial_state)
+    bounds = projection_bounds(loop, p)
+    _check_initial_estimates(loop, x0, bounds)
+    if method == "cvodes" and bounds:
+        raise ModelError(f"method='cvodes' cannot project the estimates of {loop.name!r} "
+                         f"({[str(loop.states[i]) for i in bounds]}); use method='rk4'")
+
+    if functions is None:
+        functions = functions_for(loop, compiled=compiled and method == "rk4")
+    state_names = tuple(str(s) for s in loop.states)
+    output_names = tuple(functions.output_names)
+    names = state_names + output_names
+    table = _limits(names, limits, default_limit)
+
+    y0 = _outputs_block(functions, np.array([t0]), x0[:, None], p)
+    _screen(np.array([t0]), np.vstack([x0[:, None], y0]), names, table, loop.name)
+    if method == "rk4":
+        times, X, Y = _rk4(functions, loop.name, x0, p, t0, dt, n_steps, decimation, names, table)
+    else:
+        times, X, Y = _cvodes(functions, loop.name, x0, p, t0, dt, n_steps, decimation, names, table, tolerance)
+    times = np.concatenate([[t0], times])
+    X = np.hstack([x0[:, None], X])
+    Y = np.hstack([y0, Y])
+    signals = {name: X[i] for i, name in enumerate(state_names)}
+    signals.update({name: Y[i] for i, name in enumerate(output_names)})
+    return Trajectory(
+        name=loop.name, t=times, signals=signals,
+        parameters={str(s): v for s, v in zip(loop.parameters, p)},
+        dt=dt, method=method, state_names=state_names, output_names=output_names,
+        metadata={"projection": {state_names[i]: b for i, b in bounds.items()}, "decimation": decimation,
+                  "compiled": bool(compiled and method == "rk4")},
+    )
+
+
+def _rk4(functions, loop_name, x0, p, t0, dt, n_steps, decimation, names, table):
+    chunk = max(decimation, (CHUNK_STEPS // decimation) * decimation)
+    chunk = min(chunk, n_steps)
+    callers = {}
+    times, states, outputs = [], [], []
+    x, done = x0, 0
+    while done < n_steps:
+        steps = min(chunk, n_steps - done)
+        if steps not in callers:
+            callers[steps] = functions.trajectory(steps, decimation)
+        t_start = t0 + done * dt
+        x_final, X = callers[steps](t_start, x, p, dt)
+        X = np.array(X, dtype=float)
+        samples = steps // decimation
+        if X.shape[1] == samples + 1:  # the trajectory function also returned x0
+            X = X[:, 1:]
+        t_block = t_start + dt * decimation * np.arange(1, samples + 1)
+        Y = _outputs_block(functions, t_block, X, p)
+        _screen(t_block, np.vstack([X, Y]), names, table, loop_name)
+        times.append(t_block)
+        states.append(X)
+        outputs.append(Y)
+        x = np.array(x_final, dtype=float).ravel()
+        done += steps
+    return np.concatenate(times), np.hstack(states), np.hstack(outputs)
+
+
+def _cvodes(functions, loop_name, x0, p, t0, dt, n_steps, decimation, names, table, tolerance):
+    import casadi as ca
+
+    n_x, n_p = x0.size, len(p)
+    x = ca.MX.sym("x", n_x)
+    q = ca.MX.sym("p", n_p)
+    t = ca.MX.sym("t")
+    ode = functions.rhs(t, x, q)
+    samples = n_steps // decimation
+    grid = t0 + dt * decimation * np.arange(1, samples + 1)
+    times, states, outputs = [], [], []
+    x_now, t_now = x0, t0
+    block = max(1, CHUNK_STEPS // decimation)
+    for start in range(0, samples, block):
+        t_block = grid[start:start + block]
+        integrator = ca.integrator("cvodes_run", "cvodes", {"x": x, "p": q, "t": t, "ode": ode}, t_now, t_block,
+                                   {"abstol": tolerance, "reltol": tolerance, "max_num_steps": 10**6})
+        try:
+            result = integrator(x0=x_now, p=p)
+        except RuntimeError as error:
+            raise SimulationError(f"closed loop {loop_name!r}: CVODES failed after t = {t_now:.6g} s: {error}") from None
+        X = np.array(result["xf"], dtype=float)
+        Y = _outputs_block(functions, t_block, X, p)
+        _screen(t_block, np.vstack([X, Y]), names, table, loop_name)
+        times.append(t_block)
+        states.append(X)
+        outputs.append(Y)
+        x_now, t_now = X[:, -1], float(t_block[-1])
+    return np.concatenate(times), np.hstack(states), np.hstack(outputs)

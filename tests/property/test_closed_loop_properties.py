@@ -1,0 +1,120 @@
+"""Property tests of the papers' boundedness claims along simulated closed loops.
+
+For laws W and S on paper 001's plant and theorems 1 and 2 on the LuGre link (``sets="consistent"``),
+over dead zones drawn inside the example's bounds, initial states in a box and initial estimates
+inside their sets: every signal bounded, every estimate inside its set, ``V`` nonincreasing (W, T1,
+T2) or Sato's dissipation inequality S2 (law S), and, after a transient, ``x_tilde`` in an enlarged
+``Omega_eps``. Tolerances are the stated ones of :mod:`dzsym.testing.properties`.
+
+Steps: law W and S need ``dt = 2.5e-5`` through the violent first 0.1 s from paper 001's ``x(0)``
+(``x_2`` peaks near 40 and the regressor ``(x_2^2 + 2 x_1) sin x_2`` makes the loop stiff): at
+``dt = 1e-4`` RK4's error at the dead-zone kinks shows as a rise of ``V`` of ~1e-5 relative.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import pytest
+from hypothesis import given, note, settings
+
+from dzsym.model.examples import lugre_link_example, wang2004_example
+from dzsym.simulate.integrate import simulate
+from dzsym.testing.properties import check_claims
+from dzsym.testing.strategies import STATE_BOXES, loop_draws
+
+pytestmark = [pytest.mark.property, pytest.mark.simulation]
+
+#: law -> (builder keyword arguments, state box, example, dt)
+SETUPS = {
+    "wang2004": ({}, "wang2004", wang2004_example(), 2.5e-5),
+    "sato2005": ({}, "wang2004", wang2004_example(), 2.5e-5),
+    "jasim_t1": ({"sets": "consistent"}, "lugre_link", lugre_link_example(), 1e-4),
+    "jasim_t2": ({"sets": "consistent"}, "lugre_link", lugre_link_example(), 1e-4),
+}
+
+
+@functools.cache
+def closed_loop(name):
+    import importlib
+
+    module = importlib.import_module(f"derivations.{name}")
+    return module.closed_loop(**SETUPS[name][0])
+
+
+def draws(name):
+    _, box, example, _ = SETUPS[name]
+    return loop_draws(closed_loop(name), bounds=example.bounds, state_box=STATE_BOXES[box])
+
+
+def run_and_check(name, draw, *, t_final, t_after=None, properties=None, tolerances=None, dt=None):
+    note(f"{name}: {draw.describe()}")
+    run = simulate(closed_loop(name), t_final=t_final, dt=dt or SETUPS[name][3], compiled=False,
+                   parameters=draw.parameters, initial_state=draw.initial_state)
+    results = check_claims(run, t_after=t_after, properties=properties, tolerances=tolerances)
+    for result in results.values():
+        note(str(result))
+    failed = [str(r) for r in results.values() if not r.holds]
+    assert not failed, f"{name} with {draw.describe()}: " + "; ".join(failed)
+    return results
+
+
+CLAIMS = {"wang2004": ["bounded", "in_sets", "lyapunov"], "sato2005": ["bounded", "in_sets", "dissipation"],
+          "jasim_t1": ["bounded", "in_sets", "lyapunov"], "jasim_t2": ["bounded", "in_sets", "lyapunov"]}
+
+
+@settings(max_examples=6)
+@given(draw=draws("wang2004"))
+def test_law_w_bounded_and_v_nonincreasing(draw):
+    run_and_check("wang2004", draw, t_final=1.5, properties=CLAIMS["wang2004"])
+
+
+@settings(max_examples=6)
+@given(draw=draws("sato2005"))
+def test_law_s_bounded_and_dissipative(draw):
+    run_and_check("sato2005", draw, t_final=1.5, properties=CLAIMS["sato2005"])
+
+
+@settings(max_examples=6)
+@given(draw=draws("jasim_t1"))
+def test_theorem_1_bounded_in_sets_and_v_nonincreasing(draw):
+    run_and_check("jasim_t1", draw, t_final=3.0, properties=CLAIMS["jasim_t1"])
+
+
+@settings(max_examples=6)
+@given(draw=draws("jasim_t2"))
+def test_theorem_2_bounded_in_sets_and_v_nonincreasing(draw):
+    run_and_check("jasim_t2", draw, t_final=3.0, properties=CLAIMS["jasim_t2"])
+
+
+#: x_tilde enters Omega_eps only asymptotically (s_eps -> 0 by Barbalat's lemma); theorem 2's
+#: beta_hat adapts from 0 and takes ~10 s (at t = 6 s we measured 5x Omega_eps for some draws), so
+#: the check looks at t in [10, 12] s (paper 000's horizon) against a 2x enlargement (tolerance 1).
+#: The Omega_eps check needs no V accuracy, so it runs at dt = 1e-4 for every law.
+OMEGA_SHORT = {"t_final": 12.0, "t_after": 10.0, "tolerance": 1.0, "dt": 1e-4}
+OMEGA_LONG = {"t_final": 30.0, "t_after": 20.0, "tolerance": 1.0}
+
+
+@pytest.mark.parametrize("name", ["wang2004", "jasim_t1", "jasim_t2"])
+def test_error_enters_enlarged_omega_eps(name):
+    @settings(max_examples=3)
+    @given(draw=draws(name))
+    def check(draw):
+        run_and_check(name, draw, t_final=OMEGA_SHORT["t_final"], t_after=OMEGA_SHORT["t_after"],
+                      properties=["omega_eps"], tolerances={"omega_eps_tolerance": OMEGA_SHORT["tolerance"]},
+                      dt=OMEGA_SHORT["dt"])
+
+    check()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(SETUPS))
+def test_all_claims_over_a_long_horizon(name):
+    @settings(max_examples=20)
+    @given(draw=draws(name))
+    def check(draw):
+        tolerances = {"omega_eps_tolerance": OMEGA_LONG["tolerance"]}
+        run_and_check(name, draw, t_final=OMEGA_LONG["t_final"], t_after=OMEGA_LONG["t_after"],
+                      tolerances=tolerances)
+
+    check()
