@@ -1,0 +1,75 @@
+"""What an experiment returns, and the small helpers the two papers' experiments share."""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass, field
+from pathlib import Path
+
+__all__ = ["ExperimentResult", "figure", "main_for"]
+
+
+@dataclass(frozen=True)
+class ExperimentResult:
+    """Figures and numbers of one paper's experiments.
+
+    Parameters
+    ----------
+    name : str
+    figures : dict of str to matplotlib.figure.Figure
+        ``{"fig04": Figure, ...}`` named after the paper's figures.
+    measured : dict of str to float
+        What we measured (envelopes ``max |x_tilde_1|`` over a window, ranges of ``s/eps`` ...).
+    reported : dict of str to str
+        What the paper reports for the same quantity (read from its text or axis labels).
+    settings : dict
+        Horizon, step and the choices made.
+    """
+
+    name: str
+    figures: dict
+    measured: dict
+    reported: dict
+    settings: dict = field(default_factory=dict)
+
+    def table(self) -> str:
+        """Measured beside reported, one line per quantity."""
+        width = max(len(k) for k in self.measured) if self.measured else 10
+        lines = [f"{'quantity':<{width}}  {'measured':>12}  reported"]
+        for key, value in self.measured.items():
+            lines.append(f"{key:<{width}}  {value:>12.4g}  {self.reported.get(key, '-')}")
+        return "\n".join(lines)
+
+    def save(self, directory) -> list:
+        """Write every figure as ``DIR/<name>.png``; returns the paths."""
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        paths = []
+        for key, fig in self.figures.items():
+            path = directory / f"{key}.png"
+            fig.savefig(path, dpi=110, bbox_inches="tight")
+            paths.append(path)
+        return paths
+
+
+def figure(rows=1, cols=1, **kwargs):
+    """A matplotlib figure on the Agg backend (no display needed)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(rows, cols, **kwargs)
+    return fig, axes
+
+
+def main_for(run, description, default_t_final, argv=None) -> int:
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--out", default="experiments-out", help="folder for the PNG figures")
+    parser.add_argument("--t-final", type=float, default=default_t_final, help="simulated seconds")
+    args = parser.parse_args(argv)
+    result = run(t_final=args.t_final)
+    for path in result.save(args.out):
+        print(f"wrote {path}")
+    print(result.table())
+    return 0

@@ -1,0 +1,60 @@
+"""The experiments as data (short horizon) and the simulate/sweep commands."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+pytestmark = pytest.mark.simulation
+
+
+def test_paper001_experiment_returns_figures_and_numbers(tmp_path):
+    from dzsym.experiments import paper001
+
+    result = paper001.run(t_final=2.0, dt=1e-4, compiled=False)
+    assert sorted(result.figures) == [f"fig{k:02d}" for k in range(4, 12)]
+    assert set(paper001.REPORTED) <= set(result.measured) | {"fig07 fraction |s/eps|>=1 eps=0.1"}
+    assert all(v == v and v >= 0 for v in result.measured.values())
+    paths = result.save(tmp_path)
+    assert all(p.stat().st_size > 1000 for p in paths)
+    assert "fig04 W case 1" in result.table()
+
+
+def test_paper000_experiment_returns_figures_and_numbers():
+    from dzsym.experiments import paper000
+
+    result = paper000.run(t_final=1.0, dt=1e-4, compiled=False)
+    assert sorted(result.figures) == ["fig02", "fig03", "fig04", "fig05"]
+    assert result.measured["T1 Psihat_1 final"] <= 15.53
+
+
+def test_simulate_command_json_and_exit_code(capsys):
+    from dzsym.cli import main
+
+    assert main(["simulate", "jasim_t1", "--t-final", "0.5", "--json", "--in-memory"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["properties"]["in_sets"]["holds"]
+
+
+def test_simulate_command_reports_a_broken_hypothesis(capsys):
+    from dzsym.cli import main
+
+    code = main(["simulate", "jasim_t1", "--sets", "paper", "--set", "Phi_max=0.3", "--init", "Phihat=0.2",
+                 "--t-final", "1", "--in-memory"])
+    assert code == 1
+    assert "lyapunov: VIOLATED" in capsys.readouterr().out
+
+
+def test_bad_set_is_a_usage_error(capsys):
+    from dzsym.cli import main
+
+    assert main(["simulate", "wang2004", "--set", "k_d"]) == 64
+    assert "NAME=VALUE" in capsys.readouterr().err
+
+
+def test_sweep_command(capsys):
+    from dzsym.cli import main
+
+    assert main(["sweep", "jasim_t1", "--samples", "2", "--t-final", "0.5"]) == 0
+    assert "worst case" in capsys.readouterr().out
