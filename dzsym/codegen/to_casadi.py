@@ -22,6 +22,9 @@ Semantics that differ between sympy and C and how they are kept:
   no condition holds; that raises unless the translator is built with ``partial_piecewise="nan"``,
   which returns ``nan`` there.
 * ``sat(c) = min(1, max(-1, c))`` becomes ``fmin(1, fmax(-1, c))``.
+* The tuning error ``S - eps sat(S/eps)`` (any sum ``R + C sat(A)`` with ``R = -C A``) becomes
+  ``-C (A - sat(A))``: equal, but exactly 0 inside the boundary layer, where the literal form
+  leaves a rounding residue of either sign that ``sign(s_eps)`` would turn into +-1.
 * Rational powers ``x**(p/q)`` become ``pow(x, p/q)``, ``nan`` for ``x < 0`` where sympy's
   principal root is complex; ``x**(1/2)`` is ``sqrt(x)``.
 
@@ -44,6 +47,7 @@ import casadi
 import sympy as sp
 
 from dzsym.errors import UnsupportedExpressionError
+from dzsym.model.filtered_error import sat
 
 __all__ = ["FUNCTION_TABLE", "CasadiTranslator", "symbol_cache", "to_casadi"]
 
@@ -207,11 +211,36 @@ class CasadiTranslator:
 
     # -- arithmetic -----------------------------------------------------------------------------
     def _print_Add(self, expr):
+        tuning_error = self._stable_tuning_error(expr)
+        if tuning_error is not None:
+            return tuning_error
         terms = [self.translate(a) for a in expr.args]
         total = terms[0]
         for term in terms[1:]:
             total = total + term
         return total
+
+    def _stable_tuning_error(self, expr):
+        """``S - eps sat(S/eps)`` as ``eps (A - sat(A))`` with ``A = S/eps``, or None if ``expr`` is not one.
+
+        The two are equal, but only the second is exactly 0 in floating point inside the boundary
+        layer (``sat(A)`` is then ``A`` itself, and ``A - A = 0``): the first cancels ``S`` against a
+        rounded ``eps (S/eps)`` and leaves ~1e-18, which ``sign(s_eps)`` turns into +-1.
+        """
+        for term in expr.args:
+            if not term.is_Mul:
+                continue
+            saturations = [f for f in term.args if isinstance(f, sat)]
+            if len(saturations) != 1:
+                continue
+            (saturation,) = saturations
+            coefficient = term / saturation
+            rest = sp.Add(*[a for a in expr.args if a is not term])
+            if sp.expand(rest + coefficient * saturation.args[0]) != 0:
+                continue
+            argument = self.translate(saturation.args[0])
+            return self.translate(-coefficient) * (argument - self.translate(saturation))
+        return None
 
     def _print_Mul(self, expr):
         factors = [self.translate(a) for a in expr.args]

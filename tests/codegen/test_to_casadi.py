@@ -230,3 +230,18 @@ def test_bundled_loops_use_only_supported_nodes():
         translator = CasadiTranslator(symbols)
         for expr in (*loop.rhs, *loop.outputs.values(), loop.dead_zone):
             assert isinstance(translator.translate(expr), casadi.SX)
+
+
+def test_tuning_error_is_exactly_zero_inside_the_boundary_layer():
+    s, eps = sp.Symbol("s", real=True), sp.Symbol("epsilon", positive=True)
+    S, E = casadi.SX.sym("s"), casadi.SX.sym("eps")
+    s_eps = s - eps * sat(s / eps)
+    f = casadi.Function("f", [S, E], [to_casadi(s_eps, {s: S, eps: E}), to_casadi(sp.sign(s_eps), {s: S, eps: E})])
+    inside = [k * 1e-3 / 7 for k in range(-69, 70)]
+    # The literal s - eps*(s/eps) leaves a residue for some of these; the translation must not.
+    assert any(v - 0.01 * (v / 0.01) != 0 for v in inside)
+    for value in inside:
+        tuning, signum = (float(a) for a in f(value, 0.01))
+        assert tuning == 0.0 and signum == 0.0, value
+    for value, expected in ((0.25, 0.24), (-0.25, -0.24)):
+        assert float(f(value, 0.01)[0]) == pytest.approx(expected, rel=1e-15)
