@@ -1,0 +1,96 @@
+"""The weakest condition on one design parameter under which a claim holds.
+
+Notes
+-----
+Bisection on the parameter, each step a full decision by :func:`dzsym.prove.check.prove_claim`
+with the parameter fixed to an exact rational: the result is an interval ``(refuted_at,
+proved_at]`` whose upper end is proved and whose lower end is refuted with a confirmed
+counterexample (or unknown, which stops the search). It assumes the claim is monotone in the
+parameter over the interval searched, which the two end verdicts make visible.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+
+import sympy as sp
+
+from dzsym.derive.derivation import PROVED, REFUTED, Derivation
+from dzsym.errors import DerivationError
+from dzsym.prove.check import ProverSettings, prove_claim
+
+__all__ = ["WeakestCondition", "weakest_condition"]
+
+
+@dataclass(frozen=True)
+class WeakestCondition:
+    """The smallest value of ``parameter`` found to make the claim hold, with its evidence."""
+
+    derivation: str
+    claim_id: str
+    parameter: str
+    proved_at: float | None
+    refuted_at: float | None
+    steps: int
+    counterexample: dict | None
+    note: str = ""
+
+    @property
+    def threshold(self) -> float | None:
+        return self.proved_at
+
+
+def weakest_condition(
+    derivation: Derivation,
+    claim_id: str,
+    parameter: sp.Symbol,
+    *,
+    low: float,
+    high: float,
+    tolerance: float = 1e-3,
+    without=(),
+    settings: ProverSettings | None = None,
+) -> WeakestCondition:
+    """Bisect ``parameter`` in ``[low, high]`` for the smallest value at which ``claim_id`` is proved.
+
+    ``without`` names hypotheses on the parameter to drop (the paper's own condition on it,
+    for instance ``"robust gain"``), so that only the bisection fixes it.
+    """
+    if parameter not in derivation.declared:
+        raise DerivationError(f"{parameter} is not a symbol of derivation {derivation.name!r}")
+    claim = derivation.claim(claim_id)
+    from dataclasses import replace
+
+    claim = replace(claim, without=tuple(claim.without) + tuple(without), expect=PROVED)
+    base = derivation.with_claims(claim)
+    settings = settings or ProverSettings(cross_check=False)
+
+    def decide(value):
+        fixed = base.substitute({parameter: sp.Rational(Fraction(value).limit_denominator(10**9))})
+        return prove_claim(fixed, claim.id, settings)
+
+    steps = 2
+    top, bottom = decide(high), decide(low)
+    if top.verdict != PROVED:
+        return WeakestCondition(derivation.name, claim_id, str(parameter), None, None, steps,
+                                top.counterexample, f"not proved even at {parameter} = {high}: {top.verdict}")
+    if bottom.verdict == PROVED:
+        return WeakestCondition(derivation.name, claim_id, str(parameter), low, None, steps, None,
+                                f"proved already at the lower end {parameter} = {low}")
+    if bottom.verdict != REFUTED:
+        return WeakestCondition(derivation.name, claim_id, str(parameter), high, None, steps, None,
+                                f"undecided at {parameter} = {low}")
+    counterexample = bottom.counterexample
+    while high - low > tolerance * max(1.0, abs(high)):
+        middle = (low + high) / 2
+        outcome = decide(middle)
+        steps += 1
+        if outcome.verdict == PROVED:
+            high = middle
+        elif outcome.verdict == REFUTED:
+            low, counterexample = middle, outcome.counterexample
+        else:
+            return WeakestCondition(derivation.name, claim_id, str(parameter), high, low, steps, counterexample,
+                                    f"undecided at {parameter} = {middle}")
+    return WeakestCondition(derivation.name, claim_id, str(parameter), high, low, steps, counterexample)
