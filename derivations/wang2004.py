@@ -94,3 +94,24 @@ def closed_loop(*, case: str = "case 1"):
         LAW, EXAMPLE, SIGNALS, lam=lam, eps=eps, lyapunov_terms=lyapunov,
         design_values=DESIGN_VALUES, initial_estimates={e: start for e in LAW.estimates},
     )
+
+
+def weakest_studies() -> list:
+    """The smallest k* for W1 at the example's values: with |d| <= rho only, and with the exact dead zone."""
+    from dzsym.derive.variants import with_exact_dead_zone
+    from dzsym.prove.weakest import WeakestStudy
+
+    bounds = EXAMPLE.bounds
+    fixed = {m_min: bounds.m[0], m_max: bounds.m[1], rho: sp.nsimplify(float(bounds.rho)),
+             k_d: sp.nsimplify(DESIGN_VALUES[k_d]), eps: sp.nsimplify(DESIGN_VALUES[eps])}
+    paper = float(bounds.paper_gain_bound)
+    bound_only = derivation().substitute(fixed, name="wang2004 (|d| <= rho)")
+    exact = with_exact_dead_zone(derivation(), b_r_bounds=bounds.b_r, b_l_bounds=bounds.b_l)
+    exact = exact.substitute({m_min: bounds.m[0], m_max: bounds.m[1], k_d: fixed[k_d], eps: fixed[eps]},
+                             name="wang2004 (exact dead zone)")
+    return [
+        WeakestStudy("W1, k* with |d| <= rho only", bound_only, "W1", k_star, -2.0, 3.0, paper,
+                     without=("robust gain",)),
+        WeakestStudy("W1, k* with the exact dead zone", exact, "W1", k_star, -2.0, 3.0, paper,
+                     without=("robust gain",)),
+    ]

@@ -21,6 +21,17 @@ __all__ = ["Hypothesis", "Claim", "Derivation", "SUPPORTED_FUNCTIONS", "PROVED",
 
 PROVED, REFUTED, UNKNOWN = "proved", "refuted", "unknown"
 
+
+def exact(expr):
+    """``expr`` with every float replaced by the decimal it prints as, an exact rational.
+
+    Provers decide exact statements: ``0.1 * 1.05`` in binary is not ``0.105``, and a claim that
+    holds with equality on a boundary would be refuted by rounding alone.
+    """
+    expr = sp.sympify(expr)
+    floats = expr.atoms(sp.Float)
+    return expr.xreplace({f: sp.Rational(repr(float(f))) for f in floats}) if floats else expr
+
 #: The expression nodes a derivation may use; the provers translate each of them.
 SUPPORTED_FUNCTIONS = (sp.Abs, sp.sign, sat, sp.Piecewise, sp.Min, sp.Max, sp.Heaviside)
 _BOOLEAN = (sp.core.relational.Relational, sp.logic.boolalg.BooleanFunction)
@@ -36,6 +47,9 @@ class Hypothesis:
 
     def __post_init__(self):
         relation = self.relation
+        if isinstance(relation, sp.Basic) and not isinstance(relation, bool):
+            relation = exact(relation)
+            object.__setattr__(self, "relation", relation)
         if isinstance(relation, bool) or relation in (sp.true, sp.false):
             raise DerivationError(
                 f"hypothesis {self.name!r} is the constant {relation!r}, not a relation: "
@@ -82,7 +96,9 @@ class Claim:
     def __post_init__(self):
         if self.expect not in (PROVED, REFUTED):
             raise DerivationError(f"claim {self.id!r}: expect={self.expect!r} must be 'proved' or 'refuted'")
-        object.__setattr__(self, "bound", sp.sympify(self.bound))
+        object.__setattr__(self, "bound", exact(self.bound))
+        if self.lhs is not None:
+            object.__setattr__(self, "lhs", exact(self.lhs))
 
 
 @dataclass(frozen=True)
@@ -122,8 +138,8 @@ class Derivation:
     metadata: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        object.__setattr__(self, "dynamics", {k: sp.sympify(v) for k, v in dict(self.dynamics).items()})
-        object.__setattr__(self, "lyapunov", sp.sympify(self.lyapunov))
+        object.__setattr__(self, "dynamics", {k: exact(v) for k, v in dict(self.dynamics).items()})
+        object.__setattr__(self, "lyapunov", exact(self.lyapunov))
         for role in ("signals", "unknowns", "design", "hypotheses", "claims"):
             object.__setattr__(self, role, tuple(getattr(self, role)))
         self.validate()
@@ -222,7 +238,7 @@ class Derivation:
 
     def substitute(self, values: dict, *, name=None) -> Derivation:
         """Fix some symbols (a design parameter, a bound) to values; they leave the declarations."""
-        values = {sp.sympify(k): sp.sympify(v) for k, v in values.items()}
+        values = {sp.sympify(k): exact(v) for k, v in values.items()}
 
         def sub(expr):
             return sp.sympify(expr).subs(values)
@@ -242,7 +258,9 @@ class Derivation:
         for c in self.claims:
             extra = tuple(replace(h, relation=sub(h.relation)) for h in c.extra if sub(h.relation) != sp.true)
             lhs = None if c.lhs is None else sub(c.lhs)
-            claims.append(replace(c, bound=sub(c.bound), extra=extra, lhs=lhs))
+            kept = {h.name for h in hypotheses}
+            claims.append(replace(c, bound=sub(c.bound), extra=extra, lhs=lhs,
+                                  without=tuple(w for w in c.without if w in kept)))
         return replace(
             self,
             name=name or self.name,

@@ -11,7 +11,7 @@ parameter over the interval searched, which the two end verdicts make visible.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from fractions import Fraction
 
 import sympy as sp
@@ -20,7 +20,7 @@ from dzsym.derive.derivation import PROVED, REFUTED, Derivation
 from dzsym.errors import DerivationError
 from dzsym.prove.check import ProverSettings, prove_claim
 
-__all__ = ["WeakestCondition", "weakest_condition"]
+__all__ = ["WeakestCondition", "WeakestStudy", "weakest_condition"]
 
 
 @dataclass(frozen=True)
@@ -60,10 +60,11 @@ def weakest_condition(
     if parameter not in derivation.declared:
         raise DerivationError(f"{parameter} is not a symbol of derivation {derivation.name!r}")
     claim = derivation.claim(claim_id)
-    from dataclasses import replace
-
-    claim = replace(claim, without=tuple(claim.without) + tuple(without), expect=PROVED)
-    base = derivation.with_claims(claim)
+    for name in without:
+        derivation.hypothesis(name)  # names it or raises
+    kept = [h for h in derivation.hypotheses if h.name not in set(without)]
+    claim = replace(claim, without=tuple(w for w in claim.without if w not in set(without)), expect=PROVED)
+    base = derivation.with_hypotheses(*kept).with_claims(claim)
     settings = settings or ProverSettings(cross_check=False)
 
     def decide(value):
@@ -94,3 +95,22 @@ def weakest_condition(
             return WeakestCondition(derivation.name, claim_id, str(parameter), high, low, steps, counterexample,
                                     f"undecided at {parameter} = {middle}")
     return WeakestCondition(derivation.name, claim_id, str(parameter), high, low, steps, counterexample)
+
+
+@dataclass(frozen=True)
+class WeakestStudy:
+    """A weakest-condition question a derivation module asks, with the paper's own answer."""
+
+    label: str
+    derivation: Derivation
+    claim_id: str
+    parameter: sp.Symbol
+    low: float
+    high: float
+    paper_value: float
+    without: tuple = ()
+    tolerance: float = 1e-3
+
+    def run(self, settings: ProverSettings | None = None) -> WeakestCondition:
+        return weakest_condition(self.derivation, self.claim_id, self.parameter, low=self.low, high=self.high,
+                                 tolerance=self.tolerance, without=self.without, settings=settings)

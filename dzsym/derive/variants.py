@@ -1,0 +1,62 @@
+"""Variants of a derivation built by transformation, never by retyping a law.
+
+``with_exact_dead_zone`` replaces the bound ``|d| <= rho`` by the dead zone's own piecewise
+``d(v)`` evaluated at the law's command, for finding how conservative a gain condition is.
+``flip_rate`` and ``drop_hypothesis`` make the mutants the checker must refute.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import sympy as sp
+
+from dzsym.derive.derivation import REFUTED, Claim, Derivation, Hypothesis
+from dzsym.errors import DerivationError
+from dzsym.model.deadzone import dead_zone_disturbance
+
+__all__ = ["with_exact_dead_zone", "flip_rate", "drop_hypothesis", "expect_refuted", "DEAD_ZONE_BREAKS"]
+
+#: The unknown break points, as unknowns of a derivation with the exact dead zone.
+DEAD_ZONE_BREAKS = (sp.Symbol("b_r", positive=True), sp.Symbol("b_l", negative=True))
+
+
+def with_exact_dead_zone(derivation: Derivation, *, b_r_bounds, b_l_bounds, name=None) -> Derivation:
+    """``d`` becomes ``d(v)`` (paper 001 eq. 4) at the law's command, with ``b_r``, ``b_l`` in boxes."""
+    meta = derivation.metadata
+    for key in ("command", "slope", "disturbance"):
+        if key not in meta:
+            raise DerivationError(f"derivation {derivation.name!r} lacks metadata {key!r} for the exact dead zone")
+    b_r, b_l = DEAD_ZONE_BREAKS
+    d = meta["disturbance"]
+    exact = dead_zone_disturbance(meta["command"], b_r, b_l, meta["slope"])
+    widened = replace(derivation, unknowns=derivation.unknowns + DEAD_ZONE_BREAKS)
+    substituted = widened.substitute({d: exact}, name=name or f"{derivation.name}-exact-dead-zone")
+    kept = tuple(h for h in substituted.hypotheses if d not in h.relation.free_symbols
+                 and "disturbance" not in h.name)
+    boxes = (
+        Hypothesis("right break bounds", sp.And(b_r_bounds[0] <= b_r, b_r <= b_r_bounds[1]), "b_r in its bounds"),
+        Hypothesis("left break bounds", sp.And(b_l_bounds[0] <= b_l, b_l <= b_l_bounds[1]), "b_l in its bounds"),
+    )
+    claims = tuple(replace(c, without=tuple(w for w in c.without if w in {h.name for h in kept}))
+                   for c in substituted.claims)
+    return replace(substituted, hypotheses=kept + boxes, claims=claims)
+
+
+def flip_rate(derivation: Derivation, state, *, claim_id: str) -> Derivation:
+    """The mutant whose update law for ``state`` has the wrong sign; its claim must be refuted."""
+    mutant = derivation.with_rate(state, -derivation.dynamics[state], name=f"{derivation.name}-flip-{state}")
+    return expect_refuted(mutant, claim_id, f"{claim_id}-flip-{state}")
+
+
+def drop_hypothesis(derivation: Derivation, hypothesis: str, *, claim_id: str) -> Derivation:
+    """The mutant that no longer assumes ``hypothesis``; its claim must be refuted."""
+    derivation.hypothesis(hypothesis)  # names it or raises
+    mutant = derivation.with_hypotheses(*[h for h in derivation.hypotheses if h.name != hypothesis],
+                                        name=f"{derivation.name}-without-{hypothesis.replace(' ', '-')}")
+    return expect_refuted(mutant, claim_id, f"{claim_id}-without-{hypothesis.replace(' ', '-')}")
+
+
+def expect_refuted(derivation: Derivation, claim_id: str, new_id: str) -> Derivation:
+    claim: Claim = derivation.claim(claim_id)
+    return derivation.with_claims(replace(claim, id=new_id, expect=REFUTED))
