@@ -71,6 +71,8 @@ def _innermost_atom(expr):
     """A splittable atom whose arguments hold no other splittable atom (so pieces are smooth)."""
     splittable = (sat, sp.sign, sp.Heaviside, sp.Piecewise)
     candidates = [node for node in sp.preorder_traversal(expr) if isinstance(node, splittable)]
+    # Switching functions of the filtered error first: their pieces make projection switches collapse.
+    candidates.sort(key=lambda node: isinstance(node, sp.Piecewise))
     for node in candidates:
         inner = [a for a in sp.preorder_traversal(node) if a is not node and isinstance(a, splittable)]
         if isinstance(node, sp.Piecewise):
@@ -104,8 +106,26 @@ def split_regions(expr, *, feasible=None, max_regions=4096) -> list:
             new_conditions = conditions if condition == sp.true else conditions + (condition,)
             if feasible is not None and condition != sp.true and not feasible(new_conditions):
                 continue
-            pending.append((new_conditions, current.xreplace({atom: value})))
+            pending.append((new_conditions, _on_surface(current.xreplace({atom: value}), condition)))
     return regions
+
+
+def _on_surface(expr, condition):
+    """On a piece ``c = 0`` (``sign`` and ``Heaviside`` at zero) eliminate one variable of ``c``.
+
+    Exact on that piece, and it lets the residual collapse (``s_eps = 0`` on ``s = eps``) instead
+    of being split again under every projection switch.
+    """
+    if not isinstance(condition, sp.Eq):
+        return expr
+    surface = sp.expand(condition.lhs - condition.rhs)
+    for symbol in sorted(surface.free_symbols, key=str):
+        poly = sp.Poly(surface, symbol)
+        if poly.degree() == 1 and poly.coeff_monomial(symbol).is_number:
+            solution = sp.solve(surface, symbol)
+            if len(solution) == 1:
+                return expr.subs(symbol, solution[0])
+    return expr
 
 
 def conjuncts(relation) -> list:
