@@ -1,0 +1,263 @@
+"""``dzsym check`` (the main job) and ``dzsym report`` (rebuild the report from its results).
+
+Exit codes, as every dzsym command: 0 everything passes, 1 something failed (a claim refuted, an
+expected refutation proved, generated/ stale, a simulation blew up or a property is violated),
+2 something is undecided and nothing failed, 64 bad usage. Progress goes to stderr (a live
+``rich`` display on a terminal, one line per step otherwise); the summary, or ``--json``, to stdout.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+__all__ = ["DEFAULT_OUT", "register", "run_check", "run_report"]
+
+#: The report folder, relative to the current directory.
+DEFAULT_OUT = "dzsym-report"
+_SECTIONS = ("verify", "weakest", "generated", "experiments", "properties")
+
+CHECK_EPILOG = f"""what it does, in order (sections, for --skip):
+  verify       prove or refute every bundled claim (as `dzsym verify`)
+  weakest      the weakest-condition studies (as `dzsym verify --weakest`)
+  generated    regenerate the C code into a temporary folder and diff with generated/
+  experiments  each paper's experiments on a short horizon (3 s and 2 s)
+  properties   the claimed closed-loop properties on a few random draws per law
+
+It writes DIR/report.html (self-contained: MathML formulas, embedded plots, works
+offline), DIR/report.md with DIR/figures/*.png, and DIR/results.json.
+
+examples:
+  dzsym check                          everything, report in ./{DEFAULT_OUT}/
+  dzsym check --out build/report       the report elsewhere
+  dzsym check --json > summary.json    a machine-readable summary on stdout
+  dzsym check --skip weakest --draws 5 fewer studies, more random draws
+
+exit codes: 0 everything passes, 1 something failed, 2 something is undecided
+(unknown) and nothing failed, 64 bad usage."""
+
+REPORT_EPILOG = f"""examples:
+  dzsym report                          rebuild ./{DEFAULT_OUT}/ from its results.json
+                                        (runs the checks first when there is none)
+  dzsym report --from old/results.json --out old-report
+  dzsym report --rerun                  run every check again, then write the report
+
+exit codes: those of the results the report shows (0 pass, 1 failed, 2 unknown),
+64 bad usage (a results file that cannot be read)."""
+
+
+def register(commands) -> None:
+    check = commands.add_parser(
+        "check",
+        help="the main job: verify every claim, check generated/, simulate, and write a report",
+        description="Verify every bundled claim, check that generated/ is fresh, run the papers' experiments\n"
+        "on a short horizon and the property checks on a few random draws, print a summary and write\n"
+        "a self-contained HTML and Markdown report.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=CHECK_EPILOG,
+    )
+    _common(check)
+    check.add_argument("--skip", action="append", default=[], choices=_SECTIONS, metavar="SECTION",
+                       help="do not run this section (repeatable): " + ", ".join(_SECTIONS))
+    check.add_argument("--draws", type=int, default=2, metavar="N",
+                       help="random draws per law for the property checks (default: %(default)s)")
+    check.add_argument("--seed", type=int, default=0, help="hypothesis seed of the draws (default: %(default)s)")
+    check.add_argument("--timeout", type=float, default=20.0, metavar="SECONDS",
+                       help="seconds per z3 query (default: %(default)s)")
+    check.add_argument("--generated", metavar="DIR", default=None,
+                       help="the generated folder to check (default: the checkout's generated/)")
+    check.set_defaults(handler=run_check)
+
+    report = commands.add_parser(
+        "report",
+        help="rebuild the report (HTML, Markdown) from a results.json of `dzsym check`",
+        description="Write the HTML and Markdown report from the results of `dzsym check` (DIR/results.json)\n"
+        "without rerunning anything, or with --rerun after running every check again.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=REPORT_EPILOG,
+    )
+    _common(report)
+    report.add_argument("--from", dest="source", metavar="RESULTS",
+                        help="the results file to render (default: DIR/results.json)")
+    report.add_argument("--rerun", action="store_true", help="run every check again (as `dzsym check`) first")
+    report.set_defaults(handler=run_report, skip=[], draws=2, seed=0, timeout=20.0, generated=None)
+
+
+def _common(parser) -> None:
+    parser.add_argument("--out", default=DEFAULT_OUT, metavar="DIR",
+                        help="the report folder (default: ./%(default)s)")
+    parser.add_argument("--json", action="store_true",
+                        help="print a machine-readable summary (statuses, verdicts, paths) as JSON on stdout")
+
+
+class _PlainProgress:
+    """One line per step on stderr (logs, CI, pipes)."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    def __call__(self, section, done, total, message):
+        print(f"[{section} {done}/{total}] {message}", file=sys.stderr, flush=True)
+
+
+class _RichProgress:
+    """A live ``rich`` display on stderr: one bar per section."""
+
+    def __init__(self):
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            SpinnerColumn,
+            TextColumn,
+            TimeElapsedColumn,
+        )
+
+        self.progress = Progress(SpinnerColumn(), TextColumn("[bold]{task.description:<12}"), BarColumn(),
+                                 MofNCompleteColumn(), TimeElapsedColumn(), TextColumn("{task.fields[message]}"),
+                                 console=Console(stderr=True))
+        self.tasks = {}
+
+    def __enter__(self):
+        self.progress.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.progress.stop()
+        return False
+
+    def __call__(self, section, done, total, message):
+        if section not in self.tasks:
+            self.tasks[section] = self.progress.add_task(section, total=total, message=message)
+        self.progress.update(self.tasks[section], total=total, completed=done, message=message)
+
+
+def _progress():
+    if sys.stderr.isatty():
+        try:
+            return _RichProgress()
+        except ImportError:
+            pass
+    return _PlainProgress()
+
+
+def _summary_rows(results):
+    from dzsym.report.results import section_summary
+
+    return [(name, section["status"], section_summary(name, section), f"{section.get('seconds', 0):.1f} s")
+            for name, section in results["sections"].items()]
+
+
+def _problems(results) -> list:
+    """One line per row that is not ``pass`` (what fell short, and where)."""
+    sections = results["sections"]
+    lines = []
+    for claim in sections["verify"].get("claims", []):
+        if claim["status"] != "pass":
+            lines.append(f"claim {claim['id']}: {claim['verdict']} (expected {claim['expected']})")
+    for study in sections["weakest"].get("studies", []):
+        if study["status"] != "pass":
+            lines.append(f"weakest {study['study']}: {study['note']}")
+    lines += [f"generated: {entry}" for entry in sections["generated"].get("stale", [])]
+    if sections["generated"]["status"] == "unknown":
+        lines.append(f"generated: {sections['generated'].get('note', '')}")
+    for run in sections["experiments"].get("runs", []):
+        if run["status"] != "pass":
+            lines.append(f"experiment {run['name']}: {run.get('error', '')}")
+    for law in sections["properties"].get("laws", []):
+        for index, draw in enumerate(law["draws"], 1):
+            if draw["status"] != "pass":
+                bad = [str(k) for k, r in draw["results"].items() if not r["holds"]] or [draw.get("error", "")]
+                lines.append(f"properties {law['name']} draw {index}: {', '.join(bad)}")
+    return lines
+
+
+def _print_summary(results, paths) -> None:
+    rows = _summary_rows(results)
+    try:
+        from rich.console import Console
+        from rich.table import Table
+    except ImportError:
+        for row in rows:
+            print(f"  {row[0]:<12} {row[1]:<8} {row[2]:<28} {row[3]:>8}")
+    else:
+        colours = {"pass": "green", "FAIL": "bold red", "unknown": "yellow", "skipped": "dim"}
+        table = Table(title=f"dzsym check: {results['status']} in {results['seconds']:.1f} s")
+        for column, justify in (("section", "left"), ("status", "left"), ("result", "left"), ("time", "right")):
+            table.add_column(column, justify=justify)
+        for name, status, value, seconds in rows:
+            table.add_row(name, f"[{colours[status]}]{status}[/]", value, seconds)
+        Console().print(table)
+    for line in _problems(results):
+        print(f"  falls short: {line}")
+    if paths:
+        print(f"report: {paths['html']} (and {paths['markdown'].name}, {paths['json'].name})")
+
+
+def _machine_summary(results, paths) -> dict:
+    """``results`` without figures and formulas (the parts a machine reads), plus the report's paths."""
+
+    def strip(value):
+        if isinstance(value, dict):
+            return {k: strip(v) for k, v in value.items() if k not in ("figures", "formulas")}
+        if isinstance(value, list):
+            return [strip(v) for v in value]
+        return value
+
+    summary = strip(results)
+    summary["report"] = {k: (str(v) if not isinstance(v, list) else [str(p) for p in v])
+                         for k, v in (paths or {}).items() if k != "figures"}
+    return summary
+
+
+def _run_all(args) -> dict:
+    from dzsym.errors import ModelError
+    from dzsym.prove.check import ProverSettings
+    from dzsym.report.results import run_checks
+
+    if args.draws < 1:
+        raise ModelError(f"--draws {args.draws} must be >= 1")
+    if args.timeout <= 0:
+        raise ModelError(f"--timeout {args.timeout} must be > 0 seconds")
+    with _progress() as progress:
+        return run_checks(skip=tuple(args.skip), draws=args.draws, seed=args.seed,
+                          settings=ProverSettings(query_timeout=args.timeout), generated=args.generated,
+                          progress=progress)
+
+
+def _finish(args, results) -> int:
+    import json
+
+    from dzsym.report.build import write_report
+
+    paths = write_report(results, args.out)
+    if args.json:
+        print(json.dumps(_machine_summary(results, paths), indent=2))
+    else:
+        _print_summary(results, paths)
+    return results["exit_code"]
+
+
+def run_check(args) -> int:
+    """Handler of ``dzsym check``: run every section, print the summary, write the report."""
+    return _finish(args, _run_all(args))
+
+
+def run_report(args) -> int:
+    """Handler of ``dzsym report``: render ``--from`` (default ``DIR/results.json``), or rerun first."""
+    from pathlib import Path
+
+    from dzsym.report.build import read_results
+
+    source = Path(args.source) if args.source else Path(args.out) / "results.json"
+    if args.rerun or (args.source is None and not source.exists()):
+        if not args.rerun:
+            print(f"dzsym report: no {source}; running the checks first", file=sys.stderr)
+        results = _run_all(args)
+    else:
+        results = read_results(source)
+    return _finish(args, results)

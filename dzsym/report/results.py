@@ -1,0 +1,437 @@
+"""The main job, ``dzsym check``, as data: every section's outcome in one JSON-able dictionary.
+
+:func:`run_checks` verifies the bundled claims, runs the weakest-condition studies, checks that
+``generated/`` is fresh, runs each paper's experiments on a short horizon and the property checks on a
+few random draws, and returns a *results* dictionary; the HTML and Markdown reports
+(:mod:`dzsym.report.html`, :mod:`dzsym.report.markdown`) render only that dictionary, so a report can
+be rebuilt from ``results.json`` without rerunning anything.
+
+Notes
+-----
+Every section and every row has a ``status``: ``pass``, ``FAIL``, ``unknown`` or ``skipped``
+(the vocabulary of :attr:`dzsym.prove.verdict.Verdict.status`). The overall status is ``FAIL`` when
+any part fails, else ``unknown`` when any part is undecided, else ``pass``; :func:`exit_code` maps it
+to the CLI's 1, 2 and 0. Formulas are stored both as LaTeX (for Markdown) and as presentation
+MathML (for HTML); figures as base64-encoded PNG.
+
+The short horizons (:data:`EXPERIMENT_HORIZONS`, :data:`PROPERTY_HORIZONS`) keep the whole run
+under a minute or two: their numbers are not the papers' (see docs/EXPERIMENTS.md for those), and
+``omega_eps`` (reached only asymptotically) is not checked on them.
+"""
+
+from __future__ import annotations
+
+import base64
+import datetime
+import io
+import math
+import platform
+import time
+from pathlib import Path
+
+__all__ = [
+    "EXPERIMENT_HORIZONS",
+    "PROPERTY_HORIZONS",
+    "SECTIONS",
+    "STATUSES",
+    "check_experiments",
+    "check_generated",
+    "check_properties",
+    "check_verify",
+    "check_weakest",
+    "combine_status",
+    "default_generated_root",
+    "exit_code",
+    "figure_png",
+    "results_from_verdicts",
+    "run_checks",
+    "section_summary",
+    "verdict_entry",
+]
+
+#: The sections of a check, in the order they run and are reported.
+SECTIONS = ("verify", "weakest", "generated", "experiments", "properties")
+#: Row and section statuses, worst first (``skipped`` never makes a run fall short).
+STATUSES = ("FAIL", "unknown", "pass", "skipped")
+
+#: Simulated seconds of each experiment in ``dzsym check`` (the papers' are 50 s and 12 s).
+EXPERIMENT_HORIZONS = {"paper001": 3.0, "paper000": 2.0}
+#: Simulated seconds of each property draw (the default test run's horizons).
+PROPERTY_HORIZONS = {"wang2004": 1.5, "sato2005": 1.5, "jasim_t1": 3.0, "jasim_t2": 3.0}
+
+_EXIT = {"pass": 0, "skipped": 0, "FAIL": 1, "unknown": 2}
+
+
+def combine_status(statuses) -> str:
+    """The worst of ``statuses`` (``FAIL`` > ``unknown`` > ``pass``); ``skipped`` when all are skipped.
+
+    Examples
+    --------
+    >>> combine_status(["pass", "unknown", "skipped"])
+    'unknown'
+    >>> combine_status([])
+    'skipped'
+    """
+    statuses = list(statuses)
+    for status in STATUSES:
+        if status in statuses:
+            if status == "skipped" and any(s != "skipped" for s in statuses):
+                continue
+            return status
+    return "skipped"
+
+
+def exit_code(results: dict) -> int:
+    """The CLI exit code of a results dictionary: 0 pass, 1 something failed, 2 something undecided."""
+    return _EXIT[results["status"]]
+
+
+def figure_png(fig, *, dpi: int = 80) -> str:
+    """A matplotlib figure as base64-encoded PNG text (the figure is closed afterwards)."""
+    import matplotlib.pyplot as plt
+
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
+    plt.close(fig)
+    return base64.b64encode(buffer.getvalue()).decode("ascii")
+
+
+def default_generated_root() -> Path:
+    """``generated/`` beside the bundled ``derivations`` package (the repository's own)."""
+    import derivations
+
+    return Path(derivations.__file__).resolve().parent.parent / "generated"
+
+
+def _formula(name: str, expr) -> dict:
+    from dzsym.report.formulas import formula_latex, formula_mathml
+
+    return {"name": name, "latex": formula_latex(expr), "mathml": formula_mathml(expr), "text": str(expr)}
+
+
+def verdict_entry(verdict) -> dict:
+    """One claim's row: :func:`dzsym.report.record.verdict_dict` plus its formulas and regions.
+
+    Parameters
+    ----------
+    verdict : dzsym.prove.verdict.Verdict
+
+    Returns
+    -------
+    dict
+        With ``formulas``: ``V'`` (the left side), ``W`` (the bound) and ``V' - W`` (the residual,
+        grouped by its nonsmooth atoms), each as ``latex``, ``mathml`` and ``text``; and
+        ``region_list``: the nonsmooth case split with each region's verdict.
+    """
+    from dzsym.report.record import grouped_residual, verdict_dict
+
+    entry = verdict_dict(verdict)
+    entry["formulas"] = [_formula("V'", verdict.lhs), _formula("W", verdict.bound),
+                         _formula("V' - W", grouped_residual(verdict))]
+    entry["region_list"] = [{"conditions": r.conditions, "verdict": r.verdict, "method": r.method,
+                             "seconds": round(r.seconds, 4)} for r in verdict.regions]
+    return entry
+
+
+def _section(status, started, **fields) -> dict:
+    return {"status": status, "seconds": round(time.perf_counter() - started, 3), **fields}
+
+
+def _skipped(reason="skipped on request") -> dict:
+    return {"status": "skipped", "seconds": 0.0, "note": reason}
+
+
+def _tick(progress, section, done, total, message):
+    if progress is not None:
+        progress(section, done, total, message)
+
+
+def check_verify(*, settings=None, progress=None) -> dict:
+    """Decide every bundled claim (``dzsym verify``); ``claims`` holds one :func:`verdict_entry` each."""
+    from dzsym.prove.suite import select, verify
+
+    started = time.perf_counter()
+    pairs = select(None)
+    entries = []
+
+    def done(verdict):
+        entries.append(verdict_entry(verdict))
+        _tick(progress, "verify", len(entries), len(pairs),
+              f"{verdict.claim_id}: {verdict.verdict} ({verdict.status}, {verdict.seconds:.1f} s)")
+
+    _tick(progress, "verify", 0, len(pairs), "deciding the bundled claims")
+    verify(pairs, settings=settings, progress=done)
+    return _section(combine_status(e["status"] for e in entries), started, claims=entries)
+
+
+def check_weakest(*, settings=None, progress=None) -> dict:
+    """The weakest-condition studies the bundled modules declare (``dzsym verify --weakest``)."""
+    from dzsym.prove.command import weakest_studies
+
+    started = time.perf_counter()
+    studies = weakest_studies()
+    rows = []
+    _tick(progress, "weakest", 0, len(studies), "bisecting the design conditions")
+    for study in studies:
+        result = study.run(settings)
+        weakest = result.proved_at
+        ratio = study.paper_value / weakest if weakest is not None and weakest > 0 else None
+        status = "pass" if weakest is not None and not result.note.startswith(("undecided", "not proved")) \
+            else "unknown"
+        rows.append({"study": study.label, "claim": study.claim_id, "parameter": result.parameter,
+                     "weakest": weakest, "refuted_below": result.refuted_at, "paper_condition": study.paper_value,
+                     "paper_over_weakest": ratio, "steps": result.steps, "counterexample_below": result.counterexample,
+                     "note": result.note, "status": status})
+        shown = "n/a" if weakest is None else f"{weakest:.4g}"
+        _tick(progress, "weakest", len(rows), len(studies), f"{study.label}: {result.parameter} >= {shown}")
+    return _section(combine_status(r["status"] for r in rows), started, studies=rows)
+
+
+def check_generated(root=None, *, progress=None) -> dict:
+    """Regenerate the bundled code into a temporary folder and compare with ``root`` (``generated/``)."""
+    from derivations import BUNDLED
+    from dzsym.codegen.emit import check
+
+    started = time.perf_counter()
+    root = Path(root) if root is not None else default_generated_root()
+    _tick(progress, "generated", 0, 1, f"regenerating and comparing with {root}")
+    if not root.is_dir():
+        _tick(progress, "generated", 1, 1, f"{root} not found")
+        return _section("unknown", started, root=str(root), derivations=list(BUNDLED), stale=[],
+                        note=f"{root} does not exist: run from a checkout, or pass --generated DIR")
+    stale = check(root, BUNDLED)
+    _tick(progress, "generated", 1, 1, "fresh" if not stale else f"{len(stale)} stale files")
+    note = "" if not stale else "run `dzsym generate` to refresh it"
+    return _section("FAIL" if stale else "pass", started, root=str(root), derivations=list(BUNDLED),
+                    stale=stale, note=note)
+
+
+def check_experiments(*, horizons=None, progress=None) -> dict:
+    """Each paper's experiments on a short horizon: measured beside reported, and the figures.
+
+    An experiment fails when it raises (a blow-up) or measures a non-finite number; the reported
+    values are envelopes read from the papers, shown beside the measured ones, not compared.
+    """
+    import importlib
+
+    from dzsym.errors import SimulationError
+
+    horizons = {**EXPERIMENT_HORIZONS, **(horizons or {})}
+    started = time.perf_counter()
+    runs = []
+    _tick(progress, "experiments", 0, len(horizons), "simulating the papers' experiments")
+    for name, t_final in horizons.items():
+        module = importlib.import_module(f"dzsym.experiments.{name}")
+        begun = time.perf_counter()
+        try:
+            result = module.run(t_final=t_final, dt=1e-4, compiled=False)
+        except SimulationError as error:
+            runs.append({"name": name, "status": "FAIL", "t_final": t_final, "error": str(error),
+                         "measured": {}, "reported": {}, "settings": {}, "figures": {}})
+        else:
+            finite = all(isinstance(v, (int, float)) and math.isfinite(v) for v in result.measured.values())
+            runs.append({
+                "name": name, "status": "pass" if finite else "FAIL", "t_final": t_final,
+                "seconds": round(time.perf_counter() - begun, 3),
+                "measured": {k: float(v) for k, v in result.measured.items()},
+                "reported": dict(result.reported), "settings": {k: str(v) for k, v in result.settings.items()},
+                "figures": {key: figure_png(fig) for key, fig in result.figures.items()},
+                "error": "" if finite else "non-finite measurements",
+            })
+        _tick(progress, "experiments", len(runs), len(horizons), f"{name} ({t_final:g} s): {runs[-1]['status']}")
+    return _section(combine_status(r["status"] for r in runs), started, runs=runs)
+
+
+def _draws(loop, example_name, count, seed):
+    """``count`` draws of the property tests' strategy (:func:`dzsym.testing.strategies.loop_draws`)."""
+    from hypothesis import HealthCheck, Phase, given
+    from hypothesis import seed as fix_seed
+    from hypothesis import settings as hsettings
+
+    from dzsym.model.examples import bundled_examples
+    from dzsym.testing.strategies import STATE_BOXES, loop_draws
+
+    strategy = loop_draws(loop, bounds=bundled_examples()[example_name].bounds, state_box=STATE_BOXES[example_name])
+    drawn = []
+
+    @fix_seed(seed)
+    @hsettings(max_examples=count, database=None, phases=[Phase.generate], deadline=None,
+               suppress_health_check=list(HealthCheck))
+    @given(draw=strategy)
+    def collect(draw):
+        drawn.append(draw)
+
+    collect()
+    return drawn[:count]
+
+
+def _property_figure(traces):
+    from dzsym.experiments.common import figure
+
+    fig, axes = figure(1, len(traces), figsize=(3.0 * len(traces), 2.6))
+    for ax, (name, runs) in zip(list(axes), traces.items()):
+        for index, (t, v) in enumerate(runs):
+            ax.plot(t, v, lw=0.8, label=f"draw {index + 1}")
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel("t [s]", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.set_yscale("log")
+    axes[0].set_ylabel("V(t)", fontsize=8)
+    axes[0].legend(fontsize=7)
+    fig.suptitle("Lyapunov function along each random draw", fontsize=10)
+    return fig
+
+
+def check_properties(*, draws: int = 2, seed: int = 0, horizons=None, progress=None) -> dict:
+    """The claimed properties (:func:`dzsym.testing.properties.check_claims`) on a few random draws per law.
+
+    Parameters
+    ----------
+    draws : int
+        Random dead zones, initial states and estimates per law (the property tests' strategy).
+    seed : int
+        Hypothesis seed of the draws (reproducible).
+    horizons : dict, optional
+        Overrides of :data:`PROPERTY_HORIZONS` (simulated seconds per law).
+    """
+    import importlib
+
+    import numpy as np
+
+    from dzsym.errors import ModelError, SimulationError
+    from dzsym.simulate.command import LOOPS
+    from dzsym.simulate.integrate import simulate
+    from dzsym.testing.properties import LAW_PROPERTIES, check_claims
+
+    if draws < 1:
+        raise ModelError(f"draws={draws!r} must be >= 1")
+    horizons = {**PROPERTY_HORIZONS, **(horizons or {})}
+    started = time.perf_counter()
+    laws, traces = [], {}
+    total = draws * len(horizons)
+    _tick(progress, "properties", 0, total, "simulating random draws")
+    for name, t_final in horizons.items():
+        module, options, example_name, dt, _ = LOOPS[name]
+        loop = importlib.import_module(module).closed_loop(**options)
+        wanted = [p for p in LAW_PROPERTIES[name] if p != "omega_eps"]
+        rows, traces[name] = [], []
+        for draw in _draws(loop, example_name, draws, seed):
+            row = {"parameters": draw.parameters, "initial_state": draw.initial_state, "results": {}, "error": ""}
+            try:
+                run = simulate(loop, t_final=t_final, dt=dt, parameters=draw.parameters,
+                               initial_state=draw.initial_state, compiled=False)
+            except SimulationError as error:
+                row.update(status="FAIL", error=str(error))
+            else:
+                results = check_claims(run, properties=wanted)
+                row["results"] = {k: {"holds": r.holds, "measured": r.measured, "allowed": r.allowed,
+                                      "signal": r.signal, "detail": r.detail} for k, r in results.items()}
+                row["status"] = "pass" if all(r.holds for r in results.values()) else "FAIL"
+                if "V" in run:
+                    traces[name].append((run.t, np.maximum(run["V"], 1e-12)))
+            rows.append(row)
+            done = sum(len(law["draws"]) for law in laws) + len(rows)
+            _tick(progress, "properties", done, total, f"{name} draw {len(rows)}: {row['status']}")
+        laws.append({"name": name, "t_final": t_final, "dt": dt, "properties": wanted, "draws": rows,
+                     "status": combine_status(r["status"] for r in rows),
+                     "note": "omega_eps is reached only asymptotically: not checked on this horizon"
+                     if "omega_eps" in LAW_PROPERTIES[name] else ""})
+    figures = {"properties_V": figure_png(_property_figure({k: v for k, v in traces.items() if v}))} \
+        if any(traces.values()) else {}
+    return _section(combine_status(law["status"] for law in laws), started, draws=draws, seed=seed,
+                    laws=laws, figures=figures)
+
+
+def section_summary(name: str, section: dict) -> str:
+    """A few words on a section's outcome (``"8 / 8 claims pass"``, ``"fresh"`` ...)."""
+    if section["status"] == "skipped":
+        return "skipped"
+    if name == "verify":
+        claims = section["claims"]
+        return f"{sum(c['status'] == 'pass' for c in claims)} / {len(claims)} claims pass"
+    if name == "weakest":
+        return f"{len(section['studies'])} studies"
+    if name == "generated":
+        return "fresh" if not section["stale"] else f"{len(section['stale'])} stale files"
+    if name == "experiments":
+        return f"{sum(r['status'] == 'pass' for r in section['runs'])} / {len(section['runs'])} ran"
+    draws = [d for law in section["laws"] for d in law["draws"]]
+    return f"{sum(d['status'] == 'pass' for d in draws)} / {len(draws)} draws hold"
+
+
+def _environment() -> dict:
+    from importlib import metadata
+
+    versions = {}
+    for package in ("dzsym", "sympy", "z3-solver", "casadi", "numpy", "hypothesis"):
+        try:
+            versions[package] = metadata.version(package)
+        except metadata.PackageNotFoundError:
+            versions[package] = "not installed"
+    return {"python": platform.python_version(), "platform": platform.platform(), **versions}
+
+
+def _assemble(sections: dict, seconds: float) -> dict:
+    status = combine_status(section["status"] for section in sections.values())
+    results = {
+        "schema": 1,
+        "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "environment": _environment(),
+        "seconds": round(seconds, 3),
+        "status": status,
+        "sections": sections,
+    }
+    results["exit_code"] = exit_code(results)
+    return results
+
+
+def run_checks(*, skip=(), draws: int = 2, seed: int = 0, settings=None, generated=None, progress=None) -> dict:
+    """Run every section of ``dzsym check`` and return the results dictionary.
+
+    Parameters
+    ----------
+    skip : iterable of str
+        Sections (of :data:`SECTIONS`) not to run; they are reported as ``skipped``.
+    draws, seed : int
+        Random draws per law for the property checks, and their seed.
+    settings : dzsym.prove.check.ProverSettings, optional
+        Prover settings for ``verify`` and ``weakest``.
+    generated : path, optional
+        The generated folder to check (default: :func:`default_generated_root`).
+    progress : callable, optional
+        ``progress(section, done, total, message)``, called as the work advances.
+
+    Returns
+    -------
+    dict
+        ``{"schema", "created", "environment", "seconds", "status", "exit_code", "sections"}``; see
+        the module notes.
+    """
+    from dzsym.errors import ModelError
+
+    unknown = sorted(set(skip) - set(SECTIONS))
+    if unknown:
+        raise ModelError(f"cannot skip {unknown}: the sections are {', '.join(SECTIONS)}")
+    started = time.perf_counter()
+    runners = {
+        "verify": lambda: check_verify(settings=settings, progress=progress),
+        "weakest": lambda: check_weakest(settings=settings, progress=progress),
+        "generated": lambda: check_generated(generated, progress=progress),
+        "experiments": lambda: check_experiments(progress=progress),
+        "properties": lambda: check_properties(draws=draws, seed=seed, progress=progress),
+    }
+    sections = {name: (_skipped() if name in skip else runners[name]()) for name in SECTIONS}
+    return _assemble(sections, time.perf_counter() - started)
+
+
+def results_from_verdicts(verdicts, *, sections=None) -> dict:
+    """A results dictionary from verdicts already decided (other sections ``skipped`` unless given).
+
+    The fast path to a report: ``results_from_verdicts(verify_bundled("sato2005"))``.
+    """
+    entries = [verdict_entry(v) for v in verdicts]
+    built = {"verify": {"status": combine_status(e["status"] for e in entries),
+                        "seconds": round(sum(v.seconds for v in verdicts), 3), "claims": entries}}
+    built.update(sections or {})
+    full = {name: built.get(name, _skipped("not part of this report")) for name in SECTIONS}
+    return _assemble(full, sum(s["seconds"] for s in full.values()))
