@@ -1,0 +1,125 @@
+"""``dzsym bench``: generated code and batch sweeps against the usual Python way and hand-written C."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+__all__ = ["format_report", "register"]
+
+
+def register(commands) -> None:
+    parser = commands.add_parser(
+        "bench",
+        help="time the generated closed loops against lambdify + solve_ivp and hand-written C",
+        description="Time, in one run and interleaved, law S on paper 001's plant and theorem 2 on the LuGre "
+        "link: sympy.lambdify + scipy solve_ivp, dzsym's generated C (fold/mapaccum via casadi.external, "
+        "final state only / decimated / full trajectory), dzsym.simulate, a hand-written C RK4, and a batch "
+        "of dead-zone draws through Function.map with threads against serial; then the peak memory of a "
+        "streamed 10,000-draw sweep and the prover's time per bundled claim. Prints medians, ratios and "
+        "whether the variants' final states agree (a comparison that does not agree is marked void).",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="examples:\n  dzsym bench --quick\n  dzsym bench --json > bench.json\n"
+        "  dzsym bench --quick --no-prove",
+    )
+    parser.add_argument("--quick", action="store_true",
+                        help="10 s horizons and fewer repetitions (under three minutes on 2 cores)")
+    parser.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
+    parser.add_argument("--no-prove", action="store_true", help="skip timing the prover's bundled claims")
+    parser.add_argument("--problem", action="append", choices=("sato2005", "jasim_t2"),
+                        help="benchmark only this closed loop (repeatable)")
+    parser.set_defaults(handler=run)
+
+
+def run(args) -> int:
+    from dataclasses import replace
+
+    from dzsym.benchmarks.runner import FULL, QUICK, run_benchmarks
+
+    config = QUICK if args.quick else FULL
+    if args.no_prove:
+        config = replace(config, prove=False)
+    if args.problem:
+        config = replace(config, problems=tuple(dict.fromkeys(args.problem)))
+    words = ["dzsym bench"] + [flag for flag, on in (("--quick", args.quick), ("--json", args.json),
+                                                    ("--no-prove", args.no_prove)) if on]
+    words += [f"--problem {name}" for name in args.problem or ()]
+
+    def progress(message):
+        print(message, file=sys.stderr, flush=True)
+
+    results = run_benchmarks(config, progress=progress, command=" ".join(words))
+    if args.json:
+        print(json.dumps(results, indent=2))
+    else:
+        print(format_report(results))
+    return 0
+
+
+def _number(value, digits=3, suffix="", *, void=True):
+    if value is None:
+        return "void" if void else "-"
+    if value == 0:
+        return f"0{suffix}"
+    return f"{value:.{digits}g}{suffix}"
+
+
+def format_report(results: dict) -> str:
+    """The human-readable tables of :func:`~dzsym.benchmarks.runner.run_benchmarks`' results."""
+    machine = results["machine"]
+    header = (f"{results['command']}  ({results['date']}; {machine['cpu_count']} cores, CasADi {machine['casadi']}, "
+              f"{machine['compiler']}, flags {' '.join(machine['compiler_flags'])})")
+    lines = [header, ""]
+    for problem in results["problems"]:
+        lines.append(f"{problem['name']}: {problem['title']}, {problem['t_final']:g} s, RK4 dt = {problem['dt']:g} "
+                     f"({problem['n_steps']} steps, {problem['n_states']} states); medians")
+        lines.append(f"  {'variant':<28}{'ns/step':>10}{'s/run':>11}{'x C':>8}{'x ivp':>9}{'err vs ref':>12}  agrees")
+        for label, entry in problem["variants"].items():
+            agreement = entry["agreement"]
+            agrees = ("yes" if agreement["agrees"] else "NO (void)") + f" {agreement['difference']:.1e} " \
+                f"<= {agreement['tolerance']:.0e} vs {agreement['against']}"
+            lines.append(f"  {label:<28}{_number(entry.get('ns_per_step'), 4, void=entry['void']):>10}"
+                         f"{_number(entry['seconds_per_run'], 3):>11}{_number(entry['ratio_to_c'], 3):>8}"
+                         f"{_number(entry.get('speedup_vs_solve_ivp'), 3, void=entry['void']):>9}"
+                         f"{entry['error_vs_reference']:>12.1e}  {agrees}")
+        ivp = problem["variants"]["lambdify_solve_ivp"]
+        lines.append(f"  lambdify_solve_ivp: {ivp['rhs_calls']} RHS calls, {ivp['us_per_rhs_call']:.1f} us per call")
+        matched = problem["variants"].get("dzsym_compiled_matched")
+        if matched:
+            lines.append(f"  dzsym_compiled_matched runs at dt = {matched['dt']:g}")
+        cost = problem["output_cost"]
+        keys = [k for k in cost if k.startswith("decimation_")]
+        lines.append(f"  output cost (generated, / final state only): {keys[0]} {cost[keys[0]]:.3f}, "
+                     f"full {cost['full']:.3f}; hand-written C: {cost['c_reference'][keys[0]]:.3f}, "
+                     f"{cost['c_reference']['full']:.3f}")
+        batch = problem["batch"]
+        s = batch["seconds"]
+        load = batch["other_processes_cores"]
+        lines.append(f"  batch, {batch['draws']} draws x {batch['n_steps']} steps: threads({batch['threads']}) "
+                     f"{s['batch_threads']:.3f} s, serial {s['batch_serial']:.3f} s, hand-written C loop "
+                     f"{s['c_reference_loop']:.3f} s; thread speedup {_number(batch['thread_speedup'])}, "
+                     f"serial / C {_number(batch['serial_ratio_to_c'])}; "
+                     f"other processes {_number(load, 2)} cores; agrees: {not batch['void']}")
+        lines.append("")
+    sweep = results.get("sweep") or {}
+    if "error" in sweep:
+        lines.append(f"sweep: failed: {sweep['error']}")
+    elif sweep:
+        lines.append(f"sweep: {sweep['draws']} draws x {sweep['n_steps']} steps (law S, chunks of {sweep['chunk']}, "
+                     f"{sweep['threads']} threads), {sweep['seconds']:.2f} s, peak RSS {sweep['peak_rss_mib']:.0f} MiB, "
+                     f"tracemalloc peak {sweep['tracemalloc_peak_mib']:.1f} MiB")
+    if results.get("provers"):
+        total = sum(v["seconds"] for v in results["provers"])
+        lines.append(f"provers: {len(results['provers'])} bundled claims, {total:.1f} s")
+        for v in results["provers"]:
+            lines.append(f"  {v['derivation'] + ' ' + v['claim_id']:<34}{v['seconds']:>8.2f} s  {v['verdict']:<9}"
+                         f"{v['method']}")
+    lines.append("")
+    lines.append("targets:")
+    for row in results["targets"]:
+        met = {True: "met", False: "MISSED", None: "void"}[row["met"]]
+        note = f"  ({row['note']})" if row.get("note") else ""
+        lines.append(f"  [{met:>6}] {row['problem']}: {row['target']}: {_number(row['measured'])}{note}")
+    lines.append(f"\ntotal {results['seconds']:.0f} s")
+    return "\n".join(lines)

@@ -1,0 +1,87 @@
+"""Smoke test of ``dzsym bench``'s machinery on a tiny horizon: JSON structure and agreement, never timings."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.compiled
+
+VARIANTS = ("c_reference", "c_reference_final_only", "c_reference_full", "dzsym_compiled",
+            "dzsym_compiled_final_only", "dzsym_compiled_full", "dzsym_simulate", "lambdify_solve_ivp")
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory):
+    from dzsym.benchmarks.runner import QUICK, run_benchmarks
+    from dzsym.codegen.build import find_c_compiler
+
+    if find_c_compiler() is None:
+        pytest.skip("no C compiler")
+    config = replace(QUICK, t_final=0.05, reps=2, slow_reps=1, batch_draws=3, batch_t_final=0.01,
+                     sweep_draws=20, sweep_t_final=0.01, sweep_chunk=8, prove=False,
+                     directory=str(tmp_path_factory.mktemp("bench")))
+    return run_benchmarks(config, progress=lambda message: None, command="test")
+
+
+def test_json_structure(results):
+    again = json.loads(json.dumps(results))  # JSON-ready: no NumPy scalars, no NaN surprises
+    assert [p["name"] for p in again["problems"]] == ["sato2005", "jasim_t2"]
+    for problem in again["problems"]:
+        variants = problem["variants"]
+        assert set(VARIANTS) <= set(variants)
+        for label, entry in variants.items():
+            assert {"seconds_per_run", "ratio_to_c", "agreement", "void", "final_state",
+                    "error_vs_reference"} <= set(entry), label
+            assert entry["seconds_per_run"] > 0
+            assert len(entry["final_state"]) == problem["n_states"]
+        assert variants["dzsym_compiled"]["ns_per_step"] > 0
+        assert variants["lambdify_solve_ivp"]["rhs_calls"] > 0
+        assert set(problem["output_cost"]) >= {"final_state_only", "decimation_10", "full"}
+        assert {"thread_speedup", "seconds", "agreement", "void"} <= set(problem["batch"])
+    assert again["sweep"]["draws"] == 20 and again["sweep"]["peak_rss_mib"] > 0
+    assert again["targets"] and all("met" in row for row in again["targets"])
+
+
+def test_variants_agree_on_the_final_state(results):
+    for problem in results["problems"]:
+        variants = problem["variants"]
+        for label in VARIANTS:
+            entry = variants[label]
+            assert entry["agreement"]["agrees"], (problem["name"], label, entry["agreement"])
+            assert not entry["void"] and entry["ratio_to_c"] is not None
+        assert not problem["batch"]["void"]
+        assert problem["batch"]["agreement"]["threads_vs_serial"]["difference"] == 0.0
+
+
+def test_a_disagreeing_variant_is_void():
+    from dzsym.benchmarks.runner import agreement, state_difference
+
+    assert state_difference([1.0, 2.0], [1.0, 2.0]) == 0.0
+    assert state_difference([1.0, np.nan], [1.0, 2.0]) == float("inf")
+    verdict = agreement([1.0, 2.1], [1.0, 2.0], tolerance=1e-8, against_name="c_reference")
+    assert not verdict["agrees"] and verdict["difference"] == pytest.approx(0.05)
+
+
+def test_interleaved_rotates_and_counts():
+    from dzsym.benchmarks.runner import interleaved
+
+    order = []
+    times = interleaved({"a": (lambda: order.append("a"), 2), "b": (lambda: order.append("b"), 1),
+                         "c": (lambda: order.append("c"), 2)})
+    assert order == ["a", "b", "c", "c", "a"]
+    assert [len(times[k]) for k in "abc"] == [2, 1, 2]
+
+
+def test_reference_checks_the_parameter_order():
+    from derivations import sato2005
+    from dzsym.benchmarks.reference import reference_source
+    from dzsym.errors import CodegenError
+
+    text = reference_source("sato2005").read_text()
+    assert " ".join(str(p) for p in sato2005.closed_loop().parameters) in text
+    with pytest.raises(CodegenError, match="no hand-written C reference"):
+        reference_source("wang2004")
