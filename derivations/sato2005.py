@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from dzsym.derive.class_a import class_a_closed_loop, class_a_signals, filtered_error_rate
+from dzsym.derive.class_a import adaptive_lyapunov, class_a_closed_loop, class_a_signals, filtered_error_rate
 from dzsym.derive.closed_loop import AdaptiveLaw
 from dzsym.derive.derivation import REFUTED, Claim, Derivation, Hypothesis
 from dzsym.model.examples import wang2004_example
@@ -45,14 +45,7 @@ m = sp.Symbol("m", positive=True)
 
 def lyapunov(slope) -> sp.Expr:
     """Paper 001 eq. (19)."""
-    b = PLANT.gain
-    theta = [a / (b * slope) for a in PLANT.coefficients]
-    phi = 1 / (b * slope)
-    return (
-        s**2 / (2 * b * slope)
-        + sum((th - tr) ** 2 for th, tr in zip(theta_hat, theta)) / (2 * gamma)
-        + (phi_hat - phi) ** 2 / (2 * eta)
-    )
+    return adaptive_lyapunov(PLANT, s, theta_hat, phi_hat, gamma, eta, slope)
 
 
 HJI = Hypothesis(

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from dzsym.derive.class_a import class_a_closed_loop, class_a_signals, filtered_error_rate
+from dzsym.derive.class_a import adaptive_lyapunov, class_a_closed_loop, class_a_signals, filtered_error_rate
 from dzsym.derive.closed_loop import AdaptiveLaw
 from dzsym.derive.derivation import Claim, Derivation, Hypothesis
 from dzsym.model.examples import wang2004_example
@@ -42,15 +42,8 @@ m_min, m_max, rho = sp.symbols("m_min m_max rho", positive=True)
 
 
 def lyapunov(slope) -> sp.Expr:
-    """``V`` of paper 001 for law W, with ``theta = a/(b m)`` and ``phi = 1/(b m)``."""
-    b = PLANT.gain
-    theta = [a / (b * slope) for a in PLANT.coefficients]
-    phi = 1 / (b * slope)
-    return (
-        s_eps**2 / (2 * b * slope)
-        + sum((th - tr) ** 2 for th, tr in zip(theta_hat, theta)) / (2 * gamma)
-        + (phi_hat - phi) ** 2 / (2 * eta)
-    )
+    """``V`` of paper 001 for law W."""
+    return adaptive_lyapunov(PLANT, s_eps, theta_hat, phi_hat, gamma, eta, slope)
 
 
 HYPOTHESES = (

@@ -18,7 +18,8 @@ from dzsym.model.deadzone import dead_zone
 from dzsym.model.filtered_error import lambda_v_vector, lambda_vector, tuning_error
 from dzsym.model.plants import PlantA
 
-__all__ = ["ClassASignals", "class_a_signals", "filtered_error_rate", "class_a_closed_loop", "DEAD_ZONE_SYMBOLS"]
+__all__ = ["ClassASignals", "class_a_signals", "filtered_error_rate", "adaptive_lyapunov", "class_a_closed_loop",
+           "DEAD_ZONE_SYMBOLS"]
 
 #: The true dead zone's parameters as closed-loop parameters.
 DEAD_ZONE_SYMBOLS = sp.symbols("b_r b_l m_r m_l", real=True)
@@ -54,6 +55,21 @@ def filtered_error_rate(plant: PlantA, signals: ClassASignals, command, slope) -
         raise ModelError(f"{len(signals.Y)} regressor signals for {len(plant.coefficients)} coefficients")
     regression = sum(a * y for a, y in zip(plant.coefficients, signals.Y))
     return -regression + plant.gain * (slope * command + signals.d) - signals.u_fd
+
+
+def adaptive_lyapunov(plant: PlantA, error, theta_hat, phi_hat, gamma, eta, slope) -> sp.Expr:
+    """``error^2/(2 b m) + |theta_hat - theta|^2/(2 gamma) + (phi_hat - phi)^2/(2 eta)`` (paper 001 eq. 19).
+
+    ``theta = a/(b m)`` and ``phi = 1/(b m)``; ``error`` is ``s`` (law S) or ``s_eps`` (law W).
+    """
+    b = plant.gain
+    theta = [a / (b * slope) for a in plant.coefficients]
+    phi = 1 / (b * slope)
+    return (
+        error**2 / (2 * b * slope)
+        + sum((th - tr) ** 2 for th, tr in zip(theta_hat, theta)) / (2 * gamma)
+        + (phi_hat - phi) ** 2 / (2 * eta)
+    )
 
 
 def _reference_derivatives(reference, t, order):
