@@ -48,7 +48,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exit_:
+        # argparse exits 2 on bad usage, which is dzsym's "unknown": report usage as 64 instead.
+        return EXIT_USAGE if exit_.code == 2 else (exit_.code or EXIT_OK)
     if args.command is None:
         parser.print_help()
         return EXIT_USAGE

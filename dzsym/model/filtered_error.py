@@ -65,8 +65,9 @@ class sat(sp.Function):  # noqa: N801 - the papers' name
     def _eval_rewrite_as_Max(self, c, **kwargs):
         return sp.Max(-1, sp.Min(1, c))
 
-    def _latex(self, printer):
-        return r"\operatorname{sat}\left(%s\right)" % printer._print(self.args[0])
+    def _latex(self, printer, exp=None):
+        body = r"\operatorname{sat}\left(%s\right)" % printer._print(self.args[0])
+        return body if exp is None else r"%s^{%s}" % (body, exp)
 
 
 def _check_order(n):

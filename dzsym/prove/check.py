@@ -263,9 +263,9 @@ def prove_claim(derivation: Derivation, claim: Claim | str, settings: ProverSett
         elif kind == UNKNOWN:
             unknown.append(f"region '{region.label}': {method}")
     if unknown:
-        return verdict(UNKNOWN, f"{len(regions)} regions, {len(unknown)} undecided", records, note="; ".join(unknown))
+        return verdict(UNKNOWN, f"{len(regions)} region(s), {len(unknown)} undecided", records, note="; ".join(unknown))
     methods = sorted({r.method for r in records})
-    method = f"{len(regions)} regions: " + ", ".join(
+    method = f"{len(regions)} region{'s' if len(regions) != 1 else ''}: " + ", ".join(
         f"{m} x{sum(1 for r in records if r.method == m)}" for m in methods)
     if settings.cross_check:
         point, value = numeric_candidate()

@@ -6,7 +6,7 @@ import argparse
 import sys
 import time
 
-__all__ = ["register", "run", "weakest_studies"]
+__all__ = ["register", "run"]
 
 EPILOG = """examples:
   dzsym verify                     every bundled claim (W1, S1, T1, T2 and the findings)
@@ -24,8 +24,8 @@ def register(commands) -> None:
     parser = commands.add_parser(
         "verify",
         help="prove or refute the claimed inequalities on V'",
-        description="Compute V' along each closed loop and prove, or refute with a re-checked counterexample, "
-        "each claimed inequality under its hypotheses.",
+        description="Compute V' along each closed loop and prove, or refute with a re-checked\n"
+        "counterexample, each claimed inequality under its hypotheses.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog=EPILOG,
     )
@@ -38,39 +38,14 @@ def register(commands) -> None:
     parser.set_defaults(handler=run)
 
 
-def weakest_studies(target=None) -> list:
-    """The weakest-condition studies the bundled modules declare (``weakest_studies()``)."""
-    import importlib
-
-    from derivations import BUNDLED
-
-    studies = []
-    for name in BUNDLED:
-        if target not in (None, name):
-            continue
-        module = importlib.import_module(f"derivations.{name}")
-        if hasattr(module, "weakest_studies"):
-            studies.extend(module.weakest_studies())
-    return studies
-
-
-def _weakest_report(studies, settings, *, stream):
-    rows = []
-    for study in studies:
-        result = study.run(settings)
-        factor = study.paper_value / result.proved_at if result.proved_at and result.proved_at > 0 else None
-        rows.append({
-            "study": study.label, "claim": study.claim_id, "parameter": result.parameter,
-            "weakest": result.proved_at, "refuted_below": result.refuted_at, "paper_condition": study.paper_value,
-            "paper_over_weakest": factor, "counterexample_below": result.counterexample, "note": result.note,
-        })
-        if stream is not None:
-            weakest = "n/a" if result.proved_at is None else f"{result.proved_at:.4g}"
-            ratio = f"{factor:.3g}x" if factor else "(the weakest is <= 0: any k* above it works)"
-            print(f"  {study.label}: proved for {result.parameter} >= {weakest}, refuted at "
-                  f"{result.refuted_at if result.refuted_at is None else round(result.refuted_at, 4)}; "
-                  f"paper requires {study.paper_value:.4g}; {ratio} {result.note}", file=stream)
-    return rows
+def _print_weakest(row, *, stream):
+    weakest = "n/a" if row["weakest"] is None else f"{row['weakest']:.4g}"
+    below = "n/a" if row["refuted_below"] is None else f"{row['refuted_below']:.4g}"
+    ratio = row["paper_over_weakest"]
+    comparison = f"the paper's condition is {ratio:.3g}x the weakest" if ratio else \
+        "the weakest value is <= 0: every k* above it works"
+    print(f"  {row['study']}: proved for {row['parameter']} >= {weakest}, refuted at {below}; "
+          f"paper requires {row['paper_condition']:.4g}; {comparison} {row['note']}", file=stream)
 
 
 def run(args) -> int:
@@ -98,9 +73,13 @@ def run(args) -> int:
     total = time.perf_counter() - started
     weakest = []
     if args.weakest:
-        module = args.target if args.target and not args.target.endswith(".py") else None
+        from derivations import BUNDLED
+        from dzsym.prove.weakest import bundled_weakest_studies, run_weakest_studies
+
+        module = args.target if args.target in BUNDLED else None
         print("weakest conditions:", file=progress_stream)
-        weakest = _weakest_report(weakest_studies(module), settings, stream=progress_stream)
+        weakest = run_weakest_studies(bundled_weakest_studies(module), settings,
+                                      progress=lambda row: _print_weakest(row, stream=progress_stream))
     if args.json:
         print(json.dumps({"claims": [verdict_dict(v) for v in verdicts], "seconds": round(total, 3),
                           "weakest": weakest}, indent=2))

@@ -20,7 +20,8 @@ from dzsym.derive.derivation import PROVED, REFUTED, Derivation
 from dzsym.errors import DerivationError
 from dzsym.prove.check import ProverSettings, prove_claim
 
-__all__ = ["WeakestCondition", "WeakestStudy", "weakest_condition"]
+__all__ = ["WeakestCondition", "WeakestStudy", "weakest_condition", "bundled_weakest_studies", "weakest_row",
+           "run_weakest_studies"]
 
 
 @dataclass(frozen=True)
@@ -114,3 +115,43 @@ class WeakestStudy:
     def run(self, settings: ProverSettings | None = None) -> WeakestCondition:
         return weakest_condition(self.derivation, self.claim_id, self.parameter, low=self.low, high=self.high,
                                  tolerance=self.tolerance, without=self.without, settings=settings)
+
+
+def bundled_weakest_studies(module: str | None = None) -> list:
+    """The studies the bundled derivation modules declare in ``weakest_studies()``."""
+    import importlib
+
+    from derivations import BUNDLED
+
+    studies = []
+    for name in BUNDLED:
+        if module not in (None, name):
+            continue
+        loaded = importlib.import_module(f"derivations.{name}")
+        if hasattr(loaded, "weakest_studies"):
+            studies.extend(loaded.weakest_studies())
+    return studies
+
+
+def weakest_row(study: WeakestStudy, result: WeakestCondition) -> dict:
+    """One study's outcome as plain data: the weakest value, the paper's, their ratio and a status."""
+    weakest = result.proved_at
+    ratio = study.paper_value / weakest if weakest is not None and weakest > 0 else None
+    decided = weakest is not None and not result.note.startswith(("undecided", "not proved"))
+    return {
+        "study": study.label, "claim": study.claim_id, "parameter": result.parameter, "weakest": weakest,
+        "refuted_below": result.refuted_at, "paper_condition": study.paper_value, "paper_over_weakest": ratio,
+        "steps": result.steps, "counterexample_below": result.counterexample, "note": result.note,
+        "status": "pass" if decided else "unknown",
+    }
+
+
+def run_weakest_studies(studies, settings: ProverSettings | None = None, progress=None) -> list:
+    """Run each study; ``progress(row)`` is called after each. Returns the rows of :func:`weakest_row`."""
+    rows = []
+    for study in studies:
+        row = weakest_row(study, study.run(settings))
+        rows.append(row)
+        if progress is not None:
+            progress(row)
+    return rows

@@ -166,24 +166,20 @@ def check_verify(*, settings=None, progress=None) -> dict:
 
 def check_weakest(*, settings=None, progress=None) -> dict:
     """The weakest-condition studies the bundled modules declare (``dzsym verify --weakest``)."""
-    from dzsym.prove.command import weakest_studies
+    from dzsym.prove.weakest import bundled_weakest_studies, run_weakest_studies
 
     started = time.perf_counter()
-    studies = weakest_studies()
-    rows = []
+    studies = bundled_weakest_studies()
     _tick(progress, "weakest", 0, len(studies), "bisecting the design conditions")
-    for study in studies:
-        result = study.run(settings)
-        weakest = result.proved_at
-        ratio = study.paper_value / weakest if weakest is not None and weakest > 0 else None
-        status = "pass" if weakest is not None and not result.note.startswith(("undecided", "not proved")) \
-            else "unknown"
-        rows.append({"study": study.label, "claim": study.claim_id, "parameter": result.parameter,
-                     "weakest": weakest, "refuted_below": result.refuted_at, "paper_condition": study.paper_value,
-                     "paper_over_weakest": ratio, "steps": result.steps, "counterexample_below": result.counterexample,
-                     "note": result.note, "status": status})
-        shown = "n/a" if weakest is None else f"{weakest:.4g}"
-        _tick(progress, "weakest", len(rows), len(studies), f"{study.label}: {result.parameter} >= {shown}")
+
+    done = []
+
+    def report(row):
+        done.append(row)
+        shown = "n/a" if row["weakest"] is None else f"{row['weakest']:.4g}"
+        _tick(progress, "weakest", len(done), len(studies), f"{row['study']}: {row['parameter']} >= {shown}")
+
+    rows = run_weakest_studies(studies, settings, progress=report)
     return _section(combine_status(r["status"] for r in rows), started, studies=rows)
 
 
