@@ -56,10 +56,13 @@ def main(argv=None) -> int:
     if args.command is None:
         parser.print_help()
         return EXIT_USAGE
-    from dzsym.errors import DzsymError
+    from dzsym.errors import DzsymError, SimulationError
 
     try:
         return args.handler(args)
+    except SimulationError as error:  # a run that blew up is a failed check, not bad usage
+        print(f"dzsym {args.command}: failed: {error}", file=sys.stderr)
+        return EXIT_FAILED
     except DzsymError as error:
         print(f"dzsym {args.command}: error: {error}", file=sys.stderr)
         return EXIT_USAGE

@@ -31,12 +31,13 @@ def register(commands) -> None:
     names = ", ".join(LOOPS)
     sim = commands.add_parser(
         "simulate", help="simulate a bundled law's closed loop and check its claims",
-        description=f"Simulate one bundled closed loop ({names}) with changed parameters, print the "
+        description=f"Simulate one bundled closed loop ({names})\nwith changed parameters, print the "
         "envelopes and the claimed properties, optionally plot or print JSON.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="examples:\n  dzsym simulate sato2005 --set b_r=0.6 --set b_l=-0.7 --t-final 5\n"
         "  dzsym simulate wang2004 --set epsilon=0.01 --plot w.png\n"
-        "  dzsym simulate jasim_t1 --sets paper --json",
+        "  dzsym simulate jasim_t1 --sets paper --json\n\n"
+        "exit codes: 0 every claimed property holds, 1 a property is violated or the run blew up, 64 bad input.",
     )
     sim.add_argument("name", choices=sorted(LOOPS))
     sim.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
@@ -54,17 +55,19 @@ def register(commands) -> None:
 
     sweep = commands.add_parser(
         "sweep", help="random dead zones inside the example's bounds: worst case of each property",
-        description="Run N random dead-zone draws (b_r, b_l, m inside the example's known bounds, initial "
-        "states in a box, estimates in their sets) and report the worst case of each claimed property.",
+        description="Run N random dead-zone draws (b_r, b_l, m inside the example's known bounds,\n"
+        "initial states in a box, estimates in their sets) and report the worst case of each claimed property.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="examples:\n  dzsym sweep jasim_t1 --samples 20\n  dzsym sweep wang2004 --samples 5 --t-final 1 --seed 3",
+        epilog="examples:\n  dzsym sweep jasim_t1 --samples 20\n  dzsym sweep wang2004 --samples 5 --t-final 1 --seed 3\n\n"
+        "exit codes: 0 every property held on every draw, 1 a draw violated one, 64 bad input.",
     )
     sweep.add_argument("name", choices=sorted(LOOPS))
     sweep.add_argument("--samples", type=int, default=10, help="number of random draws")
-    sweep.add_argument("--t-final", type=float, default=None)
-    sweep.add_argument("--seed", type=int, default=0)
-    sweep.add_argument("--sets", choices=("consistent", "paper"), default="consistent")
-    sweep.add_argument("--json", action="store_true")
+    sweep.add_argument("--t-final", type=float, default=None, help="simulated seconds per draw")
+    sweep.add_argument("--seed", type=int, default=0, help="seed of the random draws (reproducible)")
+    sweep.add_argument("--sets", choices=("consistent", "paper"), default="consistent",
+                       help="projection sets of jasim_t1/jasim_t2")
+    sweep.add_argument("--json", action="store_true", help="print the worst cases as JSON")
     sweep.set_defaults(handler=run_sweep)
 
 
