@@ -39,7 +39,8 @@ def _install_chromium():
     if shutil.which("apt-get") is None or os.geteuid() != 0:
         return "apt-get is not available as root"
     for command in (["apt-get", "update"], ["apt-get", "install", "-y", "chromium"]):
-        result = subprocess.run(command, capture_output=True, text=True, timeout=900, check=False)
+        result = subprocess.run(command, capture_output=True, text=True, timeout=900, check=False,
+                                env={**os.environ, "DEBIAN_FRONTEND": "noninteractive"})
         if result.returncode != 0:
             return f"{' '.join(command)} failed: {result.stderr[-500:]}"
     return None
