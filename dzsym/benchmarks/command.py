@@ -14,7 +14,7 @@ def register(commands) -> None:
         "bench",
         help="time the generated closed loops against lambdify + solve_ivp and hand-written C",
         description="Time, in one run and interleaved, law S on paper 001's plant and theorem 2 on the LuGre "
-        "link: sympy.lambdify + scipy solve_ivp, dzsym's generated C (fold/mapaccum via casadi.external, "
+        "link: sympy.lambdify + scipy solve_ivp, dzsym's generated C (trajectory via casadi.external, "
         "final state only / decimated / full trajectory), dzsym.simulate, a hand-written C RK4, and a batch "
         "of dead-zone draws through Function.map with threads against serial; then the peak memory of a "
         "streamed 10,000-draw sweep and the prover's time per bundled claim. Prints medians, ratios and "

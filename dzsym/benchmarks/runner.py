@@ -7,7 +7,7 @@ and interleaved (every repetition runs each variant once, in an order rotated by
     The hand-written C RK4 (``reference/<loop>_rk4.c``, ``-O3``) called through ctypes, keeping every
     ``decimation``-th state (the final state only, every state).
 ``dzsym_compiled`` (``_final_only``, ``_full``)
-    dzsym's trajectory Function (fold + mapaccum of the generated RK4 step) emitted as one C file,
+    dzsym's trajectory Function (a tower of calls of the generated RK4 step) emitted as one C file,
     compiled with the same flags and loaded with ``casadi.external``; the trajectory converted to
     NumPy is part of the time.
 ``dzsym_compiled_matched``
@@ -274,6 +274,7 @@ def run_problem(name: str, config: BenchConfig, directory: Path, progress=print)
     """Time every variant on ``derivations.<name>.closed_loop()``; see the module docstring."""
     from dzsym.benchmarks.generated import compiled_trajectory
     from dzsym.benchmarks.reference import load_reference
+    from dzsym.codegen.evaluate import evaluate
     from dzsym.codegen.functions import loop_functions
     from dzsym.simulate.integrate import functions_for, simulate
 
@@ -312,9 +313,9 @@ def run_problem(name: str, config: BenchConfig, directory: Path, progress=print)
         function = trajectories[label]
 
         def call():
-            x_final, X = function(0.0, x0, p, dt)
-            np.asarray(X)  # returning the trajectory to Python is part of the cost
-            finals[label] = np.asarray(x_final, dtype=float).ravel()
+            # The trajectory lands in NumPy arrays (Function.buffer; part of the cost, as for the C).
+            x_final, _X = evaluate(function, 0.0, x0, p, dt)
+            finals[label] = x_final.ravel()
         return call
 
     def c_variant(label, decimation):
@@ -363,9 +364,8 @@ def run_problem(name: str, config: BenchConfig, directory: Path, progress=print)
             functions, n_m, dec, directory)
 
         def matched_call():
-            x_final, X = f_matched(0.0, x0, p, dt_m)
-            np.asarray(X)
-            finals["dzsym_compiled_matched"] = np.asarray(x_final, dtype=float).ravel()
+            x_final, _X = evaluate(f_matched, 0.0, x0, p, dt_m)
+            finals["dzsym_compiled_matched"] = x_final.ravel()
         matched_call()
         calls["dzsym_compiled_matched"] = (matched_call, config.reps)
 
@@ -376,9 +376,9 @@ def run_problem(name: str, config: BenchConfig, directory: Path, progress=print)
         "c_reference": f"hand-written C RK4 (-O3), every {dec}th state kept",
         "c_reference_final_only": "hand-written C RK4 (-O3), final state only",
         "c_reference_full": "hand-written C RK4 (-O3), every state kept",
-        "dzsym_compiled": f"generated C (fold/mapaccum) via casadi.external, trajectory decimated by {dec}",
-        "dzsym_compiled_final_only": "generated C (fold) via casadi.external, final state only",
-        "dzsym_compiled_full": "generated C (mapaccum) via casadi.external, every state",
+        "dzsym_compiled": f"generated C trajectory via casadi.external, decimated by {dec}",
+        "dzsym_compiled_final_only": "generated C trajectory via casadi.external, final state only",
+        "dzsym_compiled_full": "generated C trajectory via casadi.external, every state",
         "dzsym_compiled_matched": "generated C, decimated, at the coarsest dt no less accurate than solve_ivp",
         "dzsym_simulate": "dzsym.simulate.simulate (external step, chunks, outputs, screening)",
         "lambdify_solve_ivp": "sympy.lambdify (math) + scipy solve_ivp RK45, rtol 1e-6, atol 1e-8",
@@ -445,6 +445,7 @@ def run_problem(name: str, config: BenchConfig, directory: Path, progress=print)
 def run_batch(loop, reference, functions, config: BenchConfig, directory: Path, progress=print) -> dict:
     """``batch_draws`` dead-zone draws through ``Function.map``, ``"thread"`` against ``"serial"``."""
     from dzsym.benchmarks.generated import compiled_trajectory
+    from dzsym.codegen.evaluate import evaluate
 
     dt, dec, count = config.dt, config.decimation, config.batch_draws
     n = _steps(config.batch_t_final, dt)
@@ -453,13 +454,13 @@ def run_batch(loop, reference, functions, config: BenchConfig, directory: Path, 
     trajectory, compile_seconds = compiled_trajectory(functions, n, dec, directory)
     threaded = trajectory.map(count, "thread", config.threads)
     serial = trajectory.map(count, "serial")
+    t0s, X0, dts = np.zeros(count), np.tile(x0[:, None], (1, count)), np.full(count, dt)
     results = {}
 
     def mapped(label, function):
         def call():
-            x_final, X = function(0.0, x0, P, dt)
-            np.asarray(X)
-            results[label] = np.asarray(x_final, dtype=float)
+            x_final, _X = evaluate(function, t0s, X0, P, dts)
+            results[label] = x_final
         return call
 
     def c_loop():

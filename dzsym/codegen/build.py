@@ -20,6 +20,7 @@ __all__ = [
     "COMPILER_FLAGS",
     "CompilerNotFound",
     "build_shared_library",
+    "compile_function",
     "compile_shared_library",
     "default_cache_directory",
     "find_c_compiler",
@@ -151,3 +152,52 @@ def build_shared_library(functions, *, directory=None, compiler: str | None = No
             shutil.copyfile(c_file, copying)
             os.replace(copying, source)
     return compile_shared_library(source, library, compiler=compiler)
+
+
+def compile_function(function, *, directory=None, compiler: str | None = None):
+    """One CasADi Function (and every Function it calls) as compiled C, loaded with ``casadi.external``.
+
+    Parameters
+    ----------
+    function : casadi.Function
+        An SX or MX Function, e.g. :meth:`LoopFunctions.trajectory
+        <dzsym.codegen.functions.LoopFunctions.trajectory>` of in-memory Functions.
+    directory : path-like, optional, keyword-only
+        The cache folder, :func:`default_cache_directory` by default; the library is
+        ``<directory>/<name>-<hash>.so``, the hash of the C source (emitted with
+        :data:`dzsym.codegen.emit.CODEGEN_OPTIONS`) and the flags, so one built from the same C is reused.
+    compiler : str, optional, keyword-only
+
+    Returns
+    -------
+    (casadi.Function, float)
+        The external Function, with the same name, inputs and outputs, and the seconds spent
+        compiling (0 when the library was cached).
+
+    Raises
+    ------
+    CompilerNotFound, CodegenError
+        See :func:`compile_shared_library`.
+    """
+    import time
+
+    import casadi
+
+    from dzsym.codegen.emit import CODEGEN_OPTIONS
+
+    root = Path(directory) if directory is not None else default_cache_directory()
+    root.mkdir(parents=True, exist_ok=True)
+    name = function.name()
+    with tempfile.TemporaryDirectory(dir=root, prefix=".function-") as scratch:
+        generator = casadi.CodeGenerator(f"{name}.c", dict(CODEGEN_OPTIONS))
+        generator.add(function)
+        generator.generate(f"{scratch}/")
+        source = Path(scratch) / f"{name}.c"
+        digest = hashlib.sha256(source.read_bytes() + " ".join(COMPILER_FLAGS).encode()).hexdigest()[:16]
+        library = root / f"{name}-{digest}.so"
+        seconds = 0.0
+        if not library.exists():
+            started = time.perf_counter()
+            compile_shared_library(source, library, compiler=compiler)
+            seconds = time.perf_counter() - started
+    return casadi.external(name, str(library)), seconds

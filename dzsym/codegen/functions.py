@@ -64,6 +64,10 @@ class LoopFunctions:
     rk4_step : casadi.Function
         ``["t", "x", "p", "dt"] -> ["x_next"]``, one RK4 step followed by the clip of each projected
         estimate onto ``[lower, upper]`` of ``loop.projection``.
+    compile_from : LoopFunctions, optional
+        The in-memory Functions these were compiled from: :meth:`trajectory` then compiles its
+        trajectories to C too (into ``compile_directory``, the build cache by default).
+    compile_directory : path-like, optional
     """
 
     loop: ClosedLoop
@@ -75,6 +79,8 @@ class LoopFunctions:
     adaptation: casadi.Function
     dead_zone: casadi.Function
     rk4_step: casadi.Function
+    compile_from: LoopFunctions | None = field(default=None, repr=False, compare=False)
+    compile_directory: object = field(default=None, repr=False, compare=False)
     _trajectories: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def functions(self) -> dict:
@@ -98,8 +104,11 @@ class LoopFunctions:
             ``["t0", "x0", "p", "dt"] -> ["x_final", "X"]``; ``X`` is
             ``n_states x (n_steps // decimation)``, column ``j`` the state at
             ``t0 + (j + 1) decimation dt``. Step ``k`` starts at ``t0 + k dt`` (no accumulated
-            rounding of time). Built with ``fold`` and ``mapaccum``, not a Python loop, so its
-            graph does not grow with ``n_steps``.
+            rounding of time). Built as a tower of Functions that call the RK4 step (see
+            :func:`_repeated`), not a Python loop, so its graph grows only with ``log(n_steps)``.
+            For compiled Functions (:func:`compiled_loop_functions`) the whole trajectory is
+            emitted as C, compiled (cached by the hash of its C) and loaded with ``casadi.external``,
+            so the steps run in C with no call back into CasADi's virtual machine.
 
         Raises
         ------
@@ -113,34 +122,91 @@ class LoopFunctions:
             raise CodegenError(f"trajectory: decimation={decimation} must be <= n_steps={n_steps}")
         key = (n_steps, decimation)
         if key not in self._trajectories:
-            self._trajectories[key] = self._build_trajectory(n_steps, decimation)
+            if self.compile_from is not None:
+                from dzsym.codegen.build import compile_function
+
+                built, _ = compile_function(self.compile_from.trajectory(n_steps, decimation),
+                                            directory=self.compile_directory)
+            else:
+                built = self._build_trajectory(n_steps, decimation)
+            self._trajectories[key] = built
         return self._trajectories[key]
 
     def _build_trajectory(self, n_steps: int, decimation: int) -> casadi.Function:
         n_x, n_p = len(self.loop.states), len(self.loop.parameters)
-        x = casadi.MX.sym("x", n_x)
-        k = casadi.MX.sym("k")
-        t0, dt = casadi.MX.sym("t0"), casadi.MX.sym("dt")
-        p = casadi.MX.sym("p", n_p)
-        # One step, numbered k from t0: the time is t0 + k dt, computed afresh at every step.
-        step = casadi.Function("step", [x, k, t0, p, dt], [self.rk4_step(t0 + k * dt, x, p, dt)],
-                               ["x", "k", "t0", "p", "dt"], ["x_next"])
-        block = step.fold(decimation)  # decimation steps, final state only
-        offsets = casadi.DM(list(range(decimation))).T
-        first = casadi.MX.sym("first")
-        block_fn = casadi.Function("block", [x, first, t0, p, dt],
-                                   [block(x, first + offsets, t0, p, dt)],
-                                   ["x", "first", "t0", "p", "dt"], ["x_next"])
+        # The carried state z = [x; k]: the state and the number k of the step about to be taken (a
+        # double, exact below 2**53). The data c = [t0; dt; p] is passed to every call by pointer,
+        # never copied per step, and no n_steps-long array of step numbers exists.
+        n_z, n_c = n_x + 1, n_p + 2
+        # In-memory SX steps are inlined into one SX Function; an external (compiled) rk4_step is called.
+        symbolic = casadi.SX if self.rk4_step.is_a("SXFunction") else casadi.MX
+        z, c = symbolic.sym("z", n_z), symbolic.sym("c", n_c)
+        x, k, t0, dt, p = z[:n_x], z[n_x], c[0], c[1], c[2:]
+        # Step k starts at t0 + k dt, computed afresh at every step (no accumulated rounding of time).
+        x_next = self.rk4_step(t0 + k * dt, x, p, dt)
+        advance = casadi.Function("advance", [z, c], [casadi.vertcat(x_next, k + 1)], ["z", "c"], ["z_next"])
+        block = _repeated("steps", advance, decimation)  # decimation steps, final z only
+        zb, cb = casadi.MX.sym("z", n_z), casadi.MX.sym("c", n_c)
+        zb_next = block(zb, cb)
+        sample = casadi.Function("sample", [zb, cb], [zb_next, zb_next[:n_x]], ["z", "c"], ["z_next", "X"])
         n_blocks, remainder = divmod(n_steps, decimation)
-        blocks = block_fn.mapaccum(n_blocks)
-        firsts = casadi.DM([decimation * j for j in range(n_blocks)]).T
-        X = blocks(x, firsts, t0, p, dt)
-        x_final = X[:, -1]
+        samples = _repeated("samples", sample, n_blocks)
+        t0_in, dt_in = casadi.MX.sym("t0"), casadi.MX.sym("dt")
+        x0_in, p_in = casadi.MX.sym("x0", n_x), casadi.MX.sym("p", n_p)
+        data = casadi.vertcat(t0_in, dt_in, p_in)
+        z_final, X = samples(casadi.vertcat(x0_in, 0), data)
         if remainder:
-            tail = step.fold(remainder)
-            x_final = tail(x_final, casadi.DM(list(range(n_blocks * decimation, n_steps))).T, t0, p, dt)
+            z_final = _repeated("tail", advance, remainder)(z_final, data)
         name = function_name(self.loop.name, f"trajectory_{n_steps}_{decimation}")
-        return casadi.Function(name, [t0, x, p, dt], [x_final, X], ["t0", "x0", "p", "dt"], ["x_final", "X"])
+        return casadi.Function(name, [t0_in, x0_in, p_in, dt_in], [z_final[:n_x], X], ["t0", "x0", "p", "dt"],
+                               ["x_final", "X"])
+
+
+#: Calls per level of the Function towers of :func:`_repeated`.
+TOWER_BASE = 10
+
+
+def _chain(name: str, pieces) -> casadi.Function:
+    """``(z, c) -> (z_next, [X])``: the ``pieces`` (same signature) called one after the other on z.
+
+    The second output, when the pieces have one, is the horizontal concatenation of theirs.
+    """
+    first = pieces[0]
+    z, c = casadi.MX.sym("z", first.size_in(0)), casadi.MX.sym("c", first.size_in(1))
+    z_next, columns = z, []
+    for piece in pieces:
+        out = piece(z_next, c)
+        if first.n_out() > 1:
+            z_next, X = out
+            columns.append(X)
+        else:
+            z_next = out
+    outputs, names = [z_next], ["z_next"]
+    if first.n_out() > 1:
+        outputs.append(casadi.horzcat(*columns))
+        names.append("X")
+    return casadi.Function(name, [z, c], outputs, ["z", "c"], names)
+
+
+def _repeated(name: str, step: casadi.Function, count: int) -> casadi.Function:
+    """``step`` (``(z, c) -> (z_next, [X])``) applied ``count`` times, as a tower of Functions.
+
+    Level ``i`` calls level ``i - 1`` :data:`TOWER_BASE` times (level 0 is ``step``), and the
+    result calls each level as often as the base-:data:`TOWER_BASE` digits of ``count`` say, so the
+    graph (and the generated C) grows with ``log(count)``, not ``count``. Unlike ``fold`` and
+    ``mapaccum``, which stack every intermediate state, a level returns only its final ``z``
+    (and the samples ``X`` when ``step`` has them), and ``c`` is passed through by pointer.
+    """
+    if count == 1:
+        return step
+    levels = [step]
+    while TOWER_BASE ** len(levels) <= count:
+        levels.append(_chain(f"{name}_{TOWER_BASE ** len(levels)}", [levels[-1]] * TOWER_BASE))
+    calls, remaining = [], count
+    for i in reversed(range(len(levels))):
+        digit, remaining = divmod(remaining, TOWER_BASE ** i)
+        calls.extend([levels[i]] * digit)
+    return calls[0] if len(calls) == 1 else _chain(f"{name}_{count}", calls)
 
 
 def _law_vector(loop: ClosedLoop, translator: CasadiTranslator, part: str):
@@ -181,18 +247,26 @@ def loop_functions(loop: ClosedLoop) -> LoopFunctions:
     txp, txp_names = [t, x, p], ["t", "x", "p"]
 
     def named(kind, inputs, input_names, output, output_name):
-        return casadi.Function(function_name(loop.name, kind), inputs, [output], input_names, [output_name])
+        # casadi.cse merges structurally identical nodes built separately (the same value, computed once).
+        return casadi.Function(function_name(loop.name, kind), inputs, [casadi.cse(output)], input_names,
+                               [output_name])
+
+    dz_translator = CasadiTranslator({loop.command: v, **{s: p[i] for i, s in enumerate(loop.parameters)}})
+    dead_zone = named("dead_zone", [v, p], ["v", "p"], dz_translator.translate(loop.dead_zone), "u")
+    # The command once, the dead zone applied to it: D(v(t, x, p)) in the rhs and the outputs is
+    # translated as dead_zone(v_sx, p) instead of repeating v in the Piecewise's condition and branches.
+    command = loop.laws["controller"]["v"]
+    command_sx = translator.translate(command)
+    translator.bind(loop.dead_zone.xreplace({loop.command: command}), dead_zone(command_sx, p))
 
     xdot = casadi.vertcat(*[translator.translate(e) for e in loop.rhs])
     rhs = named("rhs", txp, txp_names, xdot, "xdot")
     y = casadi.vertcat(*[translator.translate(e) for e in loop.outputs.values()])
     outputs = named("outputs", txp, txp_names, y, "y")
-    controller = named("controller", txp, txp_names, translator.translate(loop.laws["controller"]["v"]), "v")
+    controller = named("controller", txp, txp_names, command_sx, "v")
     zhat_dot = _law_vector(loop, translator, "observer")
     observer = None if zhat_dot is None else named("observer", txp, txp_names, zhat_dot, "zhat_dot")
     adaptation = named("adaptation", txp, txp_names, _law_vector(loop, translator, "adaptation"), "estimates_dot")
-    dz_translator = CasadiTranslator({loop.command: v, **{s: p[i] for i, s in enumerate(loop.parameters)}})
-    dead_zone = named("dead_zone", [v, p], ["v", "p"], dz_translator.translate(loop.dead_zone), "u")
 
     k1 = rhs(t, x, p)
     k2 = rhs(t + dt / 2, x + dt / 2 * k1, p)
@@ -225,8 +299,8 @@ def compiled_loop_functions(loop: ClosedLoop, *, directory=None) -> LoopFunction
     Returns
     -------
     LoopFunctions
-        With ``casadi.external`` Functions; the in-memory ones, with a warning, when no C compiler
-        is found.
+        With ``casadi.external`` Functions, whose :meth:`~LoopFunctions.trajectory` is compiled C
+        as well; the in-memory ones, with a warning, when no C compiler is found.
 
     Raises
     ------
@@ -246,5 +320,6 @@ def compiled_loop_functions(loop: ClosedLoop, *, directory=None) -> LoopFunction
     return LoopFunctions(
         loop=loop, rhs=loaded["rhs"], outputs=loaded["outputs"], output_names=in_memory.output_names,
         controller=loaded["controller"], observer=loaded.get("observer"), adaptation=loaded["adaptation"],
-        dead_zone=loaded["dead_zone"], rk4_step=loaded["rk4_step"],
+        dead_zone=loaded["dead_zone"], rk4_step=loaded["rk4_step"], compile_from=in_memory,
+        compile_directory=directory,
     )

@@ -163,6 +163,33 @@ class CasadiTranslator:
 
     __call__ = translate
 
+    def bind(self, expr, sx) -> None:
+        """Translate every later occurrence of the sympy subexpression ``expr`` as the given ``sx``.
+
+        The translator's cache is keyed by the sympy expression, so a subtree that appears several
+        times becomes one shared SX node. ``bind`` seeds that cache with an SX built another way:
+        :func:`dzsym.codegen.functions.loop_functions` binds the dead zone applied to the command,
+        ``D(v(t, x, p))``, to ``D`` applied to the SX of ``v``, so the command is computed once
+        instead of once in the condition and once in each branch of the ``Piecewise``.
+
+        Parameters
+        ----------
+        expr : sympy.Basic
+            The subexpression (matched structurally, as sympy compares expressions).
+        sx : casadi.SX
+            A scalar SX, equal to ``expr`` for all inputs: the caller vouches for that.
+
+        Raises
+        ------
+        UnsupportedExpressionError
+            If ``expr`` is not a sympy expression or ``sx`` is not a scalar SX.
+        """
+        if not isinstance(expr, sp.Basic):
+            raise UnsupportedExpressionError(f"bind: expr={expr!r} must be a sympy expression")
+        if not isinstance(sx, casadi.SX) or not sx.is_scalar():
+            raise UnsupportedExpressionError(f"bind: sx={sx!r} for {expr} must be a scalar casadi.SX")
+        self._cache[expr] = sx
+
     def _unsupported(self, expr, reason: str = "") -> UnsupportedExpressionError:
         detail = f": {reason}" if reason else ""
         return UnsupportedExpressionError(

@@ -1,9 +1,11 @@
 """Fixed-step RK4 (and, for smooth laws, CVODES) integration of a :class:`ClosedLoop`.
 
 The integration runs through the CasADi functions of :mod:`dzsym.codegen.functions` (compiled C
-by default): the generated ``trajectory`` function (a ``mapaccum`` of the RK4 step, which clips
-projected estimates to their sets after every step) is called chunk by chunk, so memory stays
-bounded and a blow-up is caught within one chunk of where it happens.
+by default): the generated ``trajectory`` function (the RK4 step, which clips projected estimates
+to their sets after every step, repeated by a tower of Function calls; compiled to C as a whole
+when ``compiled=True``) is called chunk by chunk, so memory stays bounded and a blow-up is caught
+within one chunk of where it happens. Results come back through ``Function.buffer``
+(:func:`dzsym.codegen.evaluate.evaluate`), written straight into NumPy arrays.
 
 Notes
 -----
@@ -206,9 +208,12 @@ def _screen(times, block, names, table, loop_name):
 
 def _outputs_block(functions, times, X, p):
     """Evaluate the outputs at the sample times: shape (n_outputs, N)."""
+    from dzsym.codegen.evaluate import evaluate
+
     count = X.shape[1]
     mapped = functions.outputs.map(count)
-    return np.array(mapped(times[None, :], X, np.tile(np.asarray(p)[:, None], (1, count))), dtype=float)
+    (Y,) = evaluate(mapped, times, X, np.tile(np.asarray(p, dtype=float)[:, None], (1, count)))
+    return Y
 
 
 def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = None,
@@ -328,6 +333,8 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
 
 
 def _rk4(functions, loop_name, x0, p, t0, dt, n_steps, decimation, names, table):
+    from dzsym.codegen.evaluate import evaluate
+
     chunk = max(decimation, (CHUNK_STEPS // decimation) * decimation)
     chunk = min(chunk, n_steps)
     callers = {}
@@ -338,8 +345,7 @@ def _rk4(functions, loop_name, x0, p, t0, dt, n_steps, decimation, names, table)
         if steps not in callers:
             callers[steps] = functions.trajectory(steps, decimation)
         t_start = t0 + done * dt
-        x_final, X = callers[steps](t_start, x, p, dt)
-        X = np.array(X, dtype=float)
+        x_final, X = evaluate(callers[steps], t_start, x, p, dt)
         samples = steps // decimation
         if X.shape[1] == samples + 1:  # the trajectory function also returned x0
             X = X[:, 1:]
@@ -349,7 +355,7 @@ def _rk4(functions, loop_name, x0, p, t0, dt, n_steps, decimation, names, table)
         times.append(t_block)
         states.append(X)
         outputs.append(Y)
-        x = np.array(x_final, dtype=float).ravel()
+        x = x_final.ravel()
         done += steps
     return np.concatenate(times), np.hstack(states), np.hstack(outputs)
 
