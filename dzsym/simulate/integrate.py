@@ -32,7 +32,7 @@ DEFAULT_LIMIT = 1e6
 #: The integration methods :func:`simulate` knows.
 METHODS = ("rk4", "cvodes")
 #: Steps per call of the generated trajectory function (rounded to a multiple of ``decimation``).
-CHUNK_STEPS = 2000
+CHUNK_STEPS = 10_000
 
 _FUNCTION_CACHE: dict = {}
 
@@ -206,12 +206,16 @@ def _screen(times, block, names, table, loop_name):
                           f"{also}; reduce dt, shorten t_final, or widen limits[{names[row]!r}]")
 
 
-def _outputs_block(functions, times, X, p):
+def _outputs_block(functions, times, X, p, mapped_cache=None):
     """Evaluate the outputs at the sample times: shape (n_outputs, N)."""
     from dzsym.codegen.evaluate import evaluate
 
     count = X.shape[1]
-    mapped = functions.outputs.map(count)
+    mapped = None if mapped_cache is None else mapped_cache.get(count)
+    if mapped is None:
+        mapped = functions.outputs.map(count)
+        if mapped_cache is not None:
+            mapped_cache[count] = mapped
     (Y,) = evaluate(mapped, times, X, np.tile(np.asarray(p, dtype=float)[:, None], (1, count)))
     return Y
 
@@ -337,7 +341,7 @@ def _rk4(functions, loop_name, x0, p, t0, dt, n_steps, decimation, names, table)
 
     chunk = max(decimation, (CHUNK_STEPS // decimation) * decimation)
     chunk = min(chunk, n_steps)
-    callers = {}
+    callers, mapped_outputs = {}, {}
     times, states, outputs = [], [], []
     x, done = x0, 0
     while done < n_steps:
@@ -350,7 +354,7 @@ def _rk4(functions, loop_name, x0, p, t0, dt, n_steps, decimation, names, table)
         if X.shape[1] == samples + 1:  # the trajectory function also returned x0
             X = X[:, 1:]
         t_block = t_start + dt * decimation * np.arange(1, samples + 1)
-        Y = _outputs_block(functions, t_block, X, p)
+        Y = _outputs_block(functions, t_block, X, p, mapped_outputs)
         _screen(t_block, np.vstack([X, Y]), names, table, loop_name)
         times.append(t_block)
         states.append(X)
