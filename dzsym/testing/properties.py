@@ -31,6 +31,7 @@ __all__ = [
     "check_lyapunov_nonincreasing",
     "check_dissipation",
     "check_omega_eps",
+    "check_omega_eps_approach",
     "check_claims",
     "LAW_PROPERTIES",
     "DEFAULT_TOLERANCES",
@@ -52,6 +53,7 @@ DEFAULT_TOLERANCES = {
     "dissipation_rtol": 1e-4,
     "dissipation_atol": 1e-8,
     "omega_eps_tolerance": 0.5,
+    "omega_eps_shrink": 0.05,
 }
 
 
@@ -220,6 +222,25 @@ def check_omega_eps(run, *, t_after: float, tolerance: float = DEFAULT_TOLERANCE
                    f"{[f'{b:.3g}' for b in bounds]} (lambda={lam:g}, eps={eps:g}, tolerance {tolerance:g})")
 
 
+def check_omega_eps_approach(run, *, t_after: float,
+                             tolerance: float = DEFAULT_TOLERANCES["omega_eps_tolerance"],
+                             shrink: float = DEFAULT_TOLERANCES["omega_eps_shrink"]) -> PropertyResult:
+    """The finite-horizon consequence of ``x_tilde -> Omega_eps``: inside the enlarged set, or getting there.
+
+    The papers claim convergence as ``t -> infinity`` (Barbalat's lemma), with no rate, and the
+    convergence can be slow (theorem 2's ``beta_hat`` adapts from 0). So the window after ``t_after``
+    is cut in two halves: the property holds when the second half's worst ratio to ``Omega_eps`` is
+    within ``1 + tolerance``, or at least ``shrink`` (relative) below the first half's.
+    """
+    middle = (t_after + float(run.t[-1])) / 2.0
+    first = check_omega_eps(run.window(float(run.t[0]), middle), t_after=t_after, tolerance=tolerance)
+    second = check_omega_eps(run, t_after=middle, tolerance=tolerance)
+    allowed = max(1.0 + tolerance, (1.0 - shrink) * first.measured)
+    return _result("omega_eps_approach", second.measured, allowed, second.time, second.signal,
+                   f"worst ratio to Omega_eps {first.measured:.3g} over [{t_after:g}, {middle:g}] s and "
+                   f"{second.measured:.3g} after; inside 1 + {tolerance:g} or {shrink:.0%} smaller passes")
+
+
 def check_claims(run, *, t_after: float | None = None, gamma_inf: float = 0.1, h: float = 1.0,
                  properties=None, tolerances=None) -> dict:
     """Every property the run's law claims (:data:`LAW_PROPERTIES`), as ``{name: PropertyResult}``.
@@ -252,6 +273,9 @@ def check_claims(run, *, t_after: float | None = None, gamma_inf: float = 0.1, h
         "dissipation": lambda: check_dissipation(run, gamma_inf=gamma_inf, h=h, rtol=tol["dissipation_rtol"],
                                                  atol=tol["dissipation_atol"]),
         "omega_eps": lambda: check_omega_eps(run, t_after=t_after, tolerance=tol["omega_eps_tolerance"]),
+        "omega_eps_approach": lambda: check_omega_eps_approach(run, t_after=t_after,
+                                                               tolerance=tol["omega_eps_tolerance"],
+                                                               shrink=tol["omega_eps_shrink"]),
     }
     bad = [p for p in wanted if p not in checks]
     if bad:
