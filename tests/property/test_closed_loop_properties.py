@@ -21,7 +21,7 @@ from hypothesis import given, note, settings
 
 from dzsym.model.examples import lugre_link_example, wang2004_example
 from dzsym.simulate.integrate import simulate
-from dzsym.testing.properties import check_claims
+from dzsym.testing.properties import LAW_PROPERTIES, check_claims
 from dzsym.testing.strategies import STATE_BOXES, loop_draws
 
 pytestmark = [pytest.mark.property, pytest.mark.simulation]
@@ -99,7 +99,7 @@ def test_theorem_2_bounded_in_sets_and_v_nonincreasing(draw):
 #: reference's phase). It needs no V accuracy: dt = 1e-4.
 OMEGA_SHORT = {"t_after": 10.0, "tolerance": 1.0, "dt": 1e-4,
                "period": {"wang2004": 2 * math.pi, "jasim_t1": 2 * math.pi / 0.4, "jasim_t2": 2 * math.pi / 0.4}}
-OMEGA_LONG = {"t_final": 30.0, "t_after": 20.0, "tolerance": 1.0}
+OMEGA_LONG = {"t_after": 10.0, "tolerance": 1.0}
 
 
 @pytest.mark.parametrize("name", ["wang2004", "jasim_t1", "jasim_t2"])
@@ -119,11 +119,15 @@ def test_error_enters_enlarged_omega_eps(name):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(SETUPS))
 def test_all_claims_over_a_long_horizon(name):
+    """Every claimed property over four periods of the reference after t = 10 s, 20 draws each."""
+    claimed = [p if p != "omega_eps" else "omega_eps_approach" for p in LAW_PROPERTIES[name]]
+    period = OMEGA_SHORT["period"].get(name, 2 * math.pi)
+
     @settings(max_examples=20)
     @given(draw=draws(name))
     def check(draw):
         tolerances = {"omega_eps_tolerance": OMEGA_LONG["tolerance"]}
-        run_and_check(name, draw, t_final=OMEGA_LONG["t_final"], t_after=OMEGA_LONG["t_after"],
-                      tolerances=tolerances)
+        run_and_check(name, draw, t_final=round(OMEGA_LONG["t_after"] + 4 * period, 4),
+                      t_after=OMEGA_LONG["t_after"], properties=claimed, tolerances=tolerances)
 
     check()
