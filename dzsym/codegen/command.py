@@ -12,16 +12,16 @@ def register(commands) -> None:
     parser = commands.add_parser(
         "generate",
         help="write generated/ (C, headers, serialized CasADi Functions, manifests); --check diffs it",
-        description="Generate the C code, headers, serialized CasADi Functions and manifests of the bundled "
-        "derivations into generated/<derivation>/. With --check, regenerate into a temporary folder "
-        "and compare with generated/ instead (exit 1, naming the stale files, when they differ).",
+        description="Generate the C code, headers, serialized CasADi Functions and manifests of the\n"
+        "bundled derivations into generated/<derivation>/. With --check, regenerate into a temporary\n"
+        "folder and compare with generated/ instead (exit 1, naming the stale files, when they differ).",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="examples:\n  dzsym generate\n  dzsym generate --check\n  dzsym generate --output build/gen wang2004",
     )
     parser.add_argument("derivations", nargs="*", metavar="DERIVATION",
                         help="bundled derivations to generate (default: all of derivations.BUNDLED)")
-    parser.add_argument("--output", default="generated", metavar="DIR",
-                        help="the generated folder (default: %(default)s)")
+    parser.add_argument("--output", default=None, metavar="DIR",
+                        help="the generated folder (default: generated/ of the checkout that holds derivations/)")
     parser.add_argument("--check", action="store_true",
                         help="do not write: regenerate into a temporary folder and diff against DIR")
     parser.set_defaults(handler=run)
@@ -32,6 +32,9 @@ def run(args) -> int:
     from dzsym.codegen.emit import check, generate
     from dzsym.errors import CodegenError
 
+    from dzsym.codegen.emit import default_root
+
+    args.output = str(default_root()) if args.output is None else args.output
     unknown = [name for name in args.derivations if name not in BUNDLED]
     if unknown:
         raise CodegenError(f"unknown derivation(s) {unknown}; bundled: {list(BUNDLED)}")

@@ -30,6 +30,7 @@ import sympy as sp
 from dzsym.codegen.functions import FUNCTION_KINDS, LoopFunctions, function_name, loop_functions
 
 __all__ = [
+    "default_root",
     "CODEGEN_OPTIONS",
     "MANIFEST_NAME",
     "c_basename",
@@ -191,6 +192,13 @@ def _bundled() -> tuple:
     from derivations import BUNDLED
 
     return BUNDLED
+
+
+def default_root() -> Path:
+    """``generated/`` beside the bundled ``derivations`` package: the checkout's own, whatever the cwd."""
+    import derivations
+
+    return Path(derivations.__file__).resolve().parent.parent / "generated"
 
 
 def generate(root="generated", names=None) -> list[Path]:

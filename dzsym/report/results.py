@@ -98,9 +98,9 @@ def figure_png(fig, *, dpi: int = 80) -> str:
 
 def default_generated_root() -> Path:
     """``generated/`` beside the bundled ``derivations`` package (the repository's own)."""
-    import derivations
+    from dzsym.codegen.emit import default_root
 
-    return Path(derivations.__file__).resolve().parent.parent / "generated"
+    return default_root()
 
 
 def _formula(name: str, expr) -> dict:
