@@ -129,10 +129,11 @@ def test_all_claims_over_a_long_horizon(name):
         tolerances = {"omega_eps_tolerance": OMEGA_LONG["tolerance"]}
         if name == "jasim_t2":
             # sgn(s_eps) switches every few steps once beta_hat > beta (sliding on s_eps = 0), and fixed-step
-            # RK4 across the switch is only first-order accurate: over 72 s at dt = 1e-4 V rose by 7.9e-5 on
-            # V(0) = 51 (1.5e-6 relative) for b_r = 0.5, b_l = -0.5, m = 1, beta_hat(0) = 1.5. The claim itself
-            # is proved exactly (T2); here the integration tolerance is stated as 1e-5 relative.
-            tolerances["lyapunov_rtol"] = 1e-5
+            # RK4 across the switch is only first-order accurate, so V drifts up by an amount that grows
+            # with the horizon, not with V: over 72 s at dt = 1e-4 we measured rises of 7.9e-5 (V(0) = 51)
+            # and 3.8e-5 (V(0) = 2). The claim itself is proved exactly (T2); here the integration
+            # tolerance is stated as an absolute 5e-4 over this horizon.
+            tolerances["lyapunov_atol"] = 5e-4
         run_and_check(name, draw, t_final=round(OMEGA_LONG["t_after"] + 4 * period, 4),
                       t_after=OMEGA_LONG["t_after"], properties=claimed, tolerances=tolerances)
 
