@@ -12,10 +12,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from dzsym.derive.closed_loop import AdaptiveLaw, ClosedLoop
+from dzsym.derive.closed_loop import AdaptiveLaw, ClosedLoop, tracking_error, tracking_outputs, true_dead_zone
 from dzsym.errors import ModelError
-from dzsym.model.deadzone import dead_zone
-from dzsym.model.filtered_error import lambda_v_vector, lambda_vector, tuning_error
 from dzsym.model.plants import PlantA
 
 __all__ = ["ClassASignals", "class_a_signals", "filtered_error_rate", "adaptive_lyapunov", "class_a_closed_loop",
@@ -72,10 +70,6 @@ def adaptive_lyapunov(plant: PlantA, error, theta_hat, phi_hat, gamma, eta, slop
     )
 
 
-def _reference_derivatives(reference, t, order):
-    return [sp.diff(reference, t, k) for k in range(order + 1)]
-
-
 def class_a_closed_loop(
     law: AdaptiveLaw,
     example,
@@ -94,41 +88,27 @@ def class_a_closed_loop(
     the ``V`` output); ``design_values`` maps the law's design symbols to numbers.
     """
     plant: PlantA = example.plant
-    t, n = plant.time, plant.order
+    t = plant.time
     x = plant.states
-    ref = _reference_derivatives(example.reference, t, n)
-    x_tilde = [x[k] - ref[k] for k in range(n)]
-    Lam, Lam_v = lambda_vector(n, lam), lambda_v_vector(n, lam)
-    s_def = sum(c * e for c, e in zip(Lam, x_tilde))
-    u_fd_def = ref[n] - sum(c * e for c, e in zip(Lam_v, x_tilde))
-    definitions = {signals.s: s_def, signals.u_fd: u_fd_def}
+    tracking = tracking_error(example.reference, t, x, lam)
+    definitions = {signals.s: tracking.s, signals.u_fd: tracking.feedforward}
     definitions.update(dict(zip(signals.Y, plant.regressors)))
 
     def realize(expr):
         return sp.sympify(expr).xreplace(definitions)
 
-    b_r, b_l, m_r, m_l = DEAD_ZONE_SYMBOLS
-    v_sym = sp.Symbol("v", real=True)
-    dz = dead_zone(v_sym, b_r, b_l, m_r, m_l)
+    dead = true_dead_zone(example, DEAD_ZONE_SYMBOLS)
+    m_r = DEAD_ZONE_SYMBOLS[2]
     command = realize(law.command)
-    u = dz.xreplace({v_sym: command})
+    u = dead.apply(command)
     estimates = tuple(law.estimates)
     states = tuple(x) + estimates
     rhs = tuple(plant.rates(u)) + tuple(realize(rate) for rate in law.estimates.values())
 
-    truth = dict(example.true_values)
-    dz_values = {b_r: example.dead_zone.b_r, b_l: example.dead_zone.b_l,
-                 m_r: example.dead_zone.m_r, m_l: example.dead_zone.m_l}
-    defaults = {**{k: float(v) for k, v in design_values.items()}, **truth, **dz_values}
+    defaults = {**{k: float(v) for k, v in design_values.items()}, **dict(example.true_values), **dead.values}
     parameters = tuple(design_values) + tuple(plant.coefficients) + (plant.gain,) + DEAD_ZONE_SYMBOLS
 
-    outputs = {f"x_tilde_{k + 1}": e for k, e in enumerate(x_tilde)}
-    outputs["x_d"] = ref[0]
-    outputs["s"] = s_def
-    if eps is not None:
-        outputs["s_eps"] = tuning_error(s_def, eps)
-    outputs["v"] = command
-    outputs["u"] = u
+    outputs = tracking_outputs(tracking, command, u, eps)
     # d(v)/m = (u - m v)/m for the (equal-slope) true dead zone: the disturbance the laws fight.
     outputs["d_over_m"] = (u - m_r * command) / m_r
     outputs["V"] = realize(lyapunov_terms(m_r))
@@ -148,7 +128,7 @@ def class_a_closed_loop(
             "controller": {"v": command},
             "adaptation": {str(e): realize(r) for e, r in law.estimates.items()},
         },
-        command=v_sym,
-        dead_zone=dz,
-        switching={"s": s_def, "v": command},
+        command=dead.command,
+        dead_zone=dead.expression,
+        switching={"s": tracking.s, "v": command},
     )

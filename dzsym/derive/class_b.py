@@ -19,10 +19,8 @@ from dataclasses import dataclass
 import sympy as sp
 
 from dzsym.derive.class_a import DEAD_ZONE_SYMBOLS
-from dzsym.derive.closed_loop import AdaptiveLaw, ClosedLoop
+from dzsym.derive.closed_loop import AdaptiveLaw, ClosedLoop, tracking_error, tracking_outputs, true_dead_zone
 from dzsym.errors import ModelError
-from dzsym.model.deadzone import dead_zone
-from dzsym.model.filtered_error import lambda_v_vector, lambda_vector, tuning_error
 from dzsym.model.plants import PlantB
 
 __all__ = ["ClassBSignals", "class_b_signals", "filtered_error_rate", "observer_error_rates",
@@ -122,14 +120,12 @@ def class_b_closed_loop(
     symbols to numbers (they are parameters of the closed loop too).
     """
     plant: PlantB = example.plant
-    t, n, p = plant.time, plant.order, len(plant.unmeasured)
+    t, p = plant.time, len(plant.unmeasured)
     x = plant.states
-    ref = [sp.diff(example.reference, t, k) for k in range(n + 1)]
-    x_tilde = [x[k] - ref[k] for k in range(n)]
-    s_def = sum(c * e for c, e in zip(lambda_vector(n, lam), x_tilde))
-    alpha_def = (ref[n] - sum(c * e for c, e in zip(lambda_v_vector(n, lam), x_tilde))) / plant.input_gain - plant.f0
+    tracking = tracking_error(example.reference, t, x, lam)
+    alpha_def = tracking.feedforward / plant.input_gain - plant.f0
     r_def = sp.Matrix(plant.f) + plant.G.T * sp.Matrix(signals.Z_hat)
-    definitions = {signals.s: s_def, signals.alpha: alpha_def}
+    definitions = {signals.s: tracking.s, signals.alpha: alpha_def}
     definitions.update(dict(zip(signals.r, r_def)))
     for j in range(p):
         for k in range(len(plant.parameters)):
@@ -144,11 +140,10 @@ def class_b_closed_loop(
     def realize(expr):
         return sp.sympify(expr).xreplace(definitions)
 
-    b_r, b_l, m_r, m_l = DEAD_ZONE_SYMBOLS
-    v_sym = sp.Symbol("v", real=True)
-    dz = dead_zone(v_sym, b_r, b_l, m_r, m_l)
+    dead = true_dead_zone(example, DEAD_ZONE_SYMBOLS)
+    m_r = DEAD_ZONE_SYMBOLS[2]
     command = realize(law.command)
-    u = dz.xreplace({v_sym: command})
+    u = dead.apply(command)
     x_rate, z_rate = plant.rates(u)
     estimates = tuple(law.estimates)
     observers = tuple(law.observer)
@@ -156,20 +151,13 @@ def class_b_closed_loop(
     rhs = (tuple(x_rate) + tuple(z_rate) + tuple(realize(r) for r in law.observer.values())
            + tuple(realize(r) for r in law.estimates.values()))
 
-    dz_values = {b_r: example.dead_zone.b_r, b_l: example.dead_zone.b_l,
-                 m_r: example.dead_zone.m_r, m_l: example.dead_zone.m_l}
     defaults = {**{k: float(v) for k, v in design_values.items()},
                 **{k: float(v) for k, v in set_values.items()},
-                **dict(example.true_values), **dz_values}
+                **dict(example.true_values), **dead.values}
     parameters = tuple(design_values) + tuple(set_values) + tuple(plant.parameters) + DEAD_ZONE_SYMBOLS
 
     Z_tilde = [z - zh for z, zh in zip(plant.unmeasured, observers)]
-    outputs = {f"x_tilde_{k + 1}": e for k, e in enumerate(x_tilde)}
-    outputs["x_d"] = ref[0]
-    outputs["s"] = s_def
-    outputs["s_eps"] = tuning_error(s_def, eps)
-    outputs["v"] = command
-    outputs["u"] = u
+    outputs = tracking_outputs(tracking, command, u, eps)
     outputs["Phi_d"] = (u - m_r * command) / m_r
     for j, e in enumerate(Z_tilde):
         outputs[f"Ztilde_{j + 1}"] = e
@@ -192,8 +180,8 @@ def class_b_closed_loop(
             "observer": {str(o): realize(r) for o, r in law.observer.items()},
             "adaptation": {str(e): realize(r) for e, r in law.estimates.items()},
         },
-        command=v_sym,
-        dead_zone=dz,
+        command=dead.command,
+        dead_zone=dead.expression,
         projection=projection,
-        switching={"s": s_def, "v": command},
+        switching={"s": tracking.s, "v": command},
     )

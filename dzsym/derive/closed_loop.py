@@ -12,8 +12,11 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from dzsym.errors import ModelError
+from dzsym.model.deadzone import dead_zone
+from dzsym.model.filtered_error import lambda_v_vector, lambda_vector, tuning_error
 
-__all__ = ["AdaptiveLaw", "ClosedLoop"]
+__all__ = ["AdaptiveLaw", "ClosedLoop", "TrackingError", "tracking_error", "TrueDeadZone", "true_dead_zone",
+           "tracking_outputs"]
 
 
 @dataclass(frozen=True)
@@ -131,3 +134,60 @@ class ClosedLoop:
             if str(state) == name:
                 return index
         raise ModelError(f"closed loop {self.name!r} has no state {name!r}")
+
+
+@dataclass(frozen=True)
+class TrackingError:
+    """The tracking error of an n-th order plant in its states: ``x_tilde``, ``s`` and the feedforward.
+
+    ``feedforward = x_d^(n) - Lambda_v^T x_tilde``: paper 001's ``u_fd``, and ``w (alpha + f0)`` in class B.
+    """
+
+    reference: tuple
+    x_tilde: tuple
+    s: sp.Expr
+    feedforward: sp.Expr
+
+
+def tracking_error(reference, t, states, lam) -> TrackingError:
+    """``x_tilde = x - [x_d, ..., x_d^(n-1)]``, ``s = Lambda^T x_tilde`` and the feedforward (paper 001 eq. 8)."""
+    n = len(states)
+    ref = tuple(sp.diff(reference, t, k) for k in range(n + 1))
+    x_tilde = tuple(states[k] - ref[k] for k in range(n))
+    s = sum(c * e for c, e in zip(lambda_vector(n, lam), x_tilde))
+    feedforward = ref[n] - sum(c * e for c, e in zip(lambda_v_vector(n, lam), x_tilde))
+    return TrackingError(ref, x_tilde, s, feedforward)
+
+
+@dataclass(frozen=True)
+class TrueDeadZone:
+    """The plant's actual dead zone ``D(v)`` as closed-loop parameters ``b_r, b_l, m_r, m_l``."""
+
+    command: sp.Symbol
+    expression: sp.Expr
+    parameters: tuple
+    values: dict
+
+    def apply(self, command) -> sp.Expr:
+        return self.expression.xreplace({self.command: command})
+
+
+def true_dead_zone(example, parameters) -> TrueDeadZone:
+    """The dead zone of ``example`` over the parameter symbols ``(b_r, b_l, m_r, m_l)``."""
+    b_r, b_l, m_r, m_l = parameters
+    v = sp.Symbol("v", real=True)
+    values = {b_r: example.dead_zone.b_r, b_l: example.dead_zone.b_l,
+              m_r: example.dead_zone.m_r, m_l: example.dead_zone.m_l}
+    return TrueDeadZone(v, dead_zone(v, b_r, b_l, m_r, m_l), tuple(parameters), values)
+
+
+def tracking_outputs(tracking: TrackingError, command, u, eps) -> dict:
+    """The outputs every closed loop has: ``x_tilde_k``, ``x_d``, ``s``, ``s_eps`` (with a layer), ``v``, ``u``."""
+    outputs = {f"x_tilde_{k + 1}": e for k, e in enumerate(tracking.x_tilde)}
+    outputs["x_d"] = tracking.reference[0]
+    outputs["s"] = tracking.s
+    if eps is not None:
+        outputs["s_eps"] = tuning_error(tracking.s, eps)
+    outputs["v"] = command
+    outputs["u"] = u
+    return outputs
