@@ -24,7 +24,7 @@ from dzsym.derive.class_b import (
     observer_error_rates,
 )
 from dzsym.derive.closed_loop import AdaptiveLaw
-from dzsym.derive.derivation import REFUTED, Claim, Derivation, Hypothesis
+from dzsym.derive.derivation import REFUTED, Claim, Derivation, Assumption
 from dzsym.model.examples import lugre_link_example
 from dzsym.model.filtered_error import sat, tuning_error
 
@@ -124,7 +124,7 @@ def claim_bound(s_eps) -> sp.Expr:
     return -k_d * s_eps**2 - sum(weight(j) * Q_z[j] * z**2 for j, z in enumerate(Z_tilde)) / 2
 
 
-def observer_dissipation(signals) -> Hypothesis:
+def observer_dissipation(signals) -> Assumption:
     """``B^T P_z + P_z B <= -Q_z`` at the point (assumption A3), as sign conditions on minors."""
     P = sp.diag(*P_z)
     N = -(signals.B.T * P + P * signals.B) - sp.diag(*Q_z)
@@ -137,15 +137,15 @@ def observer_dissipation(signals) -> Hypothesis:
         minors = [N.extract(list(c), list(c)).det() >= 0
                   for size in range(1, P_COUNT + 1) for c in combinations(range(P_COUNT), size)]
         relation = sp.And(*minors)
-    return Hypothesis("observer dissipation", relation, "B^T P_z + P_z B <= -Q_z (paper 000 A3)")
+    return Assumption("observer dissipation", relation, "B^T P_z + P_z B <= -Q_z (paper 000 A3)")
 
 
 def common_hypotheses(signals) -> tuple:
     return (
-        Hypothesis("Phi projection", Phi_max >= Phi, "Phi_max >= Phi: the projection set holds the true value"),
-        *[Hypothesis(f"Psi_{i + 1} projection", Psi_max[i] >= sp.Abs(Psi[i]), f"Psi_max_{i + 1} >= |Psi_{i + 1}|")
+        Assumption("Phi projection", Phi_max >= Phi, "Phi_max >= Phi: the projection set holds the true value"),
+        *[Assumption(f"Psi_{i + 1} projection", Psi_max[i] >= sp.Abs(Psi[i]), f"Psi_max_{i + 1} >= |Psi_{i + 1}|")
           for i in range(Q_COUNT)],
-        Hypothesis("slope bounds", sp.And(1 / m_max <= Phi, Phi <= 1 / m_min), "Phi = 1/m, m in [m_min, m_max]"),
+        Assumption("slope bounds", sp.And(1 / m_max <= Phi, Phi <= 1 / m_min), "Phi = 1/m, m in [m_min, m_max]"),
         observer_dissipation(signals),
     )
 
@@ -175,8 +175,8 @@ def derivation(*, dense_G=False, full_B=False, correction=True, name="jasim_t1",
         unknowns=(Phi, *Psi, signals.d),
         design=(k_d, eta, eps, k_star, w, *Gamma, *P_z, *Q_z, Phi_max, *Psi_max, m_min, m_max, rho),
         hypotheses=common_hypotheses(signals) + (
-            Hypothesis("disturbance bound", sp.Abs(signals.d) <= rho, "|d(v)| <= rho"),
-            Hypothesis("robust gain", k_star >= rho / m_min, "k* >= rho/m_min"),
+            Assumption("disturbance bound", sp.Abs(signals.d) <= rho, "|d(v)| <= rho"),
+            Assumption("robust gain", k_star >= rho / m_min, "k* >= rho/m_min"),
         ),
         claims=(Claim(claim_id, claim_bound(s_eps),
                       "V' <= -k_d s_eps^2 - 1/2 Z_tilde^T D Q_z Z_tilde (paper 000 theorem 1, eq. A.9)",

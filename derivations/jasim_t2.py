@@ -18,7 +18,7 @@ from derivations import jasim_t1 as t1
 from dzsym.derive.class_a import DEAD_ZONE_SYMBOLS
 from dzsym.derive.class_b import class_b_signals
 from dzsym.derive.closed_loop import AdaptiveLaw
-from dzsym.derive.derivation import Claim, Derivation, Hypothesis
+from dzsym.derive.derivation import Claim, Derivation, Assumption
 from dzsym.model.filtered_error import sat, tuning_error
 
 gamma_beta, beta_max = sp.symbols("gamma_beta beta_max", positive=True)
@@ -65,8 +65,8 @@ def derivation(*, correction=True, name="jasim_t2") -> Derivation:
         design=(t1.k_d, t1.eta, t1.eps, t1.w, *t1.Gamma, *t1.P_z, *t1.Q_z, t1.Phi_max, *t1.Psi_max,
                 t1.m_min, t1.m_max, gamma_beta, beta_max),
         hypotheses=t1.common_hypotheses(signals) + (
-            Hypothesis("beta bound", sp.Abs(t1.Phi * signals.d) <= beta, "|Phi d(v)| <= beta (paper 000 eq. 14)"),
-            Hypothesis("beta projection", beta_max >= beta, "beta_max >= beta"),
+            Assumption("beta bound", sp.Abs(t1.Phi * signals.d) <= beta, "|Phi d(v)| <= beta (paper 000 eq. 14)"),
+            Assumption("beta projection", beta_max >= beta, "beta_max >= beta"),
         ),
         claims=(Claim("T2", t1.claim_bound(s_eps),
                       "V' <= -k_d s_eps^2 - 1/2 Z_tilde^T D Q_z Z_tilde (paper 000 theorem 2)"),),

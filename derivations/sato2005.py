@@ -16,7 +16,7 @@ import sympy as sp
 
 from dzsym.derive.class_a import adaptive_lyapunov, class_a_closed_loop, class_a_signals, filtered_error_rate
 from dzsym.derive.closed_loop import AdaptiveLaw
-from dzsym.derive.derivation import REFUTED, Claim, Derivation, Hypothesis
+from dzsym.derive.derivation import REFUTED, Claim, Derivation, Assumption
 from dzsym.model.examples import wang2004_example
 
 EXAMPLE = wang2004_example()
@@ -48,7 +48,7 @@ def lyapunov(slope) -> sp.Expr:
     return adaptive_lyapunov(PLANT, s, theta_hat, phi_hat, gamma, eta, slope)
 
 
-HJI = Hypothesis(
+HJI = Assumption(
     "HJI", -k_d + (1 / gamma_inf**2 - 1 / delta) / 4 + h <= 0, "HJI condition, paper 001 eq. (13)"
 )
 

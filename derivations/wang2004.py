@@ -12,7 +12,7 @@ import sympy as sp
 
 from dzsym.derive.class_a import adaptive_lyapunov, class_a_closed_loop, class_a_signals, filtered_error_rate
 from dzsym.derive.closed_loop import AdaptiveLaw
-from dzsym.derive.derivation import Claim, Derivation, Hypothesis
+from dzsym.derive.derivation import Claim, Derivation, Assumption
 from dzsym.model.examples import wang2004_example
 from dzsym.model.filtered_error import sat, tuning_error
 
@@ -47,9 +47,9 @@ def lyapunov(slope) -> sp.Expr:
 
 
 HYPOTHESES = (
-    Hypothesis("disturbance bound", sp.Abs(d) <= rho, "|d(v)| <= rho (paper 001 eq. 5)"),
-    Hypothesis("slope bounds", sp.And(m_min <= m, m <= m_max), "m in [m_min, m_max] (A4)"),
-    Hypothesis("robust gain", k_star >= rho / m_min, "k* >= rho/m_min (after eq. 11)"),
+    Assumption("disturbance bound", sp.Abs(d) <= rho, "|d(v)| <= rho (paper 001 eq. 5)"),
+    Assumption("slope bounds", sp.And(m_min <= m, m <= m_max), "m in [m_min, m_max] (A4)"),
+    Assumption("robust gain", k_star >= rho / m_min, "k* >= rho/m_min (after eq. 11)"),
 )
 
 

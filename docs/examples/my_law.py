@@ -8,7 +8,7 @@
 
 import sympy as sp
 
-from dzsym.derive.derivation import REFUTED, Claim, Derivation, Hypothesis
+from dzsym.derive.derivation import REFUTED, Claim, Derivation, Assumption
 
 s, y, d, a, thetahat = sp.symbols("s y d a thetahat", real=True)
 b, m, m_min, rho, k_d, k_star, gamma = sp.symbols("b m m_min rho k_d k_star gamma", positive=True)
@@ -21,9 +21,9 @@ def derivation() -> Derivation:
         dynamics={s: a * y + b * (m * v + d), thetahat: gamma * y * s},
         lyapunov=s**2 / (2 * b * m) + (thetahat - a / (b * m)) ** 2 / (2 * gamma),
         signals=(y, d), unknowns=(a, b, m), design=(k_d, k_star, gamma, m_min, rho),
-        hypotheses=(Hypothesis("disturbance bound", sp.Abs(d) <= rho),
-                    Hypothesis("slope bound", m >= m_min),
-                    Hypothesis("robust gain", k_star >= rho / m_min)),
+        hypotheses=(Assumption("disturbance bound", sp.Abs(d) <= rho),
+                    Assumption("slope bound", m >= m_min),
+                    Assumption("robust gain", k_star >= rho / m_min)),
         claims=(Claim("MY1", -k_d * s**2, "V' <= -k_d s^2"),
                 Claim("MY1-no-gain", -k_d * s**2, expect=REFUTED, without=("robust gain",))),
     )

@@ -17,7 +17,7 @@ import sympy as sp
 from dzsym.errors import DerivationError
 from dzsym.model.filtered_error import sat
 
-__all__ = ["Hypothesis", "Claim", "Derivation", "SUPPORTED_FUNCTIONS", "PROVED", "REFUTED", "UNKNOWN"]
+__all__ = ["Assumption", "Claim", "Derivation", "SUPPORTED_FUNCTIONS", "PROVED", "REFUTED", "UNKNOWN"]
 
 PROVED, REFUTED, UNKNOWN = "proved", "refuted", "unknown"
 
@@ -38,7 +38,7 @@ _BOOLEAN = (sp.core.relational.Relational, sp.logic.boolalg.BooleanFunction)
 
 
 @dataclass(frozen=True)
-class Hypothesis:
+class Assumption:
     """A named fact: an inequality or a boolean combination of inequalities."""
 
     name: str
@@ -79,7 +79,7 @@ class Claim:
         finding or a mutant that must be refuted with a confirmed counterexample.
     without : tuple of str
         Names of the derivation's hypotheses this claim does not assume.
-    extra : tuple of Hypothesis
+    extra : tuple of Assumption
         Hypotheses only this claim assumes.
     lhs : Expr, optional
         A left-hand side other than ``V'`` (a step of a paper's chain of inequalities).
@@ -119,7 +119,7 @@ class Derivation:
         Unknown constants of the plant and the dead zone.
     design : tuple of Symbol
         Design parameters.
-    hypotheses : tuple of Hypothesis
+    hypotheses : tuple of Assumption
         The facts every claim may use (sign facts come from the symbols' assumptions too).
     claims : tuple of Claim
     """
@@ -230,7 +230,7 @@ class Derivation:
     def with_hypotheses(self, *hypotheses, name=None) -> Derivation:
         return replace(self, hypotheses=tuple(hypotheses), name=name or self.name)
 
-    def hypothesis(self, name: str) -> Hypothesis:
+    def hypothesis(self, name: str) -> Assumption:
         for hypothesis in self.hypotheses:
             if hypothesis.name == name:
                 return hypothesis

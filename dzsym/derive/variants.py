@@ -11,7 +11,7 @@ from dataclasses import replace
 
 import sympy as sp
 
-from dzsym.derive.derivation import REFUTED, Claim, Derivation, Hypothesis
+from dzsym.derive.derivation import REFUTED, Claim, Derivation, Assumption
 from dzsym.errors import DerivationError
 from dzsym.model.deadzone import dead_zone_disturbance
 
@@ -35,8 +35,8 @@ def with_exact_dead_zone(derivation: Derivation, *, b_r_bounds, b_l_bounds, name
     kept = tuple(h for h in substituted.hypotheses if d not in h.relation.free_symbols
                  and "disturbance" not in h.name)
     boxes = (
-        Hypothesis("right break bounds", sp.And(b_r_bounds[0] <= b_r, b_r <= b_r_bounds[1]), "b_r in its bounds"),
-        Hypothesis("left break bounds", sp.And(b_l_bounds[0] <= b_l, b_l <= b_l_bounds[1]), "b_l in its bounds"),
+        Assumption("right break bounds", sp.And(b_r_bounds[0] <= b_r, b_r <= b_r_bounds[1]), "b_r in its bounds"),
+        Assumption("left break bounds", sp.And(b_l_bounds[0] <= b_l, b_l <= b_l_bounds[1]), "b_l in its bounds"),
     )
     claims = tuple(replace(c, without=tuple(w for w in c.without if w in {h.name for h in kept}))
                    for c in substituted.claims)

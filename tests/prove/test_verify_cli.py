@@ -12,11 +12,11 @@ import sympy as sp
 
 from dzsym import DerivationError
 from dzsym.cli import main
-from dzsym.derive.derivation import Claim, Derivation, Hypothesis
+from dzsym.derive.derivation import Claim, Derivation, Assumption
 
 USER_FILE = textwrap.dedent('''
     import sympy as sp
-    from dzsym.derive.derivation import Claim, Derivation, Hypothesis
+    from dzsym.derive.derivation import Claim, Derivation, Assumption
 
     x, d = sp.symbols("x d", real=True)
     k, rho = sp.symbols("k rho", positive=True)
@@ -26,7 +26,7 @@ USER_FILE = textwrap.dedent('''
             name="scalar", title="scalar robust law", source="a test",
             dynamics={x: -k * x - rho * sp.sign(x) + d}, lyapunov=x**2 / 2,
             signals=(d,), design=(k, rho),
-            hypotheses=(Hypothesis("bounded disturbance", sp.Abs(d) <= rho),),
+            hypotheses=(Assumption("bounded disturbance", sp.Abs(d) <= rho),),
             claims=(Claim("U1", -k * x**2), Claim("U2", -2 * k * x**2, expect="refuted")),
         )]
 ''')
@@ -94,9 +94,9 @@ def test_claim_on_undeclared_symbol():
 
 def test_hypothesis_that_is_not_a_relation():
     with pytest.raises(DerivationError, match="not a relation"):
-        Hypothesis("h", x + 1)
+        Assumption("h", x + 1)
     with pytest.raises(DerivationError, match="constant"):
-        Hypothesis("h", sp.Integer(1) > 0)
+        Assumption("h", sp.Integer(1) > 0)
 
 
 def test_unsupported_function():

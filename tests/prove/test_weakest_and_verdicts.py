@@ -7,7 +7,7 @@ import sympy as sp
 import z3
 
 import derivations.wang2004 as wang
-from dzsym.derive.derivation import REFUTED, Claim, Derivation, Hypothesis
+from dzsym.derive.derivation import REFUTED, Claim, Derivation, Assumption
 from dzsym.prove.check import ProverSettings, prove_claim
 from dzsym.prove.falsify import falsify
 
@@ -69,7 +69,7 @@ def test_hypothesis_makes_the_difference():
     common = dict(name="toy", title="toy", source="test", dynamics={x: -c * x + d}, lyapunov=x**2 / 2,
                   signals=(d,), design=(c,))
     bound = -c * x**2 + sp.Abs(x)
-    with_bound = Derivation(**common, hypotheses=(Hypothesis("small", sp.Abs(d) <= 1),), claims=(Claim("C", bound),))
+    with_bound = Derivation(**common, hypotheses=(Assumption("small", sp.Abs(d) <= 1),), claims=(Claim("C", bound),))
     assert prove_claim(with_bound, "C").verdict == "proved"
     without = Derivation(**common, claims=(Claim("C", bound, expect=REFUTED),))
     verdict = prove_claim(without, "C")
