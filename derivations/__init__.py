@@ -1,8 +1,18 @@
-"""The bundled derivations: one module per paper's law, the single source of every law.
+"""The bundled laws: one module per paper's law, each declaring its ``CASE`` (:class:`dzsym.Case`).
 
-Each module defines ``LAW`` (the law, pointwise), ``derivations()`` (the pointwise derivations and
-their claims, findings included) and ``closed_loop(**options)`` (the law on the paper's example
-plant, for code generation and simulation).
+Each module writes its law once (``LAW``), its pointwise derivations and claims, findings included
+(``derivations()``), its closed loop on the paper's example plant with its design values
+(``closed_loop()``), and the ``CASE`` that carries them and everything else every stage needs.
+Only :mod:`dzsym.load` imports this package.
 """
 
+#: The bundled laws, in the order they are reported.
 BUNDLED = ("wang2004", "sato2005", "jasim_t1", "jasim_t2")
+
+#: The papers' experiments (modules of :mod:`dzsym.experiments`): the laws each one runs, in the
+#: order its ``run`` takes them, and the simulated seconds of its short run in ``dzsym check`` (the
+#: papers' are 50 s and 12 s).
+EXPERIMENTS = {
+    "paper001": {"cases": ("wang2004", "sato2005"), "check_t_final": 3.0},
+    "paper000": {"cases": ("jasim_t1", "jasim_t2"), "check_t_final": 2.0},
+}

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import sympy as sp
 
+from dzsym.derive.assumptions import matrix_inequality
+from dzsym.derive.case import Case, Preset
 from dzsym.derive.class_b import (
     class_b_closed_loop,
     class_b_signals,
@@ -24,7 +26,13 @@ from dzsym.derive.class_b import (
     observer_error_rates,
 )
 from dzsym.derive.closed_loop import AdaptiveLaw
-from dzsym.derive.derivation import REFUTED, Claim, Derivation, Assumption
+from dzsym.derive.derivation import REFUTED, Assumption, Claim, Derivation
+from dzsym.model.conditions import (
+    check_observer_dissipation,
+    check_plant_linear_part,
+    check_projection_sets,
+    check_robust_gain,
+)
 from dzsym.model.examples import lugre_link_example
 from dzsym.model.filtered_error import sat, tuning_error
 
@@ -125,19 +133,10 @@ def claim_bound(s_eps) -> sp.Expr:
 
 
 def observer_dissipation(signals) -> Assumption:
-    """``B^T P_z + P_z B <= -Q_z`` at the point (assumption A3), as sign conditions on minors."""
+    """``B^T P_z + P_z B <= -Q_z`` at the point (assumption A3)."""
     P = sp.diag(*P_z)
-    N = -(signals.B.T * P + P * signals.B) - sp.diag(*Q_z)
-    if all(signals.B[i, j] == 0 for i in range(P_COUNT) for j in range(P_COUNT) if i != j):
-        relation = sp.And(*[N[j, j] >= 0 for j in range(P_COUNT)])
-    else:
-        # N >= 0 iff every principal minor is >= 0.
-        from itertools import combinations
-
-        minors = [N.extract(list(c), list(c)).det() >= 0
-                  for size in range(1, P_COUNT + 1) for c in combinations(range(P_COUNT), size)]
-        relation = sp.And(*minors)
-    return Assumption("observer dissipation", relation, "B^T P_z + P_z B <= -Q_z (paper 000 A3)")
+    return matrix_inequality("observer dissipation", signals.B.T * P + P * signals.B, -sp.diag(*Q_z),
+                             "B^T P_z + P_z B <= -Q_z (paper 000 A3)")
 
 
 def common_hypotheses(signals) -> tuple:
@@ -194,27 +193,32 @@ def derivations() -> list:
     ]
 
 
+#: Design values, stated once (paper 000 section 4 where it states them; the rest ours, see the
+#: example's ``choices``): the loop's defaults and the design checks' inputs.
 DESIGN_VALUES = {k_d: 5.0, eta: 1.0, eps: 0.01, k_star: 2.5, lam: 5.0,
                  **dict(zip(Gamma, (1.0, 1.0, 1.0))), **dict(zip(P_z, (1.0, 1.0)))}
+#: Q_z of assumption A3 (claim-only: the loop does not use it).
+Q_VALUES = dict(zip(Q_z, (0.0, 0.0)))
+#: Paper 000 section 4's projection sets for Phi_hat and Psi_hat_i.
+PAPER_SETS = {Phi_min: 0.1, **dict(zip(Psi_min, (0.001, 0.001, 0.001))),
+              Phi_max: 2.0, **dict(zip(Psi_max, (0.04, 0.2, 0.1)))}
 
 
-def projection_sets(kind: str) -> dict:
-    """The projection sets: ``"paper"`` (paper 000 section 4) or ``"consistent"``.
+def consistent_sets() -> dict:
+    """The Psi upper edges widened to 1.2 times the largest true ``|Psi| = |Theta|/m`` over the slope bounds.
 
-    Under our reading of the lost LuGre values the paper's Psi upper edges exclude the true
-    ``|Psi| = Theta/m`` (a finding); ``"consistent"`` widens them to 1.2 times the largest true
-    value over the slope bounds so that the theorem's hypothesis holds.
+    Under our reading of the lost LuGre values the paper's Psi upper edges exclude the true ``|Psi|``
+    (a finding); these sets make the theorem's hypothesis hold.
     """
-    design = EXAMPLE.design
-    lower = {Phi_min: design["Phi_bounds"][0], **{Psi_min[i]: lo for i, (lo, _) in enumerate(design["Psi_bounds"])}}
-    upper = {Phi_max: design["Phi_bounds"][1], **{Psi_max[i]: hi for i, (_, hi) in enumerate(design["Psi_bounds"])}}
-    if kind == "consistent":
-        m_lo = float(EXAMPLE.bounds.m[0])
-        for i, theta in enumerate(PLANT.parameters):
-            upper[Psi_max[i]] = max(upper[Psi_max[i]], 1.2 * abs(float(EXAMPLE.true_values[theta])) / m_lo)
-    elif kind != "paper":
-        raise ValueError(f"sets={kind!r} must be 'paper' or 'consistent'")
-    return {**lower, **upper}
+    m_lo = float(EXAMPLE.bounds.m[0])
+    return {str(Psi_max[i]): max(PAPER_SETS[Psi_max[i]], 1.2 * abs(float(EXAMPLE.true_values[theta])) / m_lo)
+            for i, theta in enumerate(PLANT.parameters)}
+
+
+PRESETS = {
+    "paper": Preset(description="paper 000 section 4's projection sets"),
+    "consistent": Preset(parameters=consistent_sets(), description="Psi sets widened to hold the true |Psi|"),
+}
 
 
 def physical_lyapunov(slope, z_tilde, s_eps_expr) -> sp.Expr:
@@ -232,14 +236,46 @@ def initial_estimates(the_law: AdaptiveLaw) -> dict:
     return values
 
 
-def closed_loop(*, sets: str = "paper", the_law: AdaptiveLaw = LAW, design_values=None, extra_sets=None,
-                extra_lyapunov=0):
-    """Theorem 1's law on the LuGre link (paper 000 section 4) with the true dead zone."""
+def closed_loop(*, the_law: AdaptiveLaw = LAW, design_values=None, extra_sets=None, extra_lyapunov=0):
+    """Theorem 1's law on the LuGre link (paper 000 section 4) with the true dead zone and the paper's sets."""
     design_values = DESIGN_VALUES if design_values is None else design_values
-    set_values = {**projection_sets(sets), **(extra_sets or {})}
     s_eps = tuning_error(SIGNALS.s, eps)
     return class_b_closed_loop(
         the_law, EXAMPLE, SIGNALS, lam=lam, eps=eps, sign_values={},
         lyapunov_terms=lambda slope, z_tilde: physical_lyapunov(slope, z_tilde, s_eps) + extra_lyapunov,
-        design_values=design_values, initial_estimates=initial_estimates(the_law), set_values=set_values,
+        design_values=design_values, initial_estimates=initial_estimates(the_law),
+        set_values={**PAPER_SETS, **(extra_sets or {})},
+        unknowns={"Phi": Phi, "Psi": Psi, "w": w, "Z_tilde": Z_tilde},
     )
+
+
+def observer_condition():
+    """Assumption A3 at the design P_z, Q_z over |qdot| <= 10."""
+    speed = PLANT.states[-1]
+    return check_observer_dissipation(PLANT.B, [DESIGN_VALUES[p] for p in P_z], [Q_VALUES[q] for q in Q_z],
+                                      {speed: (-10.0, 10.0)})
+
+
+def design_conditions() -> list:
+    """Robust gain, the linear part, observer dissipation (A3) and the paper's projection sets."""
+    return [check_robust_gain(DESIGN_VALUES[k_star], EXAMPLE.bounds), check_plant_linear_part(EXAMPLE),
+            observer_condition(),
+            *check_projection_sets(EXAMPLE, phi=(PAPER_SETS[Phi_min], PAPER_SETS[Phi_max]),
+                                   psi_upper=[PAPER_SETS[p] for p in Psi_max])]
+
+
+CASE = Case(
+    name="jasim_t1",
+    title=LAW.title,
+    source=LAW.source,
+    derivations=derivations(),
+    loop=closed_loop(),
+    bounds=EXAMPLE.bounds,
+    state_box=EXAMPLE.state_box,
+    tied_states=EXAMPLE.tied_states,
+    properties=("bounded", "in_sets", "lyapunov", "omega_eps"),
+    horizons=EXAMPLE.horizons,
+    presets=PRESETS,
+    preset="consistent",
+    design_conditions=design_conditions,
+)

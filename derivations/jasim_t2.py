@@ -12,13 +12,17 @@ The observer and the Phi/Psi update laws are theorem 1's, imported from ``jasim_
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import sympy as sp
 
 from derivations import jasim_t1 as t1
+from dzsym.derive.case import Benchmark, Case
 from dzsym.derive.class_a import DEAD_ZONE_SYMBOLS
 from dzsym.derive.class_b import class_b_signals
 from dzsym.derive.closed_loop import AdaptiveLaw
-from dzsym.derive.derivation import Claim, Derivation, Assumption
+from dzsym.derive.derivation import Assumption, Claim, Derivation
+from dzsym.model.conditions import check_plant_linear_part, check_projection_sets
 from dzsym.model.filtered_error import sat, tuning_error
 
 gamma_beta, beta_max = sp.symbols("gamma_beta beta_max", positive=True)
@@ -79,15 +83,42 @@ def derivations() -> list:
     return [derivation()]
 
 
+#: Theorem 1's design values without k*, and gamma_beta (ours).
 DESIGN_VALUES = {**{k: v for k, v in t1.DESIGN_VALUES.items() if k != t1.k_star}, gamma_beta: 1.0}
+#: beta_hat's projection set (paper 000 section 4: beta_hat starts at 0).
+BETA_SET = {beta_min: 0.0, beta_max: 2.0}
 
 
-def closed_loop(*, sets: str = "paper"):
-    """Theorem 2's law on the LuGre link; ``beta_hat`` starts at 0 (paper 000 section 4)."""
-    lo, hi = t1.EXAMPLE.design["beta_bounds"]
+def closed_loop():
+    """Theorem 2's law on the LuGre link with the paper's sets; ``beta_hat`` starts at 0 (paper 000 section 4)."""
     b_r, b_l, _, _ = DEAD_ZONE_SYMBOLS
     # The smallest admissible beta for the true dead zone: |Phi d(v)| = |d/m| <= max(b_r, -b_l).
     true_beta = sp.Max(b_r, -b_l)
-    return t1.closed_loop(sets=sets, the_law=LAW, design_values=DESIGN_VALUES,
-                          extra_sets={beta_min: lo, beta_max: hi},
+    return t1.closed_loop(the_law=LAW, design_values=DESIGN_VALUES, extra_sets=BETA_SET,
                           extra_lyapunov=(true_beta - beta_hat) ** 2 / (2 * gamma_beta))
+
+
+def design_conditions() -> list:
+    """The linear part, observer dissipation (A3) and the paper's projection sets, beta's included."""
+    sets = t1.PAPER_SETS
+    return [check_plant_linear_part(t1.EXAMPLE), t1.observer_condition(),
+            *check_projection_sets(t1.EXAMPLE, phi=(sets[t1.Phi_min], sets[t1.Phi_max]),
+                                   psi_upper=[sets[p] for p in t1.Psi_max], beta_upper=BETA_SET[beta_max])]
+
+
+CASE = Case(
+    name="jasim_t2",
+    title=LAW.title,
+    source=LAW.source,
+    derivations=derivations(),
+    loop=closed_loop(),
+    bounds=t1.EXAMPLE.bounds,
+    state_box=t1.EXAMPLE.state_box,
+    tied_states=t1.EXAMPLE.tied_states,
+    properties=("bounded", "in_sets", "lyapunov", "omega_eps"),
+    horizons=t1.EXAMPLE.horizons,
+    presets=t1.PRESETS,
+    preset="consistent",
+    design_conditions=design_conditions,
+    benchmark=Benchmark("theorem 2 on the LuGre link", Path(__file__).with_name("reference") / "jasim_t2_rk4.c", speedup_target=100.0),
+)

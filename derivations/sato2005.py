@@ -12,11 +12,21 @@ S1-eq21 states its first line as printed and is expected to be refuted.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import sympy as sp
 
-from dzsym.derive.class_a import adaptive_lyapunov, class_a_closed_loop, class_a_signals, filtered_error_rate
+from dzsym.derive.case import Benchmark, Case
+from dzsym.derive.class_a import (
+    adaptive_lyapunov,
+    class_a_closed_loop,
+    class_a_dynamics,
+    class_a_signals,
+    initial_estimate_presets,
+)
 from dzsym.derive.closed_loop import AdaptiveLaw
-from dzsym.derive.derivation import REFUTED, Claim, Derivation, Assumption
+from dzsym.derive.derivation import REFUTED, Assumption, Claim, Derivation
+from dzsym.model.conditions import check_hji, check_plant_linear_part
 from dzsym.model.examples import wang2004_example
 
 EXAMPLE = wang2004_example()
@@ -63,7 +73,7 @@ def derivation() -> Derivation:
         name="sato2005",
         title=LAW.title,
         source=LAW.source,
-        dynamics={s: filtered_error_rate(PLANT, SIGNALS, LAW.command, m), **LAW.estimates},
+        dynamics=class_a_dynamics(LAW, PLANT, SIGNALS, m),
         lyapunov=lyapunov(m),
         signals=SIGNALS.all,
         unknowns=(*PLANT.coefficients, PLANT.gain, m),
@@ -85,14 +95,40 @@ def derivations() -> list:
     return [derivation()]
 
 
+#: Paper 001 section V's values for law S, stated once. gamma_inf and h are not stated by the paper:
+#: ours, chosen to satisfy its HJI condition (13) with k_d = 10 and delta = 0.01.
 DESIGN_VALUES = {k_d: 10.0, gamma: 0.5, eta: 0.5, delta: 0.01, lam: 10.0}
+CLAIM_VALUES = {gamma_inf: 0.1, h: 1.0}
 
 
-def closed_loop(*, case: str = "case 1"):
-    """Law S on paper 001's plant (eq. 22) with section V's values."""
-    start = EXAMPLE.initial_estimates[case]
+def closed_loop():
+    """Law S on paper 001's plant (eq. 22) with section V's values and case 1's initial estimates."""
+    start = EXAMPLE.initial_estimates["case 1"]
     return class_a_closed_loop(
-        LAW, EXAMPLE, SIGNALS, lam=lam, eps=None, lyapunov_terms=lyapunov,
+        LAW, EXAMPLE, SIGNALS, lam=lam, eps=None, lyapunov_terms=lyapunov, slope=m,
         design_values=DESIGN_VALUES, initial_estimates={e: start for e in LAW.estimates},
         extra_outputs={"v_h": v_h},
     )
+
+
+def design_conditions() -> list:
+    """The HJI condition (13) at the design values, and the plant's linear part."""
+    values = {**DESIGN_VALUES, **CLAIM_VALUES}
+    return [check_hji(values[k_d], values[gamma_inf], values[delta], values[h]), check_plant_linear_part(EXAMPLE)]
+
+
+CASE = Case(
+    name="sato2005",
+    title=LAW.title,
+    source=LAW.source,
+    derivations=derivations(),
+    loop=closed_loop(),
+    bounds=EXAMPLE.bounds,
+    state_box=EXAMPLE.state_box,
+    properties=("bounded", "in_sets", "dissipation"),
+    property_values={str(k): v for k, v in CLAIM_VALUES.items()},
+    horizons=EXAMPLE.horizons,
+    presets=initial_estimate_presets(LAW, EXAMPLE),
+    design_conditions=design_conditions,
+    benchmark=Benchmark("law S on paper 001's plant", Path(__file__).with_name("reference") / "sato2005_rk4.c", speedup_target=10.0),
+)

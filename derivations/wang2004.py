@@ -10,9 +10,18 @@ from __future__ import annotations
 
 import sympy as sp
 
-from dzsym.derive.class_a import adaptive_lyapunov, class_a_closed_loop, class_a_signals, filtered_error_rate
+from dzsym.derive.case import Case, Study
+from dzsym.derive.class_a import (
+    adaptive_lyapunov,
+    class_a_closed_loop,
+    class_a_dynamics,
+    class_a_signals,
+    initial_estimate_presets,
+)
 from dzsym.derive.closed_loop import AdaptiveLaw
-from dzsym.derive.derivation import Claim, Derivation, Assumption
+from dzsym.derive.derivation import Assumption, Claim, Derivation
+from dzsym.derive.variants import with_exact_dead_zone
+from dzsym.model.conditions import check_plant_linear_part, check_robust_gain
 from dzsym.model.examples import wang2004_example
 from dzsym.model.filtered_error import sat, tuning_error
 
@@ -59,7 +68,7 @@ def derivation() -> Derivation:
         name="wang2004",
         title=LAW.title,
         source=LAW.source,
-        dynamics={s: filtered_error_rate(PLANT, SIGNALS, LAW.command, m), **LAW.estimates},
+        dynamics=class_a_dynamics(LAW, PLANT, SIGNALS, m),
         lyapunov=lyapunov(m),
         signals=SIGNALS.all,
         unknowns=(*PLANT.coefficients, PLANT.gain, m),
@@ -77,23 +86,21 @@ def derivations() -> list:
     return [derivation()]
 
 
+#: Paper 001 section V's design values, stated once: the loop's defaults and the design checks' inputs.
 DESIGN_VALUES = {k_d: 10.0, gamma: 0.5, eta: 0.5, eps: 0.1, k_star: 2.5, lam: 10.0}
 
 
-def closed_loop(*, case: str = "case 1"):
-    """Law W on paper 001's plant (eq. 22) with section V's values; ``case`` picks the initial estimates."""
-    start = EXAMPLE.initial_estimates[case]
+def closed_loop():
+    """Law W on paper 001's plant (eq. 22) with section V's values and case 1's initial estimates."""
+    start = EXAMPLE.initial_estimates["case 1"]
     return class_a_closed_loop(
-        LAW, EXAMPLE, SIGNALS, lam=lam, eps=eps, lyapunov_terms=lyapunov,
+        LAW, EXAMPLE, SIGNALS, lam=lam, eps=eps, lyapunov_terms=lyapunov, slope=m,
         design_values=DESIGN_VALUES, initial_estimates={e: start for e in LAW.estimates},
     )
 
 
 def weakest_studies() -> list:
     """The smallest k* for W1 at the example's values: with |d| <= rho only, and with the exact dead zone."""
-    from dzsym.derive.variants import with_exact_dead_zone
-    from dzsym.prove.weakest import WeakestStudy
-
     bounds = EXAMPLE.bounds
     fixed = {m_min: bounds.m[0], m_max: bounds.m[1], rho: sp.nsimplify(float(bounds.rho)),
              k_d: sp.nsimplify(DESIGN_VALUES[k_d]), eps: sp.nsimplify(DESIGN_VALUES[eps])}
@@ -103,8 +110,27 @@ def weakest_studies() -> list:
     exact = exact.substitute({m_min: bounds.m[0], m_max: bounds.m[1], k_d: fixed[k_d], eps: fixed[eps]},
                              name="wang2004 (exact dead zone)")
     return [
-        WeakestStudy("W1, k* with |d| <= rho only", bound_only, "W1", k_star, -2.0, 3.0, paper,
-                     without=("robust gain",)),
-        WeakestStudy("W1, k* with the exact dead zone", exact, "W1", k_star, -2.0, 3.0, paper,
-                     without=("robust gain",)),
+        Study("W1, k* with |d| <= rho only", bound_only, "W1", k_star, -2.0, 3.0, paper, without=("robust gain",)),
+        Study("W1, k* with the exact dead zone", exact, "W1", k_star, -2.0, 3.0, paper, without=("robust gain",)),
     ]
+
+
+def design_conditions() -> list:
+    """The paper's robust-gain condition at the design k*, and the plant's linear part."""
+    return [check_robust_gain(DESIGN_VALUES[k_star], EXAMPLE.bounds), check_plant_linear_part(EXAMPLE)]
+
+
+CASE = Case(
+    name="wang2004",
+    title=LAW.title,
+    source=LAW.source,
+    derivations=derivations(),
+    loop=closed_loop(),
+    bounds=EXAMPLE.bounds,
+    state_box=EXAMPLE.state_box,
+    properties=("bounded", "in_sets", "lyapunov", "omega_eps"),
+    horizons=EXAMPLE.horizons,
+    presets=initial_estimate_presets(LAW, EXAMPLE),
+    studies=tuple(weakest_studies()),
+    design_conditions=design_conditions,
+)

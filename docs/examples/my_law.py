@@ -8,7 +8,7 @@
 
 import sympy as sp
 
-from dzsym.derive.derivation import REFUTED, Claim, Derivation, Assumption
+from dzsym.derive.derivation import REFUTED, Assumption, Claim, Derivation
 
 s, y, d, a, thetahat = sp.symbols("s y d a thetahat", real=True)
 b, m, m_min, rho, k_d, k_star, gamma = sp.symbols("b m m_min rho k_d k_star gamma", positive=True)

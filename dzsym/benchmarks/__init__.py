@@ -1,18 +1,6 @@
 """Benchmarks: dzsym's generated code against the usual Python way and against hand-written C.
 
-``dzsym bench`` (:mod:`dzsym.benchmarks.command`) runs :func:`~dzsym.benchmarks.runner.run_benchmarks`;
-the hand-written C references live in ``reference/`` and are compiled at bench time
-(:mod:`dzsym.benchmarks.reference`). Nothing here is imported by the rest of dzsym.
+``dzsym bench`` (:mod:`dzsym.cli.bench`) runs :func:`dzsym.benchmarks.runner.run_benchmarks` on the
+laws that declare a :class:`~dzsym.derive.case.Benchmark` (a hand-written C RK4 of the same loop,
+compiled at bench time by :mod:`dzsym.benchmarks.reference`). Nothing else in dzsym imports this package.
 """
-
-from __future__ import annotations
-
-__all__ = ["FULL", "QUICK", "BenchConfig", "run_benchmarks"]
-
-
-def __getattr__(name):  # keeps ``import dzsym.benchmarks`` (and the CLI) light
-    if name in __all__:
-        from dzsym.benchmarks import runner
-
-        return getattr(runner, name)
-    raise AttributeError(f"module 'dzsym.benchmarks' has no attribute {name!r}")

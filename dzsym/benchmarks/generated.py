@@ -9,6 +9,11 @@ steps then run in C, with no per-step call back into CasADi's virtual machine.
 
 from __future__ import annotations
 
+import time
+
+from dzsym.codegen.build import compile_function
+from dzsym.codegen.config import CodegenConfig
+
 __all__ = ["compiled_trajectory"]
 
 
@@ -31,10 +36,7 @@ def compiled_trajectory(functions, n_steps: int, decimation: int, directory):
         The external Function ``(t0, x0, p, dt) -> (x_final, X)`` and the seconds spent generating and
         compiling (0 when the library was cached; the C is generated either way, to find it).
     """
-    import time
-
-    from dzsym.codegen.build import compile_function
-
     started = time.perf_counter()
-    external, compile_seconds = compile_function(functions.trajectory(n_steps, decimation), directory=directory)
+    external, compile_seconds = compile_function(functions.trajectory(n_steps, decimation),
+                                                 config=CodegenConfig(cache_directory=directory))
     return external, (time.perf_counter() - started if compile_seconds else 0.0)

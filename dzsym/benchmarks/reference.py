@@ -16,22 +16,25 @@ from pathlib import Path
 
 import numpy as np
 
+from dzsym.codegen.build import COMPILER_FLAGS, compile_shared_library
 from dzsym.errors import CodegenError
 
-__all__ = ["REFERENCE_DIRECTORY", "ReferenceLoop", "load_reference", "reference_source"]
-
-#: Where the hand-written C lives.
-REFERENCE_DIRECTORY = Path(__file__).with_name("reference")
+__all__ = ["ReferenceLoop", "load_reference", "reference_source"]
 
 _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
 
 
-def reference_source(loop_name: str) -> Path:
-    """``reference/<loop_name>_rk4.c``; :class:`CodegenError` if there is none."""
-    source = REFERENCE_DIRECTORY / f"{loop_name}_rk4.c"
+def reference_source(case) -> Path:
+    """The hand-written C of a case's benchmark; :class:`CodegenError` if it declares none or it is missing."""
+    if case.benchmark is None:
+        raise CodegenError(
+            f"case {case.name!r} declares no benchmark: dzsym bench compares a law's generated C with a "
+            "hand-written C RK4 of the same loop; declare Case(benchmark=Benchmark(title, reference_c, "
+            "speedup_target))"
+        )
+    source = Path(case.benchmark.reference_c)
     if not source.is_file():
-        available = sorted(p.stem.removesuffix("_rk4") for p in REFERENCE_DIRECTORY.glob("*_rk4.c"))
-        raise CodegenError(f"no hand-written C reference for loop {loop_name!r} ({source}); there are {available}")
+        raise CodegenError(f"case {case.name!r}: the benchmark's reference C {source} does not exist")
     return source
 
 
@@ -78,13 +81,13 @@ class ReferenceLoop:
         return x_final, samples.T
 
 
-def load_reference(loop, directory, *, flags=None) -> ReferenceLoop:
-    """Compile ``reference/<loop.name>_rk4.c`` into ``directory`` (cached by source and flags) and load it.
+def load_reference(case, directory, *, flags=None) -> ReferenceLoop:
+    """Compile a case's hand-written C into ``directory`` (cached by source and flags) and load it.
 
     Parameters
     ----------
-    loop : ClosedLoop
-        The loop the C was written for; its state count and parameter order are checked.
+    case : Case
+        With a benchmark; the C was written for its loop, whose state count and parameter order are checked.
     directory : path-like
     flags : sequence of str, optional
         Compiler flags; :data:`dzsym.codegen.build.COMPILER_FLAGS` (``-O3 -fPIC -shared``) by default,
@@ -96,10 +99,9 @@ def load_reference(loop, directory, *, flags=None) -> ReferenceLoop:
         No reference for the loop, a compiler failure, or a state count or parameter order that
         does not match ``loop``.
     """
-    from dzsym.codegen.build import COMPILER_FLAGS, compile_shared_library
-
+    loop = case.require_loop("benchmarked")
     flags = tuple(COMPILER_FLAGS if flags is None else flags)
-    source = reference_source(loop.name)
+    source = reference_source(case)
     digest = hashlib.sha256(source.read_bytes() + " ".join(flags).encode()).hexdigest()[:16]
     library = Path(directory) / f"ref_{loop.name}-{digest}.so"
     if not library.exists():

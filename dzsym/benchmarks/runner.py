@@ -33,7 +33,6 @@ Differences are ``max_i |x_i - y_i| / max(1, |y_i|)``.
 from __future__ import annotations
 
 import datetime
-import importlib
 import json
 import os
 import platform
@@ -45,11 +44,25 @@ import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
+import casadi
 import numpy as np
+import scipy
+import sympy as sp
+from scipy.integrate import solve_ivp
+
+from dzsym.benchmarks.generated import compiled_trajectory
+from dzsym.benchmarks.reference import load_reference
+from dzsym.codegen.build import find_c_compiler
+from dzsym.codegen.config import CODEGEN_OPTIONS, COMPILER_FLAGS, default_cache_directory
+from dzsym.codegen.evaluate import evaluate
+from dzsym.codegen.functions import loop_functions
+from dzsym.errors import ModelError
+from dzsym.model.filtered_error import sat
+from dzsym.prove.suite import claims_of, verify
+from dzsym.simulate.integrate import functions_for, simulate
 
 __all__ = [
     "FULL",
-    "PROBLEMS",
     "QUICK",
     "BenchConfig",
     "agreement",
@@ -58,13 +71,6 @@ __all__ = [
     "state_difference",
 ]
 
-#: The benchmarked closed loops: ``derivations.<name>.closed_loop()``.
-PROBLEMS = ("sato2005", "jasim_t2")
-
-PROBLEM_TITLES = {
-    "sato2005": "law S on paper 001's plant",
-    "jasim_t2": "theorem 2 on the LuGre link",
-}
 
 
 @dataclass(frozen=True)
@@ -91,7 +97,6 @@ class BenchConfig:
         See the module's Notes.
     dt_ladder : tuple of float
         Candidate steps for ``dzsym_compiled_matched``.
-    problems : tuple of str
     directory : str, optional
         Where compiled libraries are cached; a folder under the system's temporary directory by default.
     """
@@ -112,7 +117,6 @@ class BenchConfig:
     agreement_tolerance: float = 1e-8
     accuracy_tolerance: float = 1e-3
     dt_ladder: tuple = (5e-3, 2e-3, 1e-3, 5e-4, 2e-4, 1e-4)
-    problems: tuple = PROBLEMS
     directory: str | None = None
     seed: int = 2026
 
@@ -122,7 +126,6 @@ QUICK = replace(FULL, t_final=10.0, reps=5, slow_reps=2, batch_draws=16, batch_t
 
 TARGETS = {
     "compiled_vs_c": 1.3,
-    "speedup_vs_solve_ivp": {"sato2005": 10.0, "jasim_t2": 100.0},
     "thread_speedup": 1.7,
     "sweep_peak_mib": 1024.0,
 }
@@ -193,8 +196,6 @@ class _CpuMeter:
 def _cache_directory(config: BenchConfig) -> Path:
     if config.directory is not None:
         return Path(config.directory)
-    from dzsym.codegen.build import default_cache_directory
-
     return default_cache_directory() / "bench"
 
 
@@ -205,10 +206,6 @@ def _stable_tuning_errors(expr):
     """``R + C sat(A)`` with ``R = -C A`` rewritten ``-C (A - sat(A))``, as dzsym's translator does,
     so that lambdify integrates the same ODE: exactly 0 inside the boundary layer, where the literal
     form leaves a rounding residue that ``sign`` would turn into +-1."""
-    import sympy as sp
-
-    from dzsym.model.filtered_error import sat
-
     def split(node):
         if not isinstance(node, sp.Add):
             return None
@@ -230,16 +227,12 @@ def _stable_tuning_errors(expr):
 
 def lambdified_rhs(loop):
     """``f(t, x, p) -> list`` from ``sympy.lambdify`` (``math`` module, scalar calls)."""
-    import sympy as sp
-
     table = {"sat": lambda a: min(1.0, max(-1.0, a)), "sign": lambda a: float((a > 0) - (a < 0))}
     rhs = [_stable_tuning_errors(e) for e in loop.rhs]
     return sp.lambdify((loop.time, loop.states, loop.parameters), rhs, modules=[table, "math"])
 
 
 def _solve_ivp_run(f, x0, p, t_final):
-    from scipy.integrate import solve_ivp
-
     solution = solve_ivp(lambda t, y: f(t, y, p), (0.0, t_final), x0, method="RK45", rtol=1e-6, atol=1e-8)
     if solution.status != 0:
         return np.full_like(x0, np.nan), int(solution.nfev)
@@ -270,29 +263,21 @@ def _median(values):
     return float(statistics.median(values)) if values else None
 
 
-def run_problem(name: str, config: BenchConfig, directory: Path, progress=print) -> dict:
-    """Time every variant on ``derivations.<name>.closed_loop()``; see the module docstring."""
-    from dzsym.benchmarks.generated import compiled_trajectory
-    from dzsym.benchmarks.reference import load_reference
-    from dzsym.codegen.evaluate import evaluate
-    from dzsym.codegen.functions import loop_functions
-    from dzsym.simulate.integrate import functions_for, simulate
-
-    module = importlib.import_module(f"derivations.{name}")
-    loop = module.closed_loop()
+def run_problem(case, config: BenchConfig, directory: Path, progress=print) -> dict:
+    """Time every variant on a case's loop against its benchmark's hand-written C; see the module docstring."""
+    name = case.name
+    loop = case.require_loop("benchmarked")
     p = np.array(loop.parameter_vector(), dtype=float)
     x0 = np.array(loop.initial_state, dtype=float)
     dt, t_final, dec = config.dt, config.t_final, config.decimation
     n = _steps(t_final, dt)
     if n is None or n % dec:
-        from dzsym.errors import ModelError
-
         raise ModelError(f"t_final={t_final!r} must be a whole number of steps dt={dt!r}, and that number "
                          f"a multiple of decimation={dec}")
     setup = {}
     progress(f"[{name}] compiling the C reference and the generated trajectories ({n} steps)")
     started = time.perf_counter()
-    reference = load_reference(loop, directory)
+    reference = load_reference(case, directory)
     setup["c_reference_compile"] = time.perf_counter() - started
     functions = loop_functions(loop)
     trajectories = {}
@@ -434,7 +419,8 @@ def run_problem(name: str, config: BenchConfig, directory: Path, progress=print)
     }
     batch = run_batch(loop, reference, functions, config, directory, progress)
     return {
-        "name": name, "title": PROBLEM_TITLES.get(name, name), "t_final": t_final, "dt": dt, "n_steps": n,
+        "name": name, "title": case.benchmark.title, "speedup_target": case.benchmark.speedup_target,
+        "t_final": t_final, "dt": dt, "n_steps": n,
         "decimation": dec, "n_states": len(loop.states), "setup_seconds": setup,
         "reference_solution": {"method": f"hand-written C RK4 at dt/{config.reference_refinement}",
                                "seconds": reference_seconds, "final_state": x_ref.tolist()},
@@ -444,9 +430,6 @@ def run_problem(name: str, config: BenchConfig, directory: Path, progress=print)
 
 def run_batch(loop, reference, functions, config: BenchConfig, directory: Path, progress=print) -> dict:
     """``batch_draws`` dead-zone draws through ``Function.map``, ``"thread"`` against ``"serial"``."""
-    from dzsym.benchmarks.generated import compiled_trajectory
-    from dzsym.codegen.evaluate import evaluate
-
     dt, dec, count = config.dt, config.decimation, config.batch_draws
     n = _steps(config.batch_t_final, dt)
     x0 = np.array(loop.initial_state, dtype=float)
@@ -500,36 +483,23 @@ def run_batch(loop, reference, functions, config: BenchConfig, directory: Path, 
 # --- the streamed sweep and the provers -----------------------------------------------------
 
 
-def run_sweep(config: BenchConfig, directory: Path, progress=print) -> dict:
-    """The streamed sweep of :mod:`dzsym.benchmarks.sweep` in a fresh subprocess (its peak memory)."""
-    arguments = [sys.executable, "-m", "dzsym.benchmarks.sweep", "--draws", str(config.sweep_draws),
-                 "--t-final", repr(config.sweep_t_final), "--dt", repr(config.dt), "--decimation",
-                 str(config.decimation), "--chunk", str(config.sweep_chunk), "--threads", str(config.threads),
-                 "--directory", str(directory), "--seed", str(config.seed)]
-    progress(f"[sweep] {config.sweep_draws} draws x {config.sweep_t_final} s of law S, streamed, in a subprocess")
+def run_sweep(case, config: BenchConfig, directory: Path, progress=print) -> dict:
+    """The streamed sweep of :mod:`dzsym.benchmarks.sweep` of ``case`` in a fresh subprocess (its peak memory)."""
+    arguments = [sys.executable, "-m", "dzsym.benchmarks.sweep", case.origin or case.name, "--draws",
+                 str(config.sweep_draws), "--t-final", repr(config.sweep_t_final), "--dt", repr(config.dt),
+                 "--decimation", str(config.decimation), "--chunk", str(config.sweep_chunk), "--threads",
+                 str(config.threads), "--directory", str(directory), "--seed", str(config.seed)]
+    progress(f"[sweep] {config.sweep_draws} draws x {config.sweep_t_final} s of {case.name}, streamed, in a subprocess")
     completed = subprocess.run(arguments, capture_output=True, text=True, check=False, timeout=1800)
     if completed.returncode != 0:
         return {"error": completed.stderr.strip()[-2000:], "command": arguments[1:]}
-    return json.loads(completed.stdout)
+    return {"law": case.name, **json.loads(completed.stdout)}
 
 
-def run_provers(progress=print) -> list:
-    """Seconds per bundled claim, from :func:`dzsym.prove.suite.verify_bundled` (or claim by claim)."""
-    progress("[provers] every bundled claim")
-    try:
-        from dzsym.prove.suite import verify_bundled
-    except ImportError:
-        verify_bundled = None
-    if verify_bundled is not None:
-        verdicts = verify_bundled()
-    else:
-        from derivations import BUNDLED
-        from dzsym.prove.check import prove_claim
-
-        verdicts = []
-        for module_name in BUNDLED:
-            for derivation in importlib.import_module(f"derivations.{module_name}").derivations():
-                verdicts.extend(prove_claim(derivation, claim) for claim in derivation.claims)
+def run_provers(cases, progress=print) -> list:
+    """Seconds per claim of ``cases``."""
+    progress(f"[provers] every claim of {', '.join(c.name for c in cases)}")
+    verdicts = verify(claims_of(cases))
     return [{"derivation": v.derivation, "claim_id": v.claim_id, "verdict": v.verdict,
              "seconds": float(v.seconds), "method": v.method} for v in verdicts]
 
@@ -545,7 +515,7 @@ def _targets(problems, sweep) -> list:
         rows.append({"target": f"dzsym_compiled <= {TARGETS['compiled_vs_c']}x c_reference per step "
                      f"(decimation {problem['decimation']})", "problem": name, "measured": ratio,
                      "met": None if ratio is None else ratio <= TARGETS["compiled_vs_c"]})
-        goal = TARGETS["speedup_vs_solve_ivp"].get(name)
+        goal = problem.get("speedup_target")
         if goal is not None:
             best = variants.get("dzsym_compiled_matched") or variants["dzsym_compiled"]
             speedup = best.get("speedup_vs_solve_ivp")
@@ -563,18 +533,12 @@ def _targets(problems, sweep) -> list:
                      if batch["other_processes_cores"] is not None else "load unknown"})
     peak = sweep.get("peak_rss_mib")
     rows.append({"target": f"peak memory of a {sweep.get('draws', '?')}-draw sweep < {TARGETS['sweep_peak_mib']:g} MiB",
-                 "problem": "sato2005", "measured": peak,
+                 "problem": sweep.get("law", "-"), "measured": peak,
                  "met": None if peak is None else peak < TARGETS["sweep_peak_mib"]})
     return rows
 
 
 def machine_info() -> dict:
-    import casadi
-    import scipy
-    import sympy
-
-    from dzsym.codegen.build import COMPILER_FLAGS, find_c_compiler
-
     compiler = find_c_compiler()
     version = None
     if compiler:
@@ -585,13 +549,22 @@ def machine_info() -> dict:
             version = None
     return {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
             "cpu_count": os.cpu_count(), "python": platform.python_version(), "casadi": casadi.__version__,
-            "numpy": np.__version__, "scipy": scipy.__version__, "sympy": sympy.__version__,
+            "numpy": np.__version__, "scipy": scipy.__version__, "sympy": sp.__version__,
             "compiler": version, "compiler_flags": list(COMPILER_FLAGS),
             "load_average_at_start": list(os.getloadavg()) if hasattr(os, "getloadavg") else None}
 
 
-def run_benchmarks(config: BenchConfig = FULL, *, progress=print, command: str = "dzsym bench") -> dict:
-    """Run every benchmark of ``config`` and return the JSON-ready results.
+def run_benchmarks(cases, config: BenchConfig = FULL, *, provers=(), progress=print,
+                   command: str = "dzsym bench") -> dict:
+    """Run every benchmark of ``config`` on ``cases`` and return the JSON-ready results.
+
+    Parameters
+    ----------
+    cases : sequence of Case
+        Each with a benchmark (its hand-written C reference); the first is also swept.
+    config : BenchConfig
+    provers : sequence of Case
+        Cases whose claims the provers are timed on (when ``config.prove``).
 
     Returns
     -------
@@ -599,21 +572,19 @@ def run_benchmarks(config: BenchConfig = FULL, *, progress=print, command: str =
         ``{"problems": [{"name", "variants": {"c_reference": {...}, "dzsym_compiled": {...}, ...},
         "output_cost", "batch", ...}], "sweep", "provers", "targets", "machine", "config"}``.
     """
-    from dzsym.codegen.emit import CODEGEN_OPTIONS
-
     started = time.perf_counter()
     directory = _cache_directory(config)
     directory.mkdir(parents=True, exist_ok=True)
     machine = machine_info()
-    problems = [run_problem(name, config, directory, progress) for name in config.problems]
-    sweep = run_sweep(config, directory, progress) if config.sweep_draws else {}
-    provers = run_provers(progress) if config.prove else []
+    problems = [run_problem(case, config, directory, progress) for case in cases]
+    sweep = run_sweep(cases[0], config, directory, progress) if config.sweep_draws and cases else {}
+    timed = run_provers(provers, progress) if config.prove and provers else []
     if hasattr(os, "getloadavg"):
         machine["load_average_at_end"] = list(os.getloadavg())
     return {
         "benchmark": "dzsym bench", "command": command,
         "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "machine": machine, "config": asdict(config), "codegen_options": CODEGEN_OPTIONS,
-        "problems": problems, "sweep": sweep, "provers": provers, "targets": _targets(problems, sweep),
+        "problems": problems, "sweep": sweep, "provers": timed, "targets": _targets(problems, sweep),
         "seconds": time.perf_counter() - started,
     }

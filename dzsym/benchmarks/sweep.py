@@ -1,8 +1,8 @@
-"""A streamed dead-zone sweep of law S, run as ``python -m dzsym.benchmarks.sweep``: its peak memory.
+"""A streamed dead-zone sweep of a law, run as ``python -m dzsym.benchmarks.sweep NAME|FILE``: its peak memory.
 
 The draws go through the generated trajectory Function mapped over ``chunk`` draws at a time
 (``Function.map`` with threads); after each chunk only a summary per draw is kept (the final
-tracking error and the largest ``|x_1|`` on the decimated trajectory), the trajectories are
+tracking error and the largest ``|x_1|`` (the first state) on the decimated trajectory), the trajectories are
 dropped. Printed as JSON on stdout: the peak resident set size of this process
 (``VmHWM``; ``resource.getrusage`` where there is no ``/proc``), the peak of Python-side allocations (``tracemalloc``, NumPy arrays
 included), the seconds and the summaries' statistics.
@@ -17,32 +17,32 @@ import sys
 import time
 import tracemalloc
 
+import numpy as np
+
+from dzsym.benchmarks.generated import compiled_trajectory
+from dzsym.benchmarks.runner import _draws, _steps
+from dzsym.codegen.functions import loop_functions
+from dzsym.load import load_case
+
 __all__ = ["main", "streamed_sweep"]
 
 
-def streamed_sweep(*, draws: int, t_final: float, dt: float, decimation: int, chunk: int, threads: int,
+def streamed_sweep(case, *, draws: int, t_final: float, dt: float, decimation: int, chunk: int, threads: int,
                    directory, seed: int = 2026) -> dict:
-    """Sweep ``draws`` dead zones of law S in chunks, keeping two numbers per draw; see the module."""
-    import numpy as np
-
-    from derivations import sato2005
-    from dzsym.benchmarks.generated import compiled_trajectory
-    from dzsym.benchmarks.runner import _draws, _steps
-    from dzsym.codegen.functions import loop_functions
-
-    loop = sato2005.closed_loop()
+    """Sweep ``draws`` dead zones of a case in chunks, keeping two numbers per draw; see the module."""
+    loop = case.require_loop("swept")
     n = _steps(t_final, dt)
     trajectory, compile_seconds = compiled_trajectory(loop_functions(loop), n, decimation, directory)
     chunk = max(1, min(chunk, draws))
     mapped = {chunk: trajectory.map(chunk, "thread", threads)}
     x0 = np.array(loop.initial_state, dtype=float)
-    index_x1 = loop.state_index("x_1")
+    index_x1 = 0
     final_error = np.empty(draws)
     peak_x1 = np.empty(draws)
     tracemalloc.start()
     started = time.perf_counter()
     t_end = n * dt
-    x_d_end = 2.5 * np.sin(t_end)  # paper 001's reference
+    x_d_end = float(loop.outputs["x_d"].subs(loop.time, t_end))
     for first in range(0, draws, chunk):
         size = min(chunk, draws - first)
         if size not in mapped:
@@ -88,6 +88,7 @@ def _peak_rss_mib() -> tuple:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m dzsym.benchmarks.sweep", description=__doc__)
+    parser.add_argument("target", metavar="NAME|FILE")
     parser.add_argument("--draws", type=int, default=10_000)
     parser.add_argument("--t-final", type=float, default=0.5)
     parser.add_argument("--dt", type=float, default=1e-4)
@@ -97,7 +98,7 @@ def main(argv=None) -> int:
     parser.add_argument("--directory", required=True)
     parser.add_argument("--seed", type=int, default=2026)
     args = parser.parse_args(argv)
-    result = streamed_sweep(draws=args.draws, t_final=args.t_final, dt=args.dt, decimation=args.decimation,
+    result = streamed_sweep(load_case(args.target), draws=args.draws, t_final=args.t_final, dt=args.dt, decimation=args.decimation,
                             chunk=args.chunk, threads=args.threads, directory=args.directory, seed=args.seed)
     print(json.dumps(result))
     return 0

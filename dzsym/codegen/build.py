@@ -12,8 +12,12 @@ import os
 import shutil
 import subprocess
 import tempfile
+import time
 from pathlib import Path
 
+import casadi
+
+from dzsym.codegen.config import COMPILER_FLAGS, DEFAULT_CONFIG, CodegenConfig, default_cache_directory
 from dzsym.errors import CodegenError
 
 __all__ = [
@@ -24,10 +28,8 @@ __all__ = [
     "compile_shared_library",
     "default_cache_directory",
     "find_c_compiler",
+    "write_c",
 ]
-
-#: Flags for a position-independent, optimised shared library (IEEE semantics kept: no -ffast-math).
-COMPILER_FLAGS = ("-O3", "-fPIC", "-shared")
 
 _CANDIDATES = ("cc", "gcc", "clang")
 
@@ -102,22 +104,36 @@ def compile_shared_library(source, output, *, compiler: str | None = None, flags
     return output
 
 
-def default_cache_directory() -> Path:
-    """``<tmp>/dzsym-codegen-<user id>``: where compiled libraries are kept between runs."""
-    user = os.getuid() if hasattr(os, "getuid") else os.environ.get("USERNAME", "user")
-    return Path(tempfile.gettempdir()) / f"dzsym-codegen-{user}"
+def write_c(functions, basename: str, directory, *, config: CodegenConfig = DEFAULT_CONFIG) -> tuple[Path, Path]:
+    """CasADi's C for ``functions`` (and every Function they call) as ``<directory>/<basename>.c`` and ``.h``.
+
+    The CodeGenerator runs with ``config.options``, every one set explicitly.
+    """
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    generator = casadi.CodeGenerator(f"{basename}.c", dict(config.options))
+    for function in functions:
+        generator.add(function)
+    generator.generate(f"{directory}/")
+    return directory / f"{basename}.c", directory / f"{basename}.h"
 
 
-def build_shared_library(functions, *, directory=None, compiler: str | None = None) -> Path:
-    """Emit the C of a :class:`~dzsym.codegen.functions.LoopFunctions` and compile it (cached).
+def _digest(source: Path, config: CodegenConfig) -> str:
+    return hashlib.sha256(source.read_bytes() + " ".join(config.compiler_flags).encode()).hexdigest()[:16]
+
+
+def build_shared_library(functions, basename: str, *, config: CodegenConfig = DEFAULT_CONFIG,
+                         compiler: str | None = None) -> Path:
+    """Generate the C of ``functions`` and compile it into a shared library (cached).
 
     Parameters
     ----------
-    functions : LoopFunctions
-    directory : path-like, optional, keyword-only
-        The cache folder; :func:`default_cache_directory` by default. The library is
-        ``<directory>/<loop name>-<hash>/<loop name>.so`` with the hash of the C source and the
-        flags, so a library already built from the same source is reused.
+    functions : sequence of casadi.Function
+    basename : str
+        The library's file stem (:func:`dzsym.codegen.config.c_basename` of the loop).
+    config : CodegenConfig, keyword-only
+        The library is ``<config.cache>/<basename>-<hash>/<basename>.so`` with the hash of the C
+        source and the flags, so a library already built from the same source is reused.
     compiler : str, optional, keyword-only
 
     Returns
@@ -130,18 +146,14 @@ def build_shared_library(functions, *, directory=None, compiler: str | None = No
     CompilerNotFound, CodegenError
         See :func:`compile_shared_library`.
     """
-    from dzsym.codegen.emit import c_basename, emit_c
-
     compiler = compiler or find_c_compiler()
     if compiler is None:
         raise CompilerNotFound("no C compiler found (looked at $CC, then cc, gcc, clang on PATH)")
-    root = Path(directory) if directory is not None else default_cache_directory()
+    root = config.cache
     root.mkdir(parents=True, exist_ok=True)
-    basename = c_basename(functions.loop.name)
     with tempfile.TemporaryDirectory(dir=root, prefix=".staging-") as staging:
-        c_file, _ = emit_c(functions, staging)
-        digest = hashlib.sha256(c_file.read_bytes() + " ".join(COMPILER_FLAGS).encode()).hexdigest()[:16]
-        target = root / f"{basename}-{digest}"
+        c_file, _ = write_c(functions, basename, staging, config=config)
+        target = root / f"{basename}-{_digest(c_file, config)}"
         library = target / f"{basename}.so"
         if library.exists():
             return library
@@ -151,10 +163,10 @@ def build_shared_library(functions, *, directory=None, compiler: str | None = No
             copying = source.with_name(f".{source.name}.{os.getpid()}.partial")
             shutil.copyfile(c_file, copying)
             os.replace(copying, source)
-    return compile_shared_library(source, library, compiler=compiler)
+    return compile_shared_library(source, library, compiler=compiler, flags=config.compiler_flags)
 
 
-def compile_function(function, *, directory=None, compiler: str | None = None):
+def compile_function(function, *, config: CodegenConfig = DEFAULT_CONFIG, compiler: str | None = None):
     """One CasADi Function (and every Function it calls) as compiled C, loaded with ``casadi.external``.
 
     Parameters
@@ -162,10 +174,9 @@ def compile_function(function, *, directory=None, compiler: str | None = None):
     function : casadi.Function
         An SX or MX Function, e.g. :meth:`LoopFunctions.trajectory
         <dzsym.codegen.functions.LoopFunctions.trajectory>` of in-memory Functions.
-    directory : path-like, optional, keyword-only
-        The cache folder, :func:`default_cache_directory` by default; the library is
-        ``<directory>/<name>-<hash>.so``, the hash of the C source (emitted with
-        :data:`dzsym.codegen.emit.CODEGEN_OPTIONS`) and the flags, so one built from the same C is reused.
+    config : CodegenConfig, keyword-only
+        The library is ``<config.cache>/<name>-<hash>.so``, the hash of the C source and the
+        flags, so one built from the same C is reused.
     compiler : str, optional, keyword-only
 
     Returns
@@ -179,25 +190,15 @@ def compile_function(function, *, directory=None, compiler: str | None = None):
     CompilerNotFound, CodegenError
         See :func:`compile_shared_library`.
     """
-    import time
-
-    import casadi
-
-    from dzsym.codegen.emit import CODEGEN_OPTIONS
-
-    root = Path(directory) if directory is not None else default_cache_directory()
+    root = config.cache
     root.mkdir(parents=True, exist_ok=True)
     name = function.name()
     with tempfile.TemporaryDirectory(dir=root, prefix=".function-") as scratch:
-        generator = casadi.CodeGenerator(f"{name}.c", dict(CODEGEN_OPTIONS))
-        generator.add(function)
-        generator.generate(f"{scratch}/")
-        source = Path(scratch) / f"{name}.c"
-        digest = hashlib.sha256(source.read_bytes() + " ".join(COMPILER_FLAGS).encode()).hexdigest()[:16]
-        library = root / f"{name}-{digest}.so"
+        source, _ = write_c([function], name, scratch, config=config)
+        library = root / f"{name}-{_digest(source, config)}.so"
         seconds = 0.0
         if not library.exists():
             started = time.perf_counter()
-            compile_shared_library(source, library, compiler=compiler)
+            compile_shared_library(source, library, compiler=compiler, flags=config.compiler_flags)
             seconds = time.perf_counter() - started
     return casadi.external(name, str(library)), seconds

@@ -1,11 +1,11 @@
-"""Emit C (``casadi.CodeGenerator``), serialized Functions and a manifest for the bundled derivations.
+"""Emit C (``casadi.CodeGenerator``), serialized Functions and a manifest for a case's closed loop.
 
-``generated/<derivation>/`` holds, for each bundled derivation:
+``<root>/<case>/`` holds, for each case (the bundled ones in the checkout's ``generated/``):
 
-* ``<derivation>.c`` and ``<derivation>.h``: the C of the Functions of :data:`FUNCTION_KINDS`
-  (``<derivation>_controller`` ... ``<derivation>_rk4_step``), each file opening with a
+* ``<case>.c`` and ``<case>.h``: the C of the Functions of :data:`FUNCTION_KINDS`
+  (``<case>_controller`` ... ``<case>_rk4_step``), each file opening with a
   "generated from ... do not edit" header;
-* ``<derivation>.casadi``: the same Functions serialized (``casadi.FileSerializer``), in that order;
+* ``<case>.casadi``: the same Functions serialized (``casadi.FileSerializer``), in that order;
 * ``manifest.json``: the hash of the closed loop's expressions, the CasADi version, the
   CodeGenerator options, each Function's inputs and outputs, and the hash of every file.
 
@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import filecmp
 import hashlib
-import importlib
 import json
 import shutil
 import tempfile
@@ -27,10 +26,11 @@ from pathlib import Path
 import casadi
 import sympy as sp
 
-from dzsym.codegen.functions import FUNCTION_KINDS, LoopFunctions, function_name, loop_functions
+from dzsym.codegen.build import write_c
+from dzsym.codegen.config import CODEGEN_OPTIONS, DEFAULT_CONFIG, CodegenConfig, c_basename
+from dzsym.codegen.functions import FUNCTION_KINDS, LoopFunctions, loop_functions
 
 __all__ = [
-    "default_root",
     "CODEGEN_OPTIONS",
     "MANIFEST_NAME",
     "c_basename",
@@ -38,35 +38,12 @@ __all__ = [
     "emit_c",
     "generate",
     "source_hash",
-    "write_derivation",
+    "write_case",
 ]
-
-#: The CodeGenerator options, every one set explicitly and recorded in each manifest.
-CODEGEN_OPTIONS = {
-    "verbose": False,
-    "mex": False,
-    "cpp": False,
-    "main": False,
-    "casadi_real": "double",
-    "casadi_int": "long long int",
-    "codegen_scalars": False,
-    "with_header": True,
-    "with_mem": False,
-    "with_export": True,
-    "with_import": False,
-    "include_math": True,
-    "avoid_stack": False,
-    "indent": 2,
-}
 
 MANIFEST_NAME = "manifest.json"
 
 _MANIFEST_FORMAT = 1
-
-
-def c_basename(loop_name: str) -> str:
-    """The stem of a loop's C files (also CasADi's prefix for the file's internal symbols)."""
-    return function_name(loop_name, "codegen")[: -len("_codegen")]
 
 
 def source_hash(loop) -> str:
@@ -99,7 +76,8 @@ def _do_not_edit_header(origin: str, digest: str) -> str:
     )
 
 
-def emit_c(functions: LoopFunctions, directory, *, origin: str | None = None) -> tuple[Path, Path]:
+def emit_c(functions: LoopFunctions, directory, *, origin: str | None = None,
+           config: CodegenConfig = DEFAULT_CONFIG) -> tuple[Path, Path]:
     """Write ``<name>.c`` and ``<name>.h`` for the Functions of :data:`FUNCTION_KINDS`.
 
     Parameters
@@ -109,6 +87,7 @@ def emit_c(functions: LoopFunctions, directory, *, origin: str | None = None) ->
         Created if missing.
     origin : str, optional, keyword-only
         What the header says the code was generated from; ``closed loop '<name>'`` by default.
+    config : CodegenConfig, keyword-only
 
     Returns
     -------
@@ -119,17 +98,13 @@ def emit_c(functions: LoopFunctions, directory, *, origin: str | None = None) ->
     directory.mkdir(parents=True, exist_ok=True)
     loop = functions.loop
     basename = c_basename(loop.name)
-    generator = casadi.CodeGenerator(f"{basename}.c", dict(CODEGEN_OPTIONS))
-    for function in functions.functions().values():
-        generator.add(function)
     with tempfile.TemporaryDirectory(dir=directory, prefix=".casadi-") as scratch:
-        generator.generate(f"{scratch}/")
+        sources = write_c(functions.functions().values(), basename, scratch, config=config)
         header = _do_not_edit_header(origin or f"closed loop {loop.name!r}", source_hash(loop))
         written = []
-        for suffix in (".c", ".h"):
-            text = (Path(scratch) / f"{basename}{suffix}").read_text()
-            target = directory / f"{basename}{suffix}"
-            target.write_text(header + text)
+        for source in sources:
+            target = directory / source.name
+            target.write_text(header + source.read_text())
             written.append(target)
     return written[0], written[1]
 
@@ -138,26 +113,27 @@ def _file_sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def write_derivation(name: str, root) -> list[Path]:
-    """Generate ``<root>/<name>/`` for the bundled derivation ``derivations.<name>``.
+def write_case(case, root, *, config: CodegenConfig = DEFAULT_CONFIG) -> list[Path]:
+    """Generate ``<root>/<case name>/`` for a case's closed loop.
 
     Parameters
     ----------
-    name : str
-        A module of ``derivations`` with a ``closed_loop()`` function.
+    case : dzsym.derive.case.Case
+        With a closed loop (an error says so when it has none).
     root : path-like
+    config : CodegenConfig, keyword-only
 
     Returns
     -------
     list of Path
         The files written, the manifest last.
     """
-    module = importlib.import_module(f"derivations.{name}")
-    loop = module.closed_loop()
+    loop = case.require_loop("generated")
     functions = loop_functions(loop)
-    directory = Path(root) / name
+    directory = Path(root) / case.name
     directory.mkdir(parents=True, exist_ok=True)
-    c_file, h_file = emit_c(functions, directory, origin=f"derivations/{name}.py (closed_loop())")
+    origin = f"{case.origin} (case {case.name!r})" if case.origin else f"case {case.name!r}"
+    c_file, h_file = emit_c(functions, directory, origin=origin, config=config)
     serialized = directory / f"{c_basename(loop.name)}.casadi"
     serializer = casadi.FileSerializer(str(serialized))
     serializer.pack(list(functions.functions().values()))
@@ -165,12 +141,12 @@ def write_derivation(name: str, root) -> list[Path]:
     files = [c_file, h_file, serialized]
     manifest = {
         "format": _MANIFEST_FORMAT,
-        "derivation": name,
-        "generated_from": f"derivations/{name}.py (closed_loop())",
+        "derivation": case.name,
+        "generated_from": origin,
         "generated_by": "dzsym generate (dzsym.codegen.emit)",
         "source_sha256": source_hash(loop),
         "casadi_version": casadi.__version__,
-        "codegen_options": CODEGEN_OPTIONS,
+        "codegen_options": config.options,
         "serialized_order": [kind for kind in FUNCTION_KINDS if kind in functions.functions()],
         "functions": {
             kind: {"name": f.name(), "inputs": f.name_in(), "outputs": f.name_out(),
@@ -188,21 +164,8 @@ def write_derivation(name: str, root) -> list[Path]:
     return [*files, manifest_path]
 
 
-def _bundled() -> tuple:
-    from derivations import BUNDLED
-
-    return BUNDLED
-
-
-def default_root() -> Path:
-    """``generated/`` beside the bundled ``derivations`` package: the checkout's own, whatever the cwd."""
-    import derivations
-
-    return Path(derivations.__file__).resolve().parent.parent / "generated"
-
-
-def generate(root="generated", names=None) -> list[Path]:
-    """Write ``<root>/<name>/`` for each bundled derivation (``derivations.BUNDLED`` by default).
+def generate(cases, root, *, config: CodegenConfig = DEFAULT_CONFIG) -> list[Path]:
+    """Write ``<root>/<name>/`` for each case.
 
     Folders of ``root`` are replaced whole, so a file no longer generated does not linger.
 
@@ -213,16 +176,16 @@ def generate(root="generated", names=None) -> list[Path]:
     """
     root = Path(root)
     written = []
-    for name in names or _bundled():
-        directory = root / name
+    for case in cases:
+        directory = root / case.name
         if directory.exists():
             shutil.rmtree(directory)
-        written.extend(write_derivation(name, root))
+        written.extend(write_case(case, root, config=config))
     return written
 
 
-def check(root="generated", names=None) -> list[str]:
-    """Regenerate into a temporary folder and compare with ``root``.
+def check(cases, root, *, config: CodegenConfig = DEFAULT_CONFIG) -> list[str]:
+    """Regenerate the cases into a temporary folder and compare with ``root``.
 
     Returns
     -------
@@ -233,8 +196,9 @@ def check(root="generated", names=None) -> list[str]:
     root = Path(root)
     stale = []
     with tempfile.TemporaryDirectory(prefix="dzsym-generate-check-") as fresh:
-        for name in names or _bundled():
-            write_derivation(name, fresh)
+        for case in cases:
+            write_case(case, fresh, config=config)
+            name = case.name
             expected_dir, actual_dir = Path(fresh) / name, root / name
             expected = {p.name for p in expected_dir.iterdir()}
             actual = {p.name for p in actual_dir.iterdir()} if actual_dir.is_dir() else set()

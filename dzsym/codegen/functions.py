@@ -16,12 +16,14 @@ from leaving the set.
 
 from __future__ import annotations
 
-import re
 import warnings
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import casadi
 
+from dzsym.codegen.build import CompilerNotFound, build_shared_library, compile_function
+from dzsym.codegen.config import DEFAULT_CONFIG, CodegenConfig, c_basename, function_name
 from dzsym.codegen.to_casadi import CasadiTranslator
 from dzsym.derive.closed_loop import ClosedLoop
 from dzsym.errors import CodegenError
@@ -30,15 +32,6 @@ __all__ = ["FUNCTION_KINDS", "LoopFunctions", "compiled_loop_functions", "functi
 
 #: The Functions of a :class:`LoopFunctions`, in the order they are emitted to C.
 FUNCTION_KINDS = ("controller", "observer", "adaptation", "dead_zone", "rhs", "outputs", "rk4_step")
-
-_IDENTIFIER = re.compile(r"[^0-9A-Za-z_]")
-
-
-def function_name(loop_name: str, kind: str) -> str:
-    """The C identifier of a Function: ``<loop name>_<kind>``, non-identifier characters as ``_``."""
-    name = _IDENTIFIER.sub("_", f"{loop_name}_{kind}")
-    return f"f_{name}" if name[0].isdigit() else name
-
 
 @dataclass(frozen=True)
 class LoopFunctions:
@@ -66,8 +59,8 @@ class LoopFunctions:
         estimate onto ``[lower, upper]`` of ``loop.projection``.
     compile_from : LoopFunctions, optional
         The in-memory Functions these were compiled from: :meth:`trajectory` then compiles its
-        trajectories to C too (into ``compile_directory``, the build cache by default).
-    compile_directory : path-like, optional
+        trajectories to C too, with ``compile_config`` (its cache folder and flags).
+    compile_config : CodegenConfig
     """
 
     loop: ClosedLoop
@@ -80,7 +73,7 @@ class LoopFunctions:
     dead_zone: casadi.Function
     rk4_step: casadi.Function
     compile_from: LoopFunctions | None = field(default=None, repr=False, compare=False)
-    compile_directory: object = field(default=None, repr=False, compare=False)
+    compile_config: CodegenConfig = field(default=DEFAULT_CONFIG, repr=False, compare=False)
     _trajectories: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def functions(self) -> dict:
@@ -123,10 +116,8 @@ class LoopFunctions:
         key = (n_steps, decimation)
         if key not in self._trajectories:
             if self.compile_from is not None:
-                from dzsym.codegen.build import compile_function
-
                 built, _ = compile_function(self.compile_from.trajectory(n_steps, decimation),
-                                            directory=self.compile_directory)
+                                            config=self.compile_config)
             else:
                 built = self._build_trajectory(n_steps, decimation)
             self._trajectories[key] = built
@@ -307,11 +298,10 @@ def compiled_loop_functions(loop: ClosedLoop, *, directory=None) -> LoopFunction
     CodegenError
         If the compiler fails (its stderr is in the message).
     """
-    from dzsym.codegen.build import CompilerNotFound, build_shared_library
-
+    config = DEFAULT_CONFIG if directory is None else CodegenConfig(cache_directory=Path(directory))
     in_memory = loop_functions(loop)
     try:
-        library = build_shared_library(in_memory, directory=directory)
+        library = build_shared_library(list(in_memory.functions().values()), c_basename(loop.name), config=config)
     except CompilerNotFound as missing:
         warnings.warn(f"{missing}; evaluating {loop.name!r} in memory instead of compiled C",
                       RuntimeWarning, stacklevel=2)
@@ -321,5 +311,5 @@ def compiled_loop_functions(loop: ClosedLoop, *, directory=None) -> LoopFunction
         loop=loop, rhs=loaded["rhs"], outputs=loaded["outputs"], output_names=in_memory.output_names,
         controller=loaded["controller"], observer=loaded.get("observer"), adaptation=loaded["adaptation"],
         dead_zone=loaded["dead_zone"], rk4_step=loaded["rk4_step"], compile_from=in_memory,
-        compile_directory=directory,
+        compile_config=config,
     )

@@ -12,12 +12,13 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from dzsym.derive.case import Preset
 from dzsym.derive.closed_loop import AdaptiveLaw, ClosedLoop, tracking_error, tracking_outputs, true_dead_zone
 from dzsym.errors import ModelError
 from dzsym.model.plants import PlantA
 
-__all__ = ["ClassASignals", "class_a_signals", "filtered_error_rate", "adaptive_lyapunov", "class_a_closed_loop",
-           "DEAD_ZONE_SYMBOLS"]
+__all__ = ["ClassASignals", "class_a_signals", "filtered_error_rate", "class_a_dynamics", "adaptive_lyapunov",
+           "class_a_closed_loop", "initial_estimate_presets", "DEAD_ZONE_SYMBOLS"]
 
 #: The true dead zone's parameters as closed-loop parameters.
 DEAD_ZONE_SYMBOLS = sp.symbols("b_r b_l m_r m_l", real=True)
@@ -55,6 +56,14 @@ def filtered_error_rate(plant: PlantA, signals: ClassASignals, command, slope) -
     return -regression + plant.gain * (slope * command + signals.d) - signals.u_fd
 
 
+def class_a_dynamics(law: AdaptiveLaw, plant: PlantA, signals: ClassASignals, slope) -> dict:
+    """The pointwise rates a class-A law's derivation is proved with: ``s'`` and every update law.
+
+    ``slope`` is the derivation's symbol for the unknown dead-zone slope ``m``.
+    """
+    return {signals.s: filtered_error_rate(plant, signals, law.command, slope), **law.estimates}
+
+
 def adaptive_lyapunov(plant: PlantA, error, theta_hat, phi_hat, gamma, eta, slope) -> sp.Expr:
     """``error^2/(2 b m) + |theta_hat - theta|^2/(2 gamma) + (phi_hat - phi)^2/(2 eta)`` (paper 001 eq. 19).
 
@@ -80,12 +89,32 @@ def class_a_closed_loop(
     lyapunov_terms,
     design_values: dict,
     initial_estimates: dict,
+    slope: sp.Symbol | None = None,
     extra_outputs=None,
 ) -> ClosedLoop:
     """The closed loop of a class-A law on ``example``'s plant, with the true dead zone.
 
-    ``lyapunov_terms(true_slope)`` returns ``V`` in pointwise symbols and true parameters (used for
-    the ``V`` output); ``design_values`` maps the law's design symbols to numbers.
+    Parameters
+    ----------
+    law : AdaptiveLaw
+        The law, written once in pointwise signal symbols.
+    example : Example
+        The plant with its true values, dead zone, reference and initial state.
+    signals : ClassASignals
+    lam, eps : Symbol
+        The filter pole and the boundary-layer width (``None`` for a law without ``s_eps``).
+    lyapunov_terms : callable
+        ``lyapunov_terms(true_slope)`` returns ``V`` in pointwise symbols and true parameters (the
+        ``V`` output); the derivation calls the same function with its unknown slope.
+    design_values : dict
+        ``{design symbol: number}``, the law's design values, stated once.
+    initial_estimates : dict
+        ``{estimate: number}``.
+    slope : Symbol, optional
+        The derivation's unknown slope ``m``; with it the loop's ``realization`` maps ``m`` to the
+        true slope and ``d`` to ``D(v) - m v``, for :func:`dzsym.derive.case.check_agreement`.
+    extra_outputs : dict, optional
+        Further named outputs in pointwise symbols.
     """
     plant: PlantA = example.plant
     t = plant.time
@@ -114,6 +143,9 @@ def class_a_closed_loop(
     outputs["V"] = realize(lyapunov_terms(m_r))
     for name, expr in (extra_outputs or {}).items():
         outputs[name] = realize(expr)
+    realization = dict(definitions)
+    if slope is not None:
+        realization.update({slope: m_r, signals.d: u - m_r * command})
     initial = tuple(example.initial_state) + tuple(float(initial_estimates[e]) for e in estimates)
     return ClosedLoop(
         name=law.name,
@@ -131,4 +163,11 @@ def class_a_closed_loop(
         command=dead.command,
         dead_zone=dead.expression,
         switching={"s": tracking.s, "v": command},
+        realization=realization,
     )
+
+
+def initial_estimate_presets(law: AdaptiveLaw, example) -> dict:
+    """``{case: Preset}``: every estimate starting at the example's value for that case (paper 001's two cases)."""
+    return {case: Preset(initial_state={str(e): float(value) for e in law.estimates}, description=case)
+            for case, value in example.initial_estimates.items()}

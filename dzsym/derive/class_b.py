@@ -112,12 +112,16 @@ def class_b_closed_loop(
     design_values: dict,
     initial_estimates: dict,
     set_values: dict,
+    unknowns: dict | None = None,
 ) -> ClosedLoop:
     """The closed loop of a class-B law on ``example``'s plant with the true dead zone.
 
     ``sign_values`` maps the law's ``sgn(Psi_i)`` symbols to the plant's known signs;
     ``lyapunov_terms(slope, Z_tilde)`` gives ``V``; ``set_values`` maps the projection-set
-    symbols to numbers (they are parameters of the closed loop too).
+    symbols to numbers (they are parameters of the closed loop too). ``unknowns`` names the
+    derivation's symbols for ``Phi``, ``Psi`` (a tuple), ``w`` and ``Z_tilde`` (a tuple): with it the
+    loop's ``realization`` maps them (and ``d``) to the true values, for
+    :func:`dzsym.derive.case.check_agreement`.
     """
     plant: PlantB = example.plant
     t, p = plant.time, len(plant.unmeasured)
@@ -162,6 +166,11 @@ def class_b_closed_loop(
     for j, e in enumerate(Z_tilde):
         outputs[f"Ztilde_{j + 1}"] = e
     outputs["V"] = realize(lyapunov_terms(m_r, Z_tilde))
+    realization = dict(definitions)
+    if unknowns is not None:
+        realization.update({unknowns["Phi"]: 1 / m_r, unknowns["w"]: plant.input_gain, signals.d: u - m_r * command})
+        realization.update({psi: theta / m_r for psi, theta in zip(unknowns["Psi"], plant.parameters)})
+        realization.update(dict(zip(unknowns["Z_tilde"], Z_tilde)))
     initial = (tuple(example.initial_state)
                + tuple(float(initial_estimates[e]) for e in observers)
                + tuple(float(initial_estimates[e]) for e in estimates))
@@ -184,4 +193,5 @@ def class_b_closed_loop(
         dead_zone=dead.expression,
         projection=projection,
         switching={"s": tracking.s, "v": command},
+        realization=realization,
     )

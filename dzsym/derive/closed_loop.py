@@ -85,6 +85,12 @@ class ClosedLoop:
         ``u = D(v)`` in ``command`` and the dead-zone parameters.
     projection : dict
         ``{state: (lower, upper)}`` in parameters: the sets projected estimates must never leave.
+    switching : dict
+        ``{name: Expr}``: the switching functions of the law's nonsmooth terms.
+    realization : dict
+        ``{derivation symbol: Expr}``: each symbol of the pointwise derivation (``s``, ``u_fd``,
+        ``Y_i``, ``d``, ``m``, observer errors ...) as an expression of this loop, so that
+        :func:`dzsym.derive.case.check_agreement` can check the derivation's rates are this loop's.
     """
 
     name: str
@@ -100,6 +106,7 @@ class ClosedLoop:
     dead_zone: sp.Expr
     projection: dict = field(default_factory=dict)
     switching: dict = field(default_factory=dict)
+    realization: dict = field(default_factory=dict)
 
     def __post_init__(self):
         if len(self.rhs) != len(self.states):
@@ -110,7 +117,9 @@ class ClosedLoop:
         if missing:
             raise ModelError(f"closed loop {self.name!r}: no default value for parameter(s) {missing}")
         allowed = set(self.states) | set(self.parameters) | {self.time}
-        for label, expr in [("rhs", e) for e in self.rhs] + list(self.outputs.items()):
+        parts = [("rhs", e) for e in self.rhs] + list(self.outputs.items())
+        parts += [(f"realization of {k}", v) for k, v in self.realization.items()]
+        for label, expr in parts:
             stray = sp.sympify(expr).free_symbols - allowed
             if stray:
                 raise ModelError(

@@ -11,7 +11,7 @@ from dataclasses import replace
 
 import sympy as sp
 
-from dzsym.derive.derivation import REFUTED, Claim, Derivation, Assumption
+from dzsym.derive.derivation import REFUTED, Assumption, Claim, Derivation
 from dzsym.errors import DerivationError
 from dzsym.model.deadzone import dead_zone_disturbance
 

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import argparse
 from dataclasses import dataclass, field
 from pathlib import Path
 
-__all__ = ["ExperimentResult", "figure", "main_for"]
+__all__ = ["ExperimentResult", "figure"]
 
 
 @dataclass(frozen=True)
@@ -62,14 +61,3 @@ def figure(rows=1, cols=1, **kwargs):
     fig, axes = plt.subplots(rows, cols, **kwargs)
     return fig, axes
 
-
-def main_for(run, description, default_t_final, argv=None) -> int:
-    parser = argparse.ArgumentParser(description=description)
-    parser.add_argument("--out", default="experiments-out", help="folder for the PNG figures")
-    parser.add_argument("--t-final", type=float, default=default_t_final, help="simulated seconds")
-    args = parser.parse_args(argv)
-    result = run(t_final=args.t_final)
-    for path in result.save(args.out):
-        print(f"wrote {path}")
-    print(result.table())
-    return 0

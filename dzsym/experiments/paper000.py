@@ -12,9 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from dzsym.experiments.common import ExperimentResult, figure, main_for
+from dzsym.experiments.common import ExperimentResult, figure
+from dzsym.simulate.integrate import simulate
 
-__all__ = ["run", "REPORTED", "main"]
+__all__ = ["run", "REPORTED"]
 
 NO_DEAD_ZONE = {"b_r": 1e-9, "b_l": -1e-9, "m_r": 1.0, "m_l": 1.0}
 
@@ -33,31 +34,36 @@ REPORTED = {
 }
 
 
-def run(*, t_final: float = 12.0, dt: float = 1e-4, decimation: int = 10, sets: str = "consistent",
-        compiled: bool = True) -> ExperimentResult:
+def run(theorem_1, theorem_2, *, t_final: float = 12.0, dt: float = 1e-4, decimation: int = 10,
+        sets: str = "consistent", compiled: bool = True) -> ExperimentResult:
     """Simulate Figs. 2-5 of paper 000 and measure tracking, estimates and control action.
 
     Parameters
     ----------
+    theorem_1, theorem_2 : dzsym.derive.case.Case
+        Theorems 1 and 2 on the LuGre link, with the presets ``"paper"`` and ``"consistent"``.
     t_final : float
         Horizon (the paper's is 12 s).
     dt, decimation : float, int
     sets : {"consistent", "paper"}
-        Projection sets of the figures' runs.
+        Projection sets (the cases' preset) of the figures' runs.
     compiled : bool
 
     Returns
     -------
     ExperimentResult
     """
-    from derivations import jasim_t1, jasim_t2
-    from dzsym.simulate.integrate import simulate
-
     after = min(6.0, t_final / 2)
-    loops = {"T1": jasim_t1.closed_loop(sets=sets), "T2": jasim_t2.closed_loop(sets=sets)}
-    runs = {k: simulate(L, t_final=t_final, dt=dt, decimation=decimation, compiled=compiled) for k, L in loops.items()}
-    bare = {k: simulate(L, t_final=t_final, dt=dt, decimation=decimation, compiled=compiled, parameters=NO_DEAD_ZONE)
-            for k, L in loops.items()}
+    cases = {"T1": theorem_1, "T2": theorem_2}
+
+    def sim(key, preset, **overrides):
+        chosen = cases[key].preset_values(preset)
+        return simulate(cases[key].loop, t_final=t_final, dt=dt, decimation=decimation, compiled=compiled,
+                        parameters={**chosen.parameters, **overrides} or None,
+                        initial_state=chosen.initial_state or None)
+
+    runs = {k: sim(k, sets) for k in cases}
+    bare = {k: sim(k, sets, **NO_DEAD_ZONE) for k in cases}
     measured, figures = {}, {}
     for key in ("T1", "T2"):
         r = runs[key]
@@ -67,8 +73,7 @@ def run(*, t_final: float = 12.0, dt: float = 1e-4, decimation: int = 10, sets: 
     measured["T1 max|s| t>=0.5"] = runs["T1"].envelope("s", min(0.5, t_final / 2))
     for i in (1, 2, 3):
         measured[f"T1 Psihat_{i} final"] = float(runs["T1"][f"Psihat_{i}"][-1])
-    paper_sets = simulate(jasim_t1.closed_loop(sets="paper"), t_final=t_final, dt=dt, decimation=decimation,
-                          compiled=compiled)
+    paper_sets = sim("T1", "paper")
     measured["T1 paper sets max|x_tilde_1| t>=6"] = paper_sets.envelope("x_tilde_1", after)
 
     for key, fig_key, names in (("T1", "fig02", ["Phihat", "Psihat_1", "Psihat_2", "Psihat_3"]),
@@ -107,10 +112,3 @@ def run(*, t_final: float = 12.0, dt: float = 1e-4, decimation: int = 10, sets: 
     return ExperimentResult(name="paper000", figures=figures, measured=measured, reported=REPORTED,
                             settings={"t_final": t_final, "dt": dt, "sets": sets, "window_start": after})
 
-
-def main(argv=None) -> int:
-    return main_for(run, "Reproduce paper 000's Figs. 2-5 (theorems 1 and 2 on the LuGre link).", 12.0, argv)
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

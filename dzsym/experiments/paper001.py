@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from dzsym.experiments.common import ExperimentResult, figure, main_for
+from dzsym.experiments.common import ExperimentResult, figure
+from dzsym.simulate.integrate import simulate
 
-__all__ = ["run", "REPORTED", "main"]
+__all__ = ["run", "REPORTED"]
 
 #: What the paper shows, read from its text and the axis labels of each figure.
 REPORTED = {
@@ -38,12 +39,15 @@ WIDEST = {"b_l": -0.7, "b_r": 0.6}
 STEEPEST = {"b_l": -0.7, "b_r": 0.6, "m_r": 1.25, "m_l": 1.25}
 
 
-def run(*, t_final: float = 50.0, dt: float = 1e-4, decimation: int = 10, window_start: float = 10.0,
-        compiled: bool = True) -> ExperimentResult:
+def run(law_w, law_s, *, t_final: float = 50.0, dt: float = 1e-4, decimation: int = 10,
+        window_start: float = 10.0, compiled: bool = True) -> ExperimentResult:
     """Simulate Figs. 4-11 of paper 001 and measure the envelopes.
 
     Parameters
     ----------
+    law_w, law_s : dzsym.derive.case.Case
+        Laws W and S on paper 001's plant, with the presets ``"case 1"`` and ``"case 2"`` (the
+        paper's two initial estimates).
     t_final : float
         Horizon (the paper's is 50 s). With ``t_final <= window_start`` the window becomes the
         last half of the run.
@@ -58,19 +62,17 @@ def run(*, t_final: float = 50.0, dt: float = 1e-4, decimation: int = 10, window
     -------
     ExperimentResult
     """
-    from derivations import sato2005, wang2004
-    from dzsym.simulate.integrate import simulate
-
     start = window_start if t_final > window_start else t_final / 2
-    loops = {("W", c): wang2004.closed_loop(case=c) for c in ("case 1", "case 2")}
-    loops.update({("S", c): sato2005.closed_loop(case=c) for c in ("case 1", "case 2")})
+    laws = {"W": law_w, "S": law_s}
     cache = {}
 
     def sim(law, case="case 1", dec=decimation, **overrides):
         key = (law, case, dec, tuple(sorted(overrides.items())))
         if key not in cache:
-            cache[key] = simulate(loops[(law, case)], t_final=t_final, dt=dt, decimation=dec,
-                                  parameters=overrides or None, compiled=compiled)
+            chosen = laws[law].preset_values(case)
+            cache[key] = simulate(laws[law].loop, t_final=t_final, dt=dt, decimation=dec,
+                                  parameters={**chosen.parameters, **overrides} or None,
+                                  initial_state=chosen.initial_state or None, compiled=compiled)
         return cache[key]
 
     measured, figures = {}, {}
@@ -134,10 +136,3 @@ def run(*, t_final: float = 50.0, dt: float = 1e-4, decimation: int = 10, window
                   "note": "eps runs use decimation 1 so that s/eps chatter is resolved"},
     )
 
-
-def main(argv=None) -> int:
-    return main_for(run, "Reproduce paper 001's Figs. 4-11 (laws W and S).", 50.0, argv)
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -6,7 +6,6 @@ violate it) or ``unknown`` (the check could not decide), never a bare bool.
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass, field
 
 import mpmath
@@ -24,7 +23,8 @@ __all__ = [
     "check_linear_part",
     "check_observer_dissipation",
     "check_projection_bounds",
-    "design_checks",
+    "check_plant_linear_part",
+    "check_projection_sets",
 ]
 
 HOLDS, VIOLATED, UNKNOWN = "holds", "violated", "unknown"
@@ -202,32 +202,34 @@ def check_projection_bounds(name, upper, true_range) -> ConditionResult:
                            {"upper": upper, "true": largest})
 
 
-def design_checks(example) -> list:
-    """Every design-condition check that applies to a bundled example."""
-    design, bounds, plant = example.design, example.bounds, example.plant
-    n = plant.order
-    results = [check_robust_gain(design["k_star"], bounds)]
+def check_plant_linear_part(example) -> ConditionResult:
+    """:func:`check_linear_part` of an example's plant: the chain of integrators (class A) or ``(M, h)`` (class B)."""
+    plant = example.plant
     if isinstance(plant, PlantA):
-        results.append(check_hji(design["k_d"], design["gamma_inf"], design["delta"], design["h"]))
         gain = plant.gain.subs(example.true_values)
-        results.append(check_linear_part(shift_matrix(n), input_vector(n, gain)))
-        return results
-    if not isinstance(plant, PlantB):
-        raise ModelError(f"unknown plant type {type(plant).__name__}")
-    results.append(check_linear_part(plant.M, plant.h))
-    speed = plant.states[-1]
-    results.append(check_observer_dissipation(plant.B, design["P_z"], design["Q_z"], {speed: (-10.0, 10.0)}))
+        return check_linear_part(shift_matrix(plant.order), input_vector(plant.order, gain))
+    if isinstance(plant, PlantB):
+        return check_linear_part(plant.M, plant.h)
+    raise ModelError(f"plant of type {type(plant).__name__} is neither class A nor class B")
+
+
+def check_projection_sets(example, *, phi: tuple, psi_upper: tuple, beta_upper=None) -> list:
+    """Paper 000's projection sets against the true values the example's bounds admit.
+
+    ``Phi = 1/m`` must lie in ``phi = (lower, upper)`` for every admissible slope, each
+    ``|Psi_i| = |Theta_i|/m`` below ``psi_upper[i]``, and ``beta = max(b_r, -b_l)`` below ``beta_upper``.
+    """
+    plant, bounds = example.plant, example.bounds
+    if len(psi_upper) != len(plant.parameters):
+        raise ModelError(f"psi_upper has {len(psi_upper)} entries for {len(plant.parameters)} parameters")
     m_lo, m_hi = (float(m) for m in bounds.m)
-    phi_lo, phi_hi = design["Phi_bounds"]
-    results.append(check_projection_bounds("Phi", phi_hi, 1 / m_lo))
-    results.append(ConditionResult(
+    phi_lo, phi_hi = (_float("Phi bound", v) for v in phi)
+    results = [check_projection_bounds("Phi", phi_hi, 1 / m_lo), ConditionResult(
         "projection Phi (lower)", HOLDS if phi_lo <= 1 / m_hi else VIOLATED,
-        f"lower edge {phi_lo:.4g} <= smallest true {1 / m_hi:.4g}"))
-    for i, (theta, (_, psi_hi)) in enumerate(zip(plant.parameters, design["Psi_bounds"])):
+        f"lower edge {phi_lo:.4g} <= smallest true {1 / m_hi:.4g}")]
+    for i, (theta, upper) in enumerate(zip(plant.parameters, psi_upper)):
         largest = abs(float(theta.subs(example.true_values))) / m_lo
-        results.append(check_projection_bounds(f"Psi_{i + 1}", psi_hi, largest))
-    if "beta_bounds" in design:
-        results.append(check_projection_bounds("beta", design["beta_bounds"][1], float(bounds.tight_bound)))
+        results.append(check_projection_bounds(f"Psi_{i + 1}", upper, largest))
+    if beta_upper is not None:
+        results.append(check_projection_bounds("beta", beta_upper, float(bounds.tight_bound)))
     return results
-
-

@@ -1,20 +1,48 @@
 """The papers' two example plants with the values their simulations use.
 
 Each example bundles a plant, the true parameter values (known to a simulation, never to the
-controller), the dead zone and its known bounds, the reference, the initial state and the design
-parameters. Values the papers do not state are marked as ours in the field ``choices``.
+controller), the dead zone and its known bounds, the reference, the initial state and the
+initial estimates. Values the papers do not state are marked as ours in the field ``choices``. The
+design values of each law are its own, stated once in its module (``derivations/``).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import sympy as sp
 
+from dzsym.errors import ModelError
 from dzsym.model.deadzone import DeadZone, DeadZoneBounds
 from dzsym.model.plants import PlantA, PlantB
 
-__all__ = ["Example", "wang2004_example", "lugre_link_example", "bundled_examples", "LUGRE_READING"]
+__all__ = ["Example", "Horizons", "wang2004_example", "lugre_link_example", "bundled_examples", "LUGRE_READING"]
+
+
+@dataclass(frozen=True)
+class Horizons:
+    """Simulated seconds and RK4 step a closed loop on a plant is run with.
+
+    Parameters
+    ----------
+    dt : float
+        The RK4 step (chosen for the plant's stiffest transient from its initial state).
+    t_final : float
+        ``dzsym simulate`` and ``dzsym sweep``'s default horizon.
+    check : float
+        The horizon of each property draw in ``dzsym check`` and the default property tests.
+    """
+
+    dt: float
+    t_final: float
+    check: float
+
+    def __post_init__(self):
+        for label in ("dt", "t_final", "check"):
+            value = getattr(self, label)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ModelError(f"horizons {label}={value!r} must be a finite number > 0")
 
 
 @dataclass(frozen=True)
@@ -29,8 +57,10 @@ class Example:
     bounds: DeadZoneBounds
     reference: sp.Expr
     initial_state: tuple
-    design: dict
     initial_estimates: dict = field(default_factory=dict)
+    state_box: dict = field(default_factory=dict)
+    tied_states: dict = field(default_factory=dict)
+    horizons: Horizons | None = None
     choices: dict = field(default_factory=dict)
 
     @property
@@ -66,21 +96,15 @@ def wang2004_example() -> Example:
         bounds=DeadZoneBounds(b_r=(0.1, 0.6), b_l=(-0.7, -0.1), m=(0.85, 1.25)),
         reference=sp.Rational(5, 2) * sp.sin(t),
         initial_state=(-2.5, 3.5),
-        design={
-            "k_d": 10.0,
-            "gamma": 0.5,
-            "eta": 0.5,
-            "lambda": 10.0,
-            "eps": 0.1,
-            "k_star": 2.5,
-            "delta": 0.01,
-            "gamma_inf": 0.1,
-            "h": 1.0,
-        },
         initial_estimates={"case 1": 0.85, "case 2": 0.35},
+        # Initial states drawn by sweeps and property tests: x(0) = [-2.5, 3.5] lies inside.
+        state_box={"x_1": (-3.0, 3.0), "x_2": (-4.0, 4.0)},
+        # dt: the first 0.1 s from x(0) drives x_2 to ~40 and the regressor (x_2^2 + 2 x_1) sin x_2 makes
+        # the loop stiff; at dt = 1e-4 RK4's error at the dead-zone kinks shows as a rise of V of ~1e-5.
+        horizons=Horizons(dt=2.5e-5, t_final=2.0, check=1.5),
         choices={
-            "gamma_inf, h": "not stated by paper 001; gamma_inf = 0.1, h = 1 satisfy its HJI condition (13) "
-            "with k_d = 10, delta = 0.01",
+            "gamma_inf, h": "not stated by paper 001; law S's gamma_inf = 0.1, h = 1 satisfy its HJI "
+            "condition (13) with k_d = 10, delta = 0.01 (derivations/sato2005.py)",
         },
     )
 
@@ -147,21 +171,13 @@ def lugre_link_example() -> Example:
         bounds=DeadZoneBounds(b_r=(0.1, 0.6), b_l=(-0.7, -0.1), m=(0.85, 1.25)),
         reference=sp.sin(sp.Rational(2, 5) * t),
         initial_state=(0.5, 0.0, 0.0, 0.0),
-        design={
-            "k_d": 5.0,
-            "lambda": 5.0,
-            "eps": 0.01,
-            "eta": 1.0,
-            "Gamma": (1.0, 1.0, 1.0),
-            "gamma_beta": 1.0,
-            "k_star": 2.5,
-            "P_z": (1.0, 1.0),
-            "Q_z": (0.0, 0.0),
-            "Phi_bounds": (0.1, 2.0),
-            "Psi_bounds": ((0.001, 0.04), (0.001, 0.2), (0.001, 0.1)),
-            "beta_bounds": (0.0, 2.0),
-        },
         initial_estimates={"Phi": 1.1, "Psi": (0.001, 0.001, 0.001), "beta": 0.0, "Z_hat": (0.0, 0.0)},
+        # q(0) = 0.5 lies inside; z (the true bristle deflection, observed twice) stays within the LuGre
+        # model's steady-state range |z| <= F_c/sigma_0 ~ 0.03.
+        state_box={"q": (-1.0, 1.0), "qdot": (-0.5, 0.5), "z_1": (-0.02, 0.02), "Zhat_1": (-0.02, 0.02),
+                   "Zhat_2": (-0.02, 0.02)},
+        tied_states={"z_2": "z_1"},
+        horizons=Horizons(dt=1e-4, t_final=12.0, check=3.0),
         choices={
             "symbols": "the eight values read in the text's order, inertia first (LUGRE_READING)",
             "x(0)": "q(0) = 0.5 (the text's 'initial values 0.5 and 1.1 for [lost] and Phi'), q'(0) = 0, z(0) = 0",

@@ -1,79 +1,32 @@
-"""Finding derivations (bundled or a user's file) and verifying all their claims."""
+"""Verifying every claim of a set of cases, or the claims a selector picks among them."""
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
-from pathlib import Path
-
-from dzsym.derive.derivation import Derivation
 from dzsym.errors import DerivationError
 from dzsym.prove.check import ProverSettings, prove_claim
+from dzsym.status import combine_status, exit_code
 
-__all__ = ["load_derivations", "bundled_derivations", "select", "verify", "verify_bundled", "summary_exit_code"]
-
-
-def _derivations_of(module) -> list:
-    if hasattr(module, "derivations"):
-        found = module.derivations()
-    elif hasattr(module, "DERIVATIONS"):
-        found = module.DERIVATIONS
-    elif hasattr(module, "derivation"):
-        found = [module.derivation()]
-    else:
-        raise DerivationError(
-            f"module {module.__name__!r} defines no derivations: give it a function derivations() "
-            "returning a list of dzsym.Derivation (or a DERIVATIONS list)"
-        )
-    found = list(found)
-    for item in found:
-        if not isinstance(item, Derivation):
-            raise DerivationError(f"module {module.__name__!r} returned {type(item).__name__}, not a Derivation")
-    return found
+__all__ = ["claims_of", "select_claims", "verify", "verify_case", "summary_exit_code"]
 
 
-def load_derivations(spec: str) -> list:
-    """Derivations from a bundled module name (``wang2004``) or a Python file path."""
-    path = Path(spec)
-    if spec.endswith(".py") or path.exists():
-        if not path.is_file():
-            raise DerivationError(f"derivation file {spec!r} does not exist")
-        module_spec = importlib.util.spec_from_file_location(f"dzsym_user_{path.stem}", path)
-        module = importlib.util.module_from_spec(module_spec)
-        try:
-            module_spec.loader.exec_module(module)
-        except DerivationError:
-            raise
-        except Exception as error:  # a user's file: report its own error, not ours
-            raise DerivationError(f"importing {spec!r} failed: {type(error).__name__}: {error}") from error
-        return _derivations_of(module)
-    from derivations import BUNDLED
-
-    if spec not in BUNDLED:
-        raise DerivationError(f"no bundled derivation {spec!r}; bundled are {', '.join(BUNDLED)}")
-    return _derivations_of(importlib.import_module(f"derivations.{spec}"))
+def claims_of(cases) -> list:
+    """``(derivation, claim)`` for every claim of every case, in declaration order."""
+    return [pair for case in cases for pair in case.claims]
 
 
-def bundled_derivations() -> list:
-    from derivations import BUNDLED
+def select_claims(cases, selector: str | None = None) -> list:
+    """The ``(derivation, claim)`` pairs of ``cases`` whose derivation name or claim id is ``selector``.
 
-    return [d for name in BUNDLED for d in load_derivations(name)]
-
-
-def select(name: str | None) -> list:
-    """``(derivation, claim)`` pairs for a module, a file, a derivation name or a claim id."""
-    if name is None:
-        return [(d, c) for d in bundled_derivations() for c in d.claims]
-    from derivations import BUNDLED
-
-    if name in BUNDLED or name.endswith(".py") or Path(name).exists():
-        return [(d, c) for d in load_derivations(name) for c in d.claims]
-    pairs = [(d, c) for d in bundled_derivations() for c in d.claims if name in (d.name, c.id)]
-    if not pairs:
-        ids = sorted({c.id for d in bundled_derivations() for c in d.claims})
-        raise DerivationError(f"{name!r} is neither a bundled module, a file, a derivation nor a claim; "
-                              f"claims are {', '.join(ids)}")
-    return pairs
+    ``None`` selects every claim; a selector that matches nothing is an error listing the claims.
+    """
+    pairs = claims_of(cases)
+    if selector is None:
+        return pairs
+    chosen = [(d, c) for d, c in pairs if selector in (d.name, c.id)]
+    if not chosen:
+        ids = ", ".join(sorted({c.id for _, c in pairs}))
+        raise DerivationError(f"no derivation or claim {selector!r}; the claims are {ids}")
+    return chosen
 
 
 def verify(pairs, *, settings: ProverSettings | None = None, progress=None) -> list:
@@ -87,19 +40,13 @@ def verify(pairs, *, settings: ProverSettings | None = None, progress=None) -> l
     return verdicts
 
 
-def verify_bundled(name: str | None = None, *, settings: ProverSettings | None = None, progress=None) -> list:
-    """Every bundled claim (or those ``name`` selects)."""
-    return verify(select(name), settings=settings, progress=progress)
-
-
 def summary_exit_code(verdicts) -> int:
     """0 when every claim passes, 1 when any fails (refuted, or proved where refutation was expected), 2 when
-    some are unknown and none fails."""
-    statuses = {v.status for v in verdicts}
-    if "FAIL" in statuses:
-        return 1
-    if "unknown" in statuses:
-        return 2
-    return 0
+    some are unknown and none fails (:data:`dzsym.status.EXIT_CODES`)."""
+    return exit_code(combine_status(v.status for v in verdicts))
 
 
+def verify_case(case, *, settings: ProverSettings | None = None, progress=None) -> list:
+    """Decide every claim of a case (or of each case of a sequence); returns the verdicts."""
+    cases = case if isinstance(case, (list, tuple)) else [case]
+    return verify(claims_of(cases), settings=settings, progress=progress)

@@ -16,11 +16,12 @@ from fractions import Fraction
 
 import sympy as sp
 
+from dzsym.derive.case import Study
 from dzsym.derive.derivation import PROVED, REFUTED, Derivation
 from dzsym.errors import DerivationError
 from dzsym.prove.check import ProverSettings, prove_claim
 
-__all__ = ["WeakestCondition", "WeakestStudy", "weakest_condition", "bundled_weakest_studies", "weakest_row",
+__all__ = ["WeakestCondition", "run_study", "weakest_condition", "weakest_row",
            "run_weakest_studies"]
 
 
@@ -98,42 +99,13 @@ def weakest_condition(
     return WeakestCondition(derivation.name, claim_id, str(parameter), high, low, steps, counterexample)
 
 
-@dataclass(frozen=True)
-class WeakestStudy:
-    """A weakest-condition question a derivation module asks, with the paper's own answer."""
-
-    label: str
-    derivation: Derivation
-    claim_id: str
-    parameter: sp.Symbol
-    low: float
-    high: float
-    paper_value: float
-    without: tuple = ()
-    tolerance: float = 1e-3
-
-    def run(self, settings: ProverSettings | None = None) -> WeakestCondition:
-        return weakest_condition(self.derivation, self.claim_id, self.parameter, low=self.low, high=self.high,
-                                 tolerance=self.tolerance, without=self.without, settings=settings)
+def run_study(study: Study, settings: ProverSettings | None = None) -> WeakestCondition:
+    """Decide a case's :class:`~dzsym.derive.case.Study` by :func:`weakest_condition`."""
+    return weakest_condition(study.derivation, study.claim_id, study.parameter, low=study.low, high=study.high,
+                             tolerance=study.tolerance, without=study.without, settings=settings)
 
 
-def bundled_weakest_studies(module: str | None = None) -> list:
-    """The studies the bundled derivation modules declare in ``weakest_studies()``."""
-    import importlib
-
-    from derivations import BUNDLED
-
-    studies = []
-    for name in BUNDLED:
-        if module not in (None, name):
-            continue
-        loaded = importlib.import_module(f"derivations.{name}")
-        if hasattr(loaded, "weakest_studies"):
-            studies.extend(loaded.weakest_studies())
-    return studies
-
-
-def weakest_row(study: WeakestStudy, result: WeakestCondition) -> dict:
+def weakest_row(study: Study, result: WeakestCondition) -> dict:
     """One study's outcome as plain data: the weakest value, the paper's, their ratio and a status."""
     weakest = result.proved_at
     ratio = study.paper_value / weakest if weakest is not None and weakest > 0 else None
@@ -150,7 +122,7 @@ def run_weakest_studies(studies, settings: ProverSettings | None = None, progres
     """Run each study; ``progress(row)`` is called after each. Returns the rows of :func:`weakest_row`."""
     rows = []
     for study in studies:
-        row = weakest_row(study, study.run(settings))
+        row = weakest_row(study, run_study(study, settings))
         rows.append(row)
         if progress is not None:
             progress(row)

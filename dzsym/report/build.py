@@ -7,6 +7,8 @@ import json
 from pathlib import Path
 
 from dzsym.errors import DzsymError
+from dzsym.report.html import render_html
+from dzsym.report.markdown import figure_files, render_markdown
 
 __all__ = ["ResultsError", "read_results", "write_report"]
 
@@ -21,7 +23,7 @@ def write_report(results: dict, out) -> dict:
     Parameters
     ----------
     results : dict
-        From :func:`dzsym.report.results.run_checks` (or read back by :func:`read_results`).
+        From :func:`dzsym.pipeline.run_checks` (or read back by :func:`read_results`).
     out : path
 
     Returns
@@ -29,9 +31,6 @@ def write_report(results: dict, out) -> dict:
     dict
         ``{"html": Path, "markdown": Path, "json": Path, "figures": [Path, ...]}``.
     """
-    from dzsym.report.html import render_html
-    from dzsym.report.markdown import figure_files, render_markdown
-
     out = Path(out)
     figures_dir = out / "figures"
     figures_dir.mkdir(parents=True, exist_ok=True)

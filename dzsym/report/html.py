@@ -2,14 +2,14 @@
 
 Formulas are presentation MathML (browsers render it natively), plots are base64 PNG ``<img>``
 elements, the style sheet is inline. :func:`render_html` renders a results dictionary of
-:mod:`dzsym.report.results` and nothing else, so ``results.json`` is enough to rebuild the page.
+:mod:`dzsym.pipeline` and nothing else, so ``results.json`` is enough to rebuild the page.
 """
 
 from __future__ import annotations
 
 from html import escape
 
-from dzsym.report.results import section_summary
+from dzsym.pipeline import section_summary
 
 __all__ = ["STYLE", "render_html"]
 
@@ -250,7 +250,7 @@ _RENDER = {"verify": _verify, "weakest": _weakest, "generated": _generated, "exp
 
 
 def render_html(results: dict) -> str:
-    """The report page of a results dictionary (:func:`dzsym.report.results.run_checks`).
+    """The report page of a results dictionary (:func:`dzsym.pipeline.run_checks`).
 
     Parameters
     ----------

@@ -1,6 +1,6 @@
 """The report as Markdown: tables, LaTeX formulas (``$$ ... $$``) and PNG figures beside it.
 
-:func:`render_markdown` renders a results dictionary of :mod:`dzsym.report.results`; the figures
+:func:`render_markdown` renders a results dictionary of :mod:`dzsym.pipeline`; the figures
 are referenced as ``<figures>/<key>.png`` (written by :func:`dzsym.report.build.write_report`).
 """
 
@@ -99,7 +99,7 @@ def render_markdown(results: dict, *, figures: str = "figures") -> str:
     Parameters
     ----------
     results : dict
-        From :func:`dzsym.report.results.run_checks`.
+        From :func:`dzsym.pipeline.run_checks`.
     figures : str
         The folder (relative to the Markdown file) the figures are written to.
 

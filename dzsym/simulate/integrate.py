@@ -21,8 +21,11 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+import casadi as ca
 import numpy as np
 
+from dzsym.codegen.evaluate import evaluate
+from dzsym.codegen.functions import compiled_loop_functions, loop_functions
 from dzsym.errors import ModelError, SimulationError
 
 __all__ = ["Trajectory", "simulate", "functions_for", "DEFAULT_LIMIT", "METHODS"]
@@ -61,8 +64,8 @@ class Trajectory:
 
     Examples
     --------
-    >>> from derivations import wang2004                        # doctest: +SKIP
-    >>> run = simulate(wang2004.closed_loop(), t_final=2.0, dt=1e-3)  # doctest: +SKIP
+    >>> from dzsym.load import load_case                        # doctest: +SKIP
+    >>> run = simulate(load_case("wang2004").loop, t_final=2.0, dt=1e-3)  # doctest: +SKIP
     >>> float(abs(run["x_tilde_1"][-1])) < 0.05                 # doctest: +SKIP
     True
     """
@@ -120,10 +123,7 @@ def functions_for(loop, *, compiled: bool = True, directory=None):
     hit = _FUNCTION_CACHE.get(key)
     if hit is not None and hit[0] is loop:
         return hit[1]
-    from dzsym.codegen import functions as codegen
-
-    built = (codegen.compiled_loop_functions(loop, directory=directory) if compiled
-             else codegen.loop_functions(loop))
+    built = compiled_loop_functions(loop, directory=directory) if compiled else loop_functions(loop)
     _FUNCTION_CACHE[key] = (loop, built)
     return built
 
@@ -208,8 +208,6 @@ def _screen(times, block, names, table, loop_name):
 
 def _outputs_block(functions, times, X, p, mapped_cache=None):
     """Evaluate the outputs at the sample times: shape (n_outputs, N)."""
-    from dzsym.codegen.evaluate import evaluate
-
     count = X.shape[1]
     mapped = None if mapped_cache is None else mapped_cache.get(count)
     if mapped is None:
@@ -277,8 +275,8 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
 
     Examples
     --------
-    >>> from derivations import sato2005                              # doctest: +SKIP
-    >>> run = simulate(sato2005.closed_loop(), t_final=5.0, dt=1e-3,
+    >>> from dzsym.load import load_case                              # doctest: +SKIP
+    >>> run = simulate(load_case("sato2005").loop, t_final=5.0, dt=1e-3,
     ...                parameters={"b_r": 0.6, "b_l": -0.7})          # doctest: +SKIP
     >>> run.envelope("x_tilde_1", 2.0)                                # doctest: +SKIP
     """
@@ -337,8 +335,6 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
 
 
 def _rk4(functions, loop_name, x0, p, t0, dt, n_steps, decimation, names, table):
-    from dzsym.codegen.evaluate import evaluate
-
     chunk = max(decimation, (CHUNK_STEPS // decimation) * decimation)
     chunk = min(chunk, n_steps)
     callers, mapped_outputs = {}, {}
@@ -365,8 +361,6 @@ def _rk4(functions, loop_name, x0, p, t0, dt, n_steps, decimation, names, table)
 
 
 def _cvodes(functions, loop_name, x0, p, t0, dt, n_steps, decimation, names, table, tolerance):
-    import casadi as ca
-
     n_x, n_p = x0.size, len(p)
     x = ca.MX.sym("x", n_x)
     q = ca.MX.sym("p", n_p)

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dzsym.errors import ModelError
+from dzsym.model.filtered_error import omega_eps_bounds
 
 __all__ = [
     "PropertyResult",
@@ -33,17 +34,11 @@ __all__ = [
     "check_omega_eps",
     "check_omega_eps_approach",
     "check_claims",
-    "LAW_PROPERTIES",
+    "check_case",
+    "check_run",
+    "OMEGA_MIN_T_FINAL",
     "DEFAULT_TOLERANCES",
 ]
-
-#: Which properties each bundled law claims (and so which :func:`check_claims` runs).
-LAW_PROPERTIES = {
-    "wang2004": ("bounded", "in_sets", "lyapunov", "omega_eps"),
-    "sato2005": ("bounded", "in_sets", "dissipation"),
-    "jasim_t1": ("bounded", "in_sets", "lyapunov", "omega_eps"),
-    "jasim_t2": ("bounded", "in_sets", "lyapunov", "omega_eps"),
-}
 
 #: The stated tolerances (see the module notes); override per call.
 DEFAULT_TOLERANCES = {
@@ -198,8 +193,6 @@ def check_omega_eps(run, *, t_after: float, tolerance: float = DEFAULT_TOLERANCE
     ``lam`` and ``eps`` default to the run's parameters ``lambda`` and ``epsilon``. The measured
     value is ``max_i max_t |x_tilde_i| / (2^i lambda^(i-n+1) eps)``.
     """
-    from dzsym.model.filtered_error import omega_eps_bounds
-
     lam = float(run.parameters["lambda"]) if lam is None else float(lam)
     eps = float(run.parameters["epsilon"]) if eps is None else float(eps)
     names = sorted((k for k in run.names if k.startswith("x_tilde_")), key=lambda k: int(k.rsplit("_", 1)[1]))
@@ -241,43 +234,81 @@ def check_omega_eps_approach(run, *, t_after: float,
                    f"{second.measured:.3g} after; inside 1 + {tolerance:g} or {shrink:.0%} smaller passes")
 
 
-def check_claims(run, *, t_after: float | None = None, gamma_inf: float = 0.1, h: float = 1.0,
-                 properties=None, tolerances=None) -> dict:
-    """Every property the run's law claims (:data:`LAW_PROPERTIES`), as ``{name: PropertyResult}``.
+def check_claims(run, *, properties, t_after: float | None = None, gamma_inf: float | None = None,
+                 h: float | None = None, tolerances=None) -> dict:
+    """The properties ``properties`` along ``run``, as ``{name: PropertyResult}``.
 
     Parameters
     ----------
     run : Trajectory
+    properties : sequence of str
+        Which properties to check (a case's claimed ones: :func:`check_case`).
     t_after : float, optional
         The end of the transient for ``omega_eps`` (default: the last third of the run).
-    gamma_inf, h : float
-        Sato's design values for ``dissipation`` (paper 001's example: 0.1 and 1).
-    properties : sequence of str, optional
-        Which properties to check (default: those the law claims).
+    gamma_inf, h : float, optional
+        Sato's design values, needed by ``dissipation``.
     tolerances : dict, optional
         Overrides of :data:`DEFAULT_TOLERANCES`.
     """
-    wanted = tuple(properties) if properties is not None else LAW_PROPERTIES.get(run.name)
-    if wanted is None:
-        raise ModelError(f"no claimed properties are known for law {run.name!r}; pass properties=... "
-                         f"from {sorted({p for ps in LAW_PROPERTIES.values() for p in ps})}")
     tol = {**DEFAULT_TOLERANCES, **(tolerances or {})}
     unknown = set(tol) - set(DEFAULT_TOLERANCES)
     if unknown:
         raise ModelError(f"tolerances names {sorted(unknown)}; known: {sorted(DEFAULT_TOLERANCES)}")
     t_after = run.t[0] + 2.0 * (run.t[-1] - run.t[0]) / 3.0 if t_after is None else t_after
+
+    def dissipation():
+        if gamma_inf is None or h is None:
+            raise ModelError("the dissipation property needs gamma_inf and h: declare them in the case's "
+                             "property_values")
+        return check_dissipation(run, gamma_inf=gamma_inf, h=h, rtol=tol["dissipation_rtol"],
+                                 atol=tol["dissipation_atol"])
+
     checks = {
         "bounded": lambda: check_bounded(run, bound=tol["bound"]),
         "in_sets": lambda: check_in_sets(run),
         "lyapunov": lambda: check_lyapunov_nonincreasing(run, rtol=tol["lyapunov_rtol"], atol=tol["lyapunov_atol"]),
-        "dissipation": lambda: check_dissipation(run, gamma_inf=gamma_inf, h=h, rtol=tol["dissipation_rtol"],
-                                                 atol=tol["dissipation_atol"]),
+        "dissipation": dissipation,
         "omega_eps": lambda: check_omega_eps(run, t_after=t_after, tolerance=tol["omega_eps_tolerance"]),
         "omega_eps_approach": lambda: check_omega_eps_approach(run, t_after=t_after,
                                                                tolerance=tol["omega_eps_tolerance"],
                                                                shrink=tol["omega_eps_shrink"]),
     }
-    bad = [p for p in wanted if p not in checks]
+    bad = [p for p in properties if p not in checks]
     if bad:
         raise ModelError(f"unknown properties {bad}; known: {sorted(checks)}")
-    return {p: checks[p]() for p in wanted}
+    return {p: checks[p]() for p in properties}
+
+
+def check_case(case, run, *, properties=None, t_after: float | None = None, tolerances=None) -> dict:
+    """The properties ``case`` claims (or ``properties``) along ``run``, with the case's design values.
+
+    Parameters
+    ----------
+    case : dzsym.derive.case.Case
+    run : Trajectory
+        A run of ``case.loop``.
+    properties : sequence of str, optional
+        A subset (or a variant such as ``omega_eps_approach``); the case's ``properties`` by default.
+    """
+    values = case.property_values
+    return check_claims(run, properties=case.properties if properties is None else properties, t_after=t_after,
+                        gamma_inf=values.get("gamma_inf"), h=values.get("h"), tolerances=tolerances)
+
+
+#: ``omega_eps`` is reached only asymptotically: a run is checked against it on its last
+#: :data:`OMEGA_WINDOW` seconds when it lasts at least :data:`OMEGA_MIN_T_FINAL` seconds (the
+#: property tests' setting), and not at all on shorter runs.
+OMEGA_MIN_T_FINAL = 10.0
+OMEGA_WINDOW = 2.0
+
+
+def check_run(case, run) -> dict:
+    """The case's claimed properties on one finished run of ``dzsym simulate`` or ``dzsym sweep``.
+
+    ``omega_eps`` is checked on the last :data:`OMEGA_WINDOW` seconds, inside ``Omega_eps``
+    enlarged 2x, and only for runs of at least :data:`OMEGA_MIN_T_FINAL` seconds.
+    """
+    duration = float(run.t[-1] - run.t[0])
+    wanted = [p for p in case.properties if p != "omega_eps" or duration >= OMEGA_MIN_T_FINAL]
+    return check_case(case, run, properties=wanted, t_after=float(run.t[-1]) - OMEGA_WINDOW,
+                      tolerances={"omega_eps_tolerance": 1.0})

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from dzsym.model.deadzone import DeadZone, DeadZoneBounds
 
-__all__ = ["finite_floats", "dead_zone_bounds", "dead_zones", "commands", "LoopDraw", "loop_draws", "STATE_BOXES",
+__all__ = ["finite_floats", "dead_zone_bounds", "dead_zones", "commands", "LoopDraw", "loop_draws", "case_draws",
            "ESTIMATE_BOX"]
 
 
@@ -45,16 +45,7 @@ def commands(*, largest=50.0):
     return finite_floats(-largest, largest)
 
 
-#: Boxes of initial plant states for the property tests, ``{state name: (low, high)}``. Paper 001's
-#: x(0) = [-2.5, 3.5] and paper 000's q(0) = 0.5 lie inside; z (the true bristle deflection) stays
-#: within the LuGre model's steady-state range |z| <= F_c/sigma_0 ~ 0.03.
-STATE_BOXES = {
-    "wang2004": {"x_1": (-3.0, 3.0), "x_2": (-4.0, 4.0)},
-    "lugre_link": {"q": (-1.0, 1.0), "qdot": (-0.5, 0.5), "z_1": (-0.02, 0.02), "Zhat_1": (-0.02, 0.02),
-                   "Zhat_2": (-0.02, 0.02)},
-}
-
-#: Boxes of initial estimates for laws without projection (paper 001's two cases span it).
+#: Where unprojected estimates start unless a case says otherwise (paper 001's two cases span it).
 ESTIMATE_BOX = (0.35, 0.85)
 
 
@@ -82,27 +73,32 @@ def _set_values(loop, parameters):
 
 
 @st.composite
-def loop_draws(draw, loop, *, bounds: DeadZoneBounds, state_box: dict, estimate_box=ESTIMATE_BOX,
-               vary_state=True, vary_estimates=True, extra: dict | None = None):
+def loop_draws(draw, loop, *, bounds: DeadZoneBounds, state_box: dict, tied_states: dict | None = None,
+               estimate_box=ESTIMATE_BOX, base: dict | None = None, vary_state=True, vary_estimates=True,
+               extra: dict | None = None):
     """A :class:`LoopDraw` for ``loop``: a dead zone inside ``bounds``, initial states in ``state_box``.
 
     Parameters
     ----------
     loop : ClosedLoop
     bounds : DeadZoneBounds
-        The example's known bounds; ``b_r``, ``b_l`` and the common slope ``m_r = m_l`` are drawn in them.
+        The known bounds; ``b_r``, ``b_l`` and the common slope ``m_r = m_l`` are drawn in them.
     state_box : dict
-        ``{state name: (low, high)}`` for the plant (and observer) states to vary. A state named
-        ``z_1`` also sets every other ``z_j`` (copies of one physical state).
+        ``{state name: (low, high)}`` for the plant (and observer) states to vary.
+    tied_states : dict, optional
+        ``{state name: other state name}``: drawn equal to the other (copies of one physical state).
     estimate_box : (float, float)
         Where unprojected estimates start; projected ones start anywhere inside their sets.
+    base : dict, optional
+        Parameter values every draw starts from (a case's preset), by name.
     vary_state, vary_estimates : bool
         Keep the loop's own initial state (or estimates) when false.
     extra : dict, optional
         ``{parameter name: strategy}`` for further parameters to draw.
     """
     zone = draw(dead_zones(bounds=bounds))
-    parameters = {"b_r": zone.b_r, "b_l": zone.b_l, "m_r": zone.m_r, "m_l": zone.m_l}
+    parameters = dict(base or {})
+    parameters.update({"b_r": zone.b_r, "b_l": zone.b_l, "m_r": zone.m_r, "m_l": zone.m_l})
     for name, strategy in (extra or {}).items():
         parameters[name] = draw(strategy)
     initial = {}
@@ -111,13 +107,24 @@ def loop_draws(draw, loop, *, bounds: DeadZoneBounds, state_box: dict, estimate_
         for name, (lo, hi) in state_box.items():
             if name in names:
                 initial[name] = draw(finite_floats(lo, hi))
-        if "z_1" in initial:
-            for name in names:
-                if name.startswith("z_") and name != "z_1":
-                    initial[name] = initial["z_1"]
+        for copy, original in (tied_states or {}).items():
+            if original in initial:
+                initial[copy] = initial[original]
     if vary_estimates:
         sets = _set_values(loop, parameters)
         for name in loop.laws["adaptation"]:  # the estimates, in state order
             lo, hi = sets.get(name, estimate_box)
             initial[name] = draw(finite_floats(lo, hi))
     return LoopDraw(parameters=parameters, initial_state=initial)
+
+
+def case_draws(case, *, preset: str | None = None, **options):
+    """:func:`loop_draws` of a case's loop, with its bounds, state box, tied states, estimate box and preset.
+
+    The preset's parameters are the base of every draw and its initial states are kept unless drawn.
+    """
+    loop = case.require_loop("drawn")
+    chosen = case.preset_values(preset)
+    return loop_draws(loop, bounds=case.bounds, state_box=case.state_box, tied_states=case.tied_states,
+                      estimate_box=case.estimate_box, base=chosen.parameters, **options).map(
+        lambda d: LoopDraw(d.parameters, {**chosen.initial_state, **d.initial_state}))

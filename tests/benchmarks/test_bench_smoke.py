@@ -8,6 +8,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from dzsym.load import bundled_cases, load_case
+
 pytestmark = pytest.mark.compiled
 
 VARIANTS = ("c_reference", "c_reference_final_only", "c_reference_full", "dzsym_compiled",
@@ -24,7 +26,8 @@ def results(tmp_path_factory):
     config = replace(QUICK, t_final=0.05, reps=2, slow_reps=1, batch_draws=3, batch_t_final=0.01,
                      sweep_draws=20, sweep_t_final=0.01, sweep_chunk=8, prove=False,
                      directory=str(tmp_path_factory.mktemp("bench")))
-    return run_benchmarks(config, progress=lambda message: None, command="test")
+    cases = [case for case in bundled_cases() if case.benchmark is not None]
+    return run_benchmarks(cases, config, progress=lambda message: None, command="test")
 
 
 def test_json_structure(results):
@@ -77,11 +80,11 @@ def test_interleaved_rotates_and_counts():
 
 
 def test_reference_checks_the_parameter_order():
-    from derivations import sato2005
     from dzsym.benchmarks.reference import reference_source
     from dzsym.errors import CodegenError
 
-    text = reference_source("sato2005").read_text()
-    assert " ".join(str(p) for p in sato2005.closed_loop().parameters) in text
-    with pytest.raises(CodegenError, match="no hand-written C reference"):
-        reference_source("wang2004")
+    sato2005 = load_case("sato2005")
+    text = reference_source(sato2005).read_text()
+    assert " ".join(str(p) for p in sato2005.loop.parameters) in text
+    with pytest.raises(CodegenError, match="declares no benchmark"):
+        reference_source(load_case("wang2004"))

@@ -6,14 +6,13 @@ their C source, so a second session reuses them.
 
 from __future__ import annotations
 
-import importlib
 from pathlib import Path
 
 import pytest
 
-from derivations import BUNDLED
 from dzsym.codegen.build import find_c_compiler
 from dzsym.codegen.functions import compiled_loop_functions, loop_functions
+from dzsym.load import bundled_cases
 
 REPOSITORY = Path(__file__).resolve().parents[2]
 GENERATED = REPOSITORY / "generated"
@@ -21,7 +20,7 @@ GENERATED = REPOSITORY / "generated"
 
 @pytest.fixture(scope="session")
 def closed_loops() -> dict:
-    return {name: importlib.import_module(f"derivations.{name}").closed_loop() for name in BUNDLED}
+    return {case.name: case.loop for case in bundled_cases()}
 
 
 @pytest.fixture(scope="session")

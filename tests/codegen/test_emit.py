@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from dzsym.cli import main
-from dzsym.codegen.emit import CODEGEN_OPTIONS, MANIFEST_NAME, source_hash, write_derivation
+from dzsym.codegen.emit import CODEGEN_OPTIONS, MANIFEST_NAME, source_hash, write_case
+from dzsym.load import load_case
 
 from .conftest import GENERATED
 
@@ -43,7 +44,7 @@ def test_generate_check_names_a_modified_a_missing_and_an_extra_file(generated_c
 def test_generation_is_byte_identical_when_run_twice(tmp_path):
     first, second = tmp_path / "a", tmp_path / "b"
     for root in (first, second):
-        write_derivation("jasim_t2", root)
+        write_case(load_case("jasim_t2"), root)
     names = sorted(p.name for p in (first / "jasim_t2").iterdir())
     assert names == ["jasim_t2.c", "jasim_t2.casadi", "jasim_t2.h", MANIFEST_NAME]
     for name in names:
@@ -51,7 +52,7 @@ def test_generation_is_byte_identical_when_run_twice(tmp_path):
 
 
 def test_generated_files_hold_nothing_run_dependent(tmp_path):
-    write_derivation("wang2004", tmp_path)
+    write_case(load_case("wang2004"), tmp_path)
     for path in (tmp_path / "wang2004").iterdir():
         text = path.read_bytes()
         assert str(tmp_path).encode() not in text, path.name

@@ -24,8 +24,8 @@ import sympy as sp
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
-from derivations import BUNDLED
 from dzsym.codegen.to_casadi import CasadiTranslator
+from dzsym.load import bundled_cases, bundled_names
 
 RTOL = 1e-12
 REFERENCE_DIGITS = 40
@@ -276,11 +276,9 @@ def check_point(loop, functions, reference, sensitivity, t, x, p, *, compiled=No
 
 def _cases() -> list:
     """(derivation, surface) pairs: the projection edges only where the loop projects an estimate."""
-    import importlib
-
     cases = []
-    for name in BUNDLED:
-        projects = bool(importlib.import_module(f"derivations.{name}").closed_loop().projection)
+    for case in bundled_cases():
+        name, projects = case.name, bool(case.loop.projection)
         cases += [(name, surface) for surface in SURFACES if projects or not surface.startswith("estimate")]
     return cases
 
@@ -303,7 +301,7 @@ def test_casadi_matches_sympy(name, surface, closed_loops, in_memory, references
 
 @pytest.mark.compiled
 @pytest.mark.property
-@pytest.mark.parametrize("name", BUNDLED)
+@pytest.mark.parametrize("name", bundled_names())
 def test_compiled_c_matches_casadi_and_sympy(name, closed_loops, in_memory, compiled, references,
                                              sensitivities, surface_functions):
     loop = closed_loops[name]

@@ -218,13 +218,8 @@ def test_every_table_function_is_a_casadi_callable():
         assert isinstance(function(X), casadi.SX), name
 
 
-def test_bundled_loops_use_only_supported_nodes():
-    import importlib
-
-    from derivations import BUNDLED
-
-    for name in BUNDLED:
-        loop = importlib.import_module(f"derivations.{name}").closed_loop()
+def test_bundled_loops_use_only_supported_nodes(closed_loops):
+    for loop in closed_loops.values():
         symbols = {loop.time: casadi.SX.sym("t")}
         symbols.update({s: casadi.SX.sym(str(s)) for s in (*loop.states, *loop.parameters, loop.command)})
         translator = CasadiTranslator(symbols)

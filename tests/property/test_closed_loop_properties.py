@@ -14,45 +14,36 @@ Steps: law W and S need ``dt = 2.5e-5`` through the violent first 0.1 s from pap
 from __future__ import annotations
 
 import functools
-import math
 
 import pytest
+import sympy as sp
 from hypothesis import given, note, settings
 
-from dzsym.model.examples import lugre_link_example, wang2004_example
+from dzsym.load import load_case
 from dzsym.simulate.integrate import simulate
-from dzsym.testing.properties import LAW_PROPERTIES, check_claims
-from dzsym.testing.strategies import STATE_BOXES, loop_draws
+from dzsym.testing.properties import check_case
+from dzsym.testing.strategies import case_draws
 
 pytestmark = [pytest.mark.property, pytest.mark.simulation]
 
-#: law -> (builder keyword arguments, state box, example, dt)
-SETUPS = {
-    "wang2004": ({}, "wang2004", wang2004_example(), 2.5e-5),
-    "sato2005": ({}, "wang2004", wang2004_example(), 2.5e-5),
-    "jasim_t1": ({"sets": "consistent"}, "lugre_link", lugre_link_example(), 1e-4),
-    "jasim_t2": ({"sets": "consistent"}, "lugre_link", lugre_link_example(), 1e-4),
-}
+NAMES = ("wang2004", "sato2005", "jasim_t1", "jasim_t2")
 
 
 @functools.cache
-def closed_loop(name):
-    import importlib
-
-    module = importlib.import_module(f"derivations.{name}")
-    return module.closed_loop(**SETUPS[name][0])
+def case(name):
+    return load_case(name)
 
 
 def draws(name):
-    _, box, example, _ = SETUPS[name]
-    return loop_draws(closed_loop(name), bounds=example.bounds, state_box=STATE_BOXES[box])
+    return case_draws(case(name))
 
 
-def run_and_check(name, draw, *, t_final, t_after=None, properties=None, tolerances=None, dt=None):
+def run_and_check(name, draw, *, t_final=None, t_after=None, properties=None, tolerances=None, dt=None):
+    law = case(name)
     note(f"{name}: {draw.describe()}")
-    run = simulate(closed_loop(name), t_final=t_final, dt=dt or SETUPS[name][3], compiled=False,
+    run = simulate(law.loop, t_final=t_final or law.horizons.check, dt=dt or law.horizons.dt, compiled=False,
                    parameters=draw.parameters, initial_state=draw.initial_state)
-    results = check_claims(run, t_after=t_after, properties=properties, tolerances=tolerances)
+    results = check_case(law, run, t_after=t_after, properties=properties, tolerances=tolerances)
     for result in results.values():
         note(str(result))
     failed = [str(r) for r in results.values() if not r.holds]
@@ -60,32 +51,39 @@ def run_and_check(name, draw, *, t_final, t_after=None, properties=None, toleran
     return results
 
 
-CLAIMS = {"wang2004": ["bounded", "in_sets", "lyapunov"], "sato2005": ["bounded", "in_sets", "dissipation"],
-          "jasim_t1": ["bounded", "in_sets", "lyapunov"], "jasim_t2": ["bounded", "in_sets", "lyapunov"]}
+def short_claims(name):
+    """The claimed properties a short run can show (omega_eps is reached only asymptotically)."""
+    return [p for p in case(name).properties if p != "omega_eps"]
+
+
+def reference_period(name) -> float:
+    """The period of the law's reference x_d (the error's envelope follows its phase)."""
+    loop = case(name).loop
+    return float(sp.periodicity(loop.outputs["x_d"], loop.time))
 
 
 @settings(max_examples=6)
 @given(draw=draws("wang2004"))
 def test_law_w_bounded_and_v_nonincreasing(draw):
-    run_and_check("wang2004", draw, t_final=1.5, properties=CLAIMS["wang2004"])
+    run_and_check("wang2004", draw, properties=short_claims("wang2004"))
 
 
 @settings(max_examples=6)
 @given(draw=draws("sato2005"))
 def test_law_s_bounded_and_dissipative(draw):
-    run_and_check("sato2005", draw, t_final=1.5, properties=CLAIMS["sato2005"])
+    run_and_check("sato2005", draw, properties=short_claims("sato2005"))
 
 
 @settings(max_examples=6)
 @given(draw=draws("jasim_t1"))
 def test_theorem_1_bounded_in_sets_and_v_nonincreasing(draw):
-    run_and_check("jasim_t1", draw, t_final=3.0, properties=CLAIMS["jasim_t1"])
+    run_and_check("jasim_t1", draw, properties=short_claims("jasim_t1"))
 
 
 @settings(max_examples=6)
 @given(draw=draws("jasim_t2"))
 def test_theorem_2_bounded_in_sets_and_v_nonincreasing(draw):
-    run_and_check("jasim_t2", draw, t_final=3.0, properties=CLAIMS["jasim_t2"])
+    run_and_check("jasim_t2", draw, properties=short_claims("jasim_t2"))
 
 
 #: x_tilde enters Omega_eps only asymptotically (s_eps -> 0 by Barbalat's lemma, no rate), and slowly:
@@ -97,8 +95,7 @@ def test_theorem_2_bounded_in_sets_and_v_nonincreasing(draw):
 #: Omega_eps enlarged 2x (tolerance 1), or 5% closer over the second period than over the first
 #: (check_omega_eps_approach; windows of whole periods, since the error's envelope follows the
 #: reference's phase). It needs no V accuracy: dt = 1e-4.
-OMEGA_SHORT = {"t_after": 10.0, "tolerance": 1.0, "dt": 1e-4,
-               "period": {"wang2004": 2 * math.pi, "jasim_t1": 2 * math.pi / 0.4, "jasim_t2": 2 * math.pi / 0.4}}
+OMEGA_SHORT = {"t_after": 10.0, "tolerance": 1.0, "dt": 1e-4}
 OMEGA_LONG = {"t_after": 10.0, "tolerance": 1.0}
 
 
@@ -107,7 +104,7 @@ def test_error_enters_enlarged_omega_eps(name):
     @settings(max_examples=3)
     @given(draw=draws(name))
     def check(draw):
-        t_final = round(OMEGA_SHORT["t_after"] + 2 * OMEGA_SHORT["period"][name], 4)
+        t_final = round(OMEGA_SHORT["t_after"] + 2 * reference_period(name), 4)
         run_and_check(name, draw, t_final=t_final, t_after=OMEGA_SHORT["t_after"],
                       properties=["omega_eps_approach"],
                       tolerances={"omega_eps_tolerance": OMEGA_SHORT["tolerance"]},
@@ -117,11 +114,11 @@ def test_error_enters_enlarged_omega_eps(name):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", sorted(SETUPS))
+@pytest.mark.parametrize("name", NAMES)
 def test_all_claims_over_a_long_horizon(name):
     """Every claimed property over four periods of the reference after t = 10 s, 20 draws each."""
-    claimed = [p if p != "omega_eps" else "omega_eps_approach" for p in LAW_PROPERTIES[name]]
-    period = OMEGA_SHORT["period"].get(name, 2 * math.pi)
+    claimed = [p if p != "omega_eps" else "omega_eps_approach" for p in case(name).properties]
+    period = reference_period(name)
 
     @settings(max_examples=20)
     @given(draw=draws(name))

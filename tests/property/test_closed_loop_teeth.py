@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import pytest
 
+from dzsym.load import load_case
 from dzsym.simulate.integrate import simulate
-from dzsym.testing.properties import check_claims, check_in_sets, check_lyapunov_nonincreasing
+from dzsym.testing.properties import check_case, check_in_sets, check_lyapunov_nonincreasing
 
 pytestmark = [pytest.mark.property, pytest.mark.simulation]
 
@@ -17,9 +18,7 @@ pytestmark = [pytest.mark.property, pytest.mark.simulation]
 @pytest.mark.parametrize("name", ["jasim_t1", "jasim_t2"])
 def test_projection_set_excluding_the_true_phi_breaks_v_monotonicity(name):
     """Phi_max = 0.3 < Phi = 1/m = 1: the projection stops Phi_hat short of the truth and V rises."""
-    import importlib
-
-    loop = importlib.import_module(f"derivations.{name}").closed_loop(sets="paper")
+    loop = load_case(name).loop  # the paper's sets
     run = simulate(loop, t_final=2.0, dt=1e-4, compiled=False, parameters={"Phi_max": 0.3},
                    initial_state={"Phihat": 0.2})
     lyapunov = check_lyapunov_nonincreasing(run)
@@ -31,9 +30,7 @@ def test_projection_set_excluding_the_true_phi_breaks_v_monotonicity(name):
 
 
 def test_theorem_2_with_psi_sets_tighter_than_the_papers_breaks_v_monotonicity():
-    from derivations import jasim_t2
-
-    loop = jasim_t2.closed_loop(sets="paper")
+    loop = load_case("jasim_t2").loop  # the paper's sets
     run = simulate(loop, t_final=2.0, dt=1e-4, compiled=False,
                    parameters={"Psimax_1": 0.002, "Psimax_2": 0.002, "Psimax_3": 0.002})
     lyapunov = check_lyapunov_nonincreasing(run)
@@ -46,13 +43,11 @@ def test_law_w_with_robust_gain_below_the_weakest_condition_breaks_v_monotonicit
     (With eps = 0.1, k_d eps = 1 alone already covers |d/m| <= 0.7, and V stays monotone even at
     k* = 0: the paper's condition k* >= rho/m_min ignores that margin.)
     """
-    from derivations import wang2004
-
-    loop = wang2004.closed_loop()
+    law_w = load_case("wang2004")
     adversarial = {"k_star": 0.0, "epsilon": 0.01, "b_r": 0.6, "b_l": -0.7, "m_r": 0.85, "m_l": 0.85}
-    run = simulate(loop, t_final=4.0, dt=2.5e-5, decimation=2, compiled=False, parameters=adversarial,
+    run = simulate(law_w.loop, t_final=4.0, dt=2.5e-5, decimation=2, compiled=False, parameters=adversarial,
                    initial_state={"x_1": 0.0, "x_2": 2.5})
-    results = check_claims(run, properties=["bounded", "lyapunov"])
+    results = check_case(law_w, run, properties=["bounded", "lyapunov"])
     assert results["bounded"].holds
     assert not results["lyapunov"].holds, str(results["lyapunov"])
     assert results["lyapunov"].measured > 100 * results["lyapunov"].allowed

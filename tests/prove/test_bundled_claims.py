@@ -7,12 +7,13 @@ from fractions import Fraction
 import pytest
 import sympy as sp
 
+from dzsym.load import bundled_cases
 from dzsym.prove.check import confirm_counterexample, prove_claim
-from dzsym.prove.suite import bundled_derivations
+from dzsym.prove.suite import claims_of
 
 pytestmark = pytest.mark.solver
 
-BUNDLED = {(d.name, c.id): (d, c) for d in bundled_derivations() for c in d.claims}
+BUNDLED = {(d.name, c.id): (d, c) for d, c in claims_of(bundled_cases())}
 
 
 @pytest.fixture(scope="module")

@@ -12,11 +12,11 @@ import sympy as sp
 
 from dzsym import DerivationError
 from dzsym.cli import main
-from dzsym.derive.derivation import Claim, Derivation, Assumption
+from dzsym.derive.derivation import Assumption, Claim, Derivation
 
 USER_FILE = textwrap.dedent('''
     import sympy as sp
-    from dzsym.derive.derivation import Claim, Derivation, Assumption
+    from dzsym.derive.derivation import Assumption, Claim, Derivation
 
     x, d = sp.symbols("x d", real=True)
     k, rho = sp.symbols("k rho", positive=True)
@@ -66,7 +66,7 @@ def test_record_formats(fmt, marker, capsys):
 
 def test_bad_target_is_a_clear_error(capsys):
     assert main(["verify", "no-such-claim"]) == 64
-    assert "neither a bundled module" in capsys.readouterr().err
+    assert "no derivation or claim 'no-such-claim'" in capsys.readouterr().err
 
 
 def test_user_file_with_an_error_is_reported(tmp_path, capsys):

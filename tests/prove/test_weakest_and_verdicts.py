@@ -7,9 +7,10 @@ import sympy as sp
 import z3
 
 import derivations.wang2004 as wang
-from dzsym.derive.derivation import REFUTED, Claim, Derivation, Assumption
+from dzsym.derive.derivation import REFUTED, Assumption, Claim, Derivation
 from dzsym.prove.check import ProverSettings, prove_claim
 from dzsym.prove.falsify import falsify
+from dzsym.prove.weakest import run_study
 
 pytestmark = pytest.mark.solver
 
@@ -17,11 +18,11 @@ pytestmark = pytest.mark.solver
 def test_weakest_k_star_for_w1():
     bound_only, exact = wang.weakest_studies()
     rho, m_min, k_d, eps = 1.25 * 0.7, 0.85, 10.0, 0.1
-    result = bound_only.run()
+    result = run_study(bound_only)
     # Analytically the claim needs k* + k_d eps >= rho/m_min: the paper's condition forgets k_d eps.
     assert result.proved_at == pytest.approx(rho / m_min - k_d * eps, abs=2e-3)
     assert result.refuted_at < result.proved_at and result.counterexample is not None
-    tight = exact.run()
+    tight = run_study(exact)
     # With the exact dead zone, |d/m| <= max(b_r, -b_l) = 0.7 without the factor m_max/m_min.
     assert tight.proved_at == pytest.approx(0.7 - k_d * eps, abs=2e-3)
 

@@ -69,7 +69,7 @@ def test_unreadable_results_are_a_usage_error(tmp_path, capsys):
 
 
 def test_exit_code_follows_the_worst_section(small_results):
-    from dzsym.report.results import combine_status, exit_code
+    from dzsym.pipeline import combine_status, exit_code
 
     assert combine_status(["pass", "skipped"]) == "pass"
     assert combine_status(["pass", "unknown"]) == "unknown"
@@ -80,15 +80,17 @@ def test_exit_code_follows_the_worst_section(small_results):
 
 
 def test_a_stale_generated_folder_fails(tmp_path):
-    from dzsym.report.results import check_generated
+    from dzsym.load import bundled_cases
+    from dzsym.pipeline import check_generated
 
     (tmp_path / "wang2004").mkdir()
     (tmp_path / "wang2004" / "left_over.c").write_text("/* old */\n")
-    section = check_generated(tmp_path)
+    cases = bundled_cases()
+    section = check_generated(cases, tmp_path)
     assert section["status"] == "FAIL"
     assert "wang2004/left_over.c (not generated: remove it)" in section["stale"]
     assert any(entry.endswith("(missing)") for entry in section["stale"])
-    assert check_generated(tmp_path / "absent")["status"] == "unknown"
+    assert check_generated(cases, tmp_path / "absent")["status"] == "unknown"
 
 
 def test_check_with_sections_skipped_writes_a_report(tmp_path, capsys):
@@ -111,8 +113,8 @@ def test_bad_options_are_usage_errors(argv, tmp_path):
 
 
 def test_formulas_escape_relations_and_draw_accents():
+    from dzsym.derive.formulas import formula_latex, formula_mathml
     from dzsym.model.filtered_error import sat
-    from dzsym.report.formulas import formula_latex, formula_mathml
 
     x, psihat, k_star = sp.Symbol("x"), sp.Symbol("Psihat_1"), sp.Symbol("k_star")
     mathml = formula_mathml(sp.Piecewise((psihat * x, x < 1), (0, True)) + k_star * sat(x))

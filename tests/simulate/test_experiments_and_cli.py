@@ -6,13 +6,15 @@ import json
 
 import pytest
 
+from dzsym.load import load_case
+
 pytestmark = pytest.mark.simulation
 
 
 def test_paper001_experiment_returns_figures_and_numbers(tmp_path):
     from dzsym.experiments import paper001
 
-    result = paper001.run(t_final=2.0, dt=1e-4, compiled=False)
+    result = paper001.run(load_case("wang2004"), load_case("sato2005"), t_final=2.0, dt=1e-4, compiled=False)
     assert sorted(result.figures) == [f"fig{k:02d}" for k in range(4, 12)]
     assert set(paper001.REPORTED) <= set(result.measured) | {"fig07 fraction |s/eps|>=1 eps=0.1"}
     assert all(v == v and v >= 0 for v in result.measured.values())
@@ -24,7 +26,7 @@ def test_paper001_experiment_returns_figures_and_numbers(tmp_path):
 def test_paper000_experiment_returns_figures_and_numbers():
     from dzsym.experiments import paper000
 
-    result = paper000.run(t_final=1.0, dt=1e-4, compiled=False)
+    result = paper000.run(load_case("jasim_t1"), load_case("jasim_t2"), t_final=1.0, dt=1e-4, compiled=False)
     assert sorted(result.figures) == ["fig02", "fig03", "fig04", "fig05"]
     assert result.measured["T1 Psihat_1 final"] <= 15.53
 

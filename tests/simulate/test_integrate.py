@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 
 from dzsym.errors import ModelError, SimulationError
+from dzsym.load import load_case
+from dzsym.simulate import integrate
 from dzsym.simulate.integrate import Trajectory, simulate
 
 pytestmark = pytest.mark.simulation
@@ -13,23 +15,17 @@ pytestmark = pytest.mark.simulation
 
 @pytest.fixture(scope="module")
 def law_w():
-    from derivations import wang2004
-
-    return wang2004.closed_loop()
+    return load_case("wang2004").loop
 
 
 @pytest.fixture(scope="module")
 def law_s():
-    from derivations import sato2005
-
-    return sato2005.closed_loop()
+    return load_case("sato2005").loop
 
 
 @pytest.fixture(scope="module")
 def theorem_1():
-    from derivations import jasim_t1
-
-    return jasim_t1.closed_loop(sets="consistent")
+    return load_case("jasim_t1").loop
 
 
 def test_trajectory_holds_every_state_and_output(law_w):
@@ -52,8 +48,6 @@ def test_decimation_does_not_change_the_samples(law_w):
 
 
 def test_chunking_does_not_change_the_result(law_w, monkeypatch):
-    from dzsym.simulate import integrate
-
     whole = simulate(law_w, t_final=0.05, dt=1e-4, compiled=False)
     monkeypatch.setattr(integrate, "CHUNK_STEPS", 64)
     chunked = simulate(law_w, t_final=0.05, dt=1e-4, compiled=False)

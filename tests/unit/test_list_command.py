@@ -8,9 +8,11 @@ from dzsym.cli import main
 def test_list_reports_the_projection_finding(capsys):
     code = main(["list", "--json"])
     checks = json.loads(capsys.readouterr().out)
-    statuses = {c["name"]: c["status"] for c in checks["lugre_link"]}
-    assert statuses["projection Psi_1"] == "violated" and statuses["observer dissipation"] == "holds"
-    assert all(c["status"] == "holds" for c in checks["wang2004"])
+    for name in ("jasim_t1", "jasim_t2"):
+        statuses = {c["name"]: c["status"] for c in checks[name]}
+        assert statuses["projection Psi_1"] == "violated" and statuses["observer dissipation"] == "holds"
+    for name in ("wang2004", "sato2005"):
+        assert checks[name] and all(c["status"] == "holds" for c in checks[name])
     assert code == 1  # a violated design condition is a failing exit, finding or not
 
 

@@ -4,20 +4,11 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from dzsym import (
-    ModelError,
-    PlantA,
-    PlantB,
-    bundled_examples,
-    check_hji,
-    check_linear_part,
-    check_observer_dissipation,
-    check_robust_gain,
-    design_checks,
-    lugre_link_example,
-    wang2004_example,
-)
-from dzsym.model.examples import LUGRE_READING
+from dzsym.errors import ModelError
+from dzsym.load import load_case
+from dzsym.model.conditions import check_hji, check_linear_part, check_observer_dissipation, check_robust_gain
+from dzsym.model.examples import LUGRE_READING, bundled_examples, lugre_link_example, wang2004_example
+from dzsym.model.plants import PlantA, PlantB
 
 t = sp.Symbol("t", real=True)
 x1, x2 = sp.symbols("x_1 x_2", real=True)
@@ -55,7 +46,7 @@ def test_lugre_class_b_form_matches_friction_model():
 
 
 def test_bundled_design_checks_report_projection_finding():
-    results = {r.name: r for r in design_checks(lugre_link_example())}
+    results = {r.name: r for r in load_case("jasim_t1").design_conditions()}
     assert results["observer dissipation"].holds
     assert results["linear part"].holds
     # Under our reading of the lost symbols the paper's Psi sets exclude the true |Psi|.

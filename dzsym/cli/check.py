@@ -1,4 +1,4 @@
-"""``dzsym check`` (the main job) and ``dzsym report`` (rebuild the report from its results).
+"""``dzsym check [NAME|FILE]`` (the main job) and ``dzsym report`` (rebuild the report from its results).
 
 Exit codes, as every dzsym command: 0 everything passes, 1 something failed (a claim refuted, an
 expected refutation proved, generated/ stale, a simulation blew up or a property is violated),
@@ -9,26 +9,46 @@ expected refutation proved, generated/ stale, a simulation blew up or a property
 from __future__ import annotations
 
 import argparse
+import json
 import sys
+from pathlib import Path
+
+from rich.console import Console
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    SpinnerColumn,
+    TextColumn,
+    TimeElapsedColumn,
+)
+from rich.table import Table
+
+from dzsym.errors import ModelError
+from dzsym.load import bundled_experiments, bundled_generated_root, bundled_names, load_cases
+from dzsym.pipeline import SECTIONS, run_checks, section_summary
+from dzsym.prove.check import ProverSettings
+from dzsym.report.build import read_results, write_report
 
 __all__ = ["DEFAULT_OUT", "register", "run_check", "run_report"]
 
 #: The report folder, relative to the current directory.
 DEFAULT_OUT = "dzsym-report"
-_SECTIONS = ("verify", "weakest", "generated", "experiments", "properties")
 
 CHECK_EPILOG = f"""what it does, in order (sections, for --skip):
-  verify       prove or refute every bundled claim (as `dzsym verify`)
+  verify       prove or refute every claim (as `dzsym verify`)
   weakest      the weakest-condition studies (as `dzsym verify --weakest`)
-  generated    regenerate the C code into a temporary folder and diff with generated/
-  experiments  each paper's experiments on a short horizon (3 s and 2 s)
+  generated    bundled laws: regenerate the C code into a temporary folder and diff
+               with generated/; a law file: generate its C and compile it
+  experiments  each paper's experiments on a short horizon (3 s and 2 s; bundled only)
   properties   the claimed closed-loop properties on a few random draws per law
 
 It writes DIR/report.html (self-contained: MathML formulas, embedded plots, works
 offline), DIR/report.md with DIR/figures/*.png, and DIR/results.json.
 
 examples:
-  dzsym check                          everything, report in ./{DEFAULT_OUT}/
+  dzsym check                          every bundled law, report in ./{DEFAULT_OUT}/
+  dzsym check my_law.py --out my-report   every stage for a law file of your own
   dzsym check --out build/report       the report elsewhere
   dzsym check --json > summary.json    a machine-readable summary on stdout
   dzsym check --skip weakest --draws 5 fewer studies, more random draws
@@ -49,23 +69,25 @@ exit codes: those of the results the report shows (0 pass, 1 failed, 2 unknown),
 def register(commands) -> None:
     check = commands.add_parser(
         "check",
-        help="the main job: verify every claim, check generated/, simulate, and write a report",
-        description="Verify every bundled claim, check that generated/ is fresh, run the papers' experiments\n"
-        "on a short horizon and the property checks on a few random draws, print a summary and write\n"
-        "a self-contained HTML and Markdown report.",
+        help="the main job: verify every claim, check generated code, simulate, and write a report",
+        description="For every bundled law (or the law NAME, or a law FILE): verify every claim, check the\n"
+        "generated code, run the papers' experiments on a short horizon and the property checks on a few\n"
+        "random draws, print a summary and write a self-contained HTML and Markdown report.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog=CHECK_EPILOG,
     )
+    check.add_argument("target", nargs="?", metavar="NAME|FILE", help="one law (default: every bundled law)")
     _common(check)
-    check.add_argument("--skip", action="append", default=[], choices=_SECTIONS, metavar="SECTION",
-                       help="do not run this section (repeatable): " + ", ".join(_SECTIONS))
+    check.add_argument("--skip", action="append", default=[], choices=SECTIONS, metavar="SECTION",
+                       help="do not run this section (repeatable): " + ", ".join(SECTIONS))
     check.add_argument("--draws", type=int, default=2, metavar="N",
                        help="random draws per law for the property checks (default: %(default)s)")
     check.add_argument("--seed", type=int, default=0, help="hypothesis seed of the draws (default: %(default)s)")
     check.add_argument("--timeout", type=float, default=20.0, metavar="SECONDS",
                        help="seconds per z3 query (default: %(default)s)")
     check.add_argument("--generated", metavar="DIR", default=None,
-                       help="the generated folder to check (default: the checkout's generated/)")
+                       help="the generated folder to compare with (default: the checkout's generated/ for "
+                       "bundled laws; for a law file, its C is generated and compiled instead)")
     check.set_defaults(handler=run_check)
 
     report = commands.add_parser(
@@ -80,7 +102,7 @@ def register(commands) -> None:
     report.add_argument("--from", dest="source", metavar="RESULTS",
                         help="the results file to render (default: DIR/results.json)")
     report.add_argument("--rerun", action="store_true", help="run every check again (as `dzsym check`) first")
-    report.set_defaults(handler=run_report, skip=[], draws=2, seed=0, timeout=20.0, generated=None)
+    report.set_defaults(handler=run_report, target=None, skip=[], draws=2, seed=0, timeout=20.0, generated=None)
 
 
 def _common(parser) -> None:
@@ -107,16 +129,6 @@ class _RichProgress:
     """A live ``rich`` display on stderr: one bar per section."""
 
     def __init__(self):
-        from rich.console import Console
-        from rich.progress import (
-            BarColumn,
-            MofNCompleteColumn,
-            Progress,
-            SpinnerColumn,
-            TextColumn,
-            TimeElapsedColumn,
-        )
-
         self.progress = Progress(SpinnerColumn(), TextColumn("[bold]{task.description:<12}"), BarColumn(),
                                  MofNCompleteColumn(), TimeElapsedColumn(), TextColumn("{task.fields[message]}"),
                                  console=Console(stderr=True))
@@ -137,17 +149,10 @@ class _RichProgress:
 
 
 def _progress():
-    if sys.stderr.isatty():
-        try:
-            return _RichProgress()
-        except ImportError:
-            pass
-    return _PlainProgress()
+    return _RichProgress() if sys.stderr.isatty() else _PlainProgress()
 
 
 def _summary_rows(results):
-    from dzsym.report.results import section_summary
-
     return [(name, section["status"], section_summary(name, section), f"{section.get('seconds', 0):.1f} s")
             for name, section in results["sections"].items()]
 
@@ -178,20 +183,13 @@ def _problems(results) -> list:
 
 def _print_summary(results, paths) -> None:
     rows = _summary_rows(results)
-    try:
-        from rich.console import Console
-        from rich.table import Table
-    except ImportError:
-        for row in rows:
-            print(f"  {row[0]:<12} {row[1]:<8} {row[2]:<28} {row[3]:>8}")
-    else:
-        colours = {"pass": "green", "FAIL": "bold red", "unknown": "yellow", "skipped": "dim"}
-        table = Table(title=f"dzsym check: {results['status']} in {results['seconds']:.1f} s")
-        for column, justify in (("section", "left"), ("status", "left"), ("result", "left"), ("time", "right")):
-            table.add_column(column, justify=justify)
-        for name, status, value, seconds in rows:
-            table.add_row(name, f"[{colours[status]}]{status}[/]", value, seconds)
-        Console().print(table)
+    colours = {"pass": "green", "FAIL": "bold red", "unknown": "yellow", "skipped": "dim"}
+    table = Table(title=f"dzsym check: {results['status']} in {results['seconds']:.1f} s")
+    for column, justify in (("section", "left"), ("status", "left"), ("result", "left"), ("time", "right")):
+        table.add_column(column, justify=justify)
+    for name, status, value, seconds in rows:
+        table.add_row(name, f"[{colours[status]}]{status}[/]", value, seconds)
+    Console().print(table)
     for line in _problems(results):
         print(f"  falls short: {line}")
     if paths:
@@ -215,25 +213,23 @@ def _machine_summary(results, paths) -> dict:
 
 
 def _run_all(args) -> dict:
-    from dzsym.errors import ModelError
-    from dzsym.prove.check import ProverSettings
-    from dzsym.report.results import run_checks
-
     if args.draws < 1:
         raise ModelError(f"--draws {args.draws} must be >= 1")
     if args.timeout <= 0:
         raise ModelError(f"--timeout {args.timeout} must be > 0 seconds")
+    cases = load_cases(args.target)
+    bundled = args.target is None or args.target in bundled_names()
+    # The papers' experiments run with every bundled law; a single law or a file has none.
+    experiments = bundled_experiments() if args.target is None else ()
+    # Bundled laws are compared with the committed generated/; a law file's C is generated and compiled.
+    generated = args.generated if args.generated is not None else (bundled_generated_root() if bundled else None)
     with _progress() as progress:
-        return run_checks(skip=tuple(args.skip), draws=args.draws, seed=args.seed,
-                          settings=ProverSettings(query_timeout=args.timeout), generated=args.generated,
+        return run_checks(cases, experiments=experiments, skip=tuple(args.skip), draws=args.draws, seed=args.seed,
+                          settings=ProverSettings(query_timeout=args.timeout), generated=generated,
                           progress=progress)
 
 
 def _finish(args, results) -> int:
-    import json
-
-    from dzsym.report.build import write_report
-
     paths = write_report(results, args.out)
     if args.json:
         print(json.dumps(_machine_summary(results, paths), indent=2))
@@ -249,10 +245,6 @@ def run_check(args) -> int:
 
 def run_report(args) -> int:
     """Handler of ``dzsym report``: render ``--from`` (default ``DIR/results.json``), or rerun first."""
-    from pathlib import Path
-
-    from dzsym.report.build import read_results
-
     source = Path(args.source) if args.source else Path(args.out) / "results.json"
     if args.rerun or (args.source is None and not source.exists()):
         if not args.rerun:

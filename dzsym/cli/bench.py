@@ -5,6 +5,11 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import replace
+
+from dzsym.benchmarks.reference import reference_source
+from dzsym.benchmarks.runner import FULL, QUICK, run_benchmarks
+from dzsym.load import load_cases
 
 __all__ = ["format_report", "register"]
 
@@ -13,43 +18,47 @@ def register(commands) -> None:
     parser = commands.add_parser(
         "bench",
         help="time the generated closed loops against lambdify + solve_ivp and hand-written C",
-        description="Time, in one run and interleaved, law S on paper 001's plant and theorem 2 on the LuGre "
-        "link: sympy.lambdify + scipy solve_ivp, dzsym's generated C (trajectory via casadi.external, "
+        description="Time, in one run and interleaved, each law with a benchmark (by default law S on paper "
+        "001's plant and theorem 2 on the LuGre link; a law file that declares Case(benchmark=...)): sympy.lambdify + scipy solve_ivp, dzsym's generated C (trajectory via casadi.external, "
         "final state only / decimated / full trajectory), dzsym.simulate, a hand-written C RK4, and a batch "
         "of dead-zone draws through Function.map with threads against serial; then the peak memory of a "
-        "streamed 10,000-draw sweep and the prover's time per bundled claim. Prints medians, ratios and "
+        "streamed 10,000-draw sweep of the first law and the prover's time per claim. Prints medians, ratios and "
         "whether the variants' final states agree (a comparison that does not agree is marked void).",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="examples:\n  dzsym bench --quick\n  dzsym bench --json > bench.json\n"
-        "  dzsym bench --quick --no-prove",
+        "  dzsym bench --quick --no-prove sato2005\n\n"
+        "exit codes: 0 measured (a MISSED target is reported, not an error: timings depend on the\n"
+        "machine and its load), 64 bad input (a law without a benchmark).",
     )
+    parser.add_argument("targets", nargs="*", metavar="NAME|FILE",
+                        help="laws to benchmark (default: every bundled law that declares a benchmark)")
     parser.add_argument("--quick", action="store_true",
                         help="10 s horizons and fewer repetitions (under three minutes on 2 cores)")
     parser.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
     parser.add_argument("--no-prove", action="store_true", help="skip timing the prover's bundled claims")
-    parser.add_argument("--problem", action="append", choices=("sato2005", "jasim_t2"),
-                        help="benchmark only this closed loop (repeatable)")
     parser.set_defaults(handler=run)
 
 
 def run(args) -> int:
-    from dataclasses import replace
-
-    from dzsym.benchmarks.runner import FULL, QUICK, run_benchmarks
-
     config = QUICK if args.quick else FULL
     if args.no_prove:
         config = replace(config, prove=False)
-    if args.problem:
-        config = replace(config, problems=tuple(dict.fromkeys(args.problem)))
+    if args.targets:
+        cases = [case for target in args.targets for case in load_cases(target)]
+        for case in cases:
+            reference_source(case)  # a clear error now for a law without a benchmark, not after the others
+        provers = cases
+    else:
+        provers = load_cases(None)
+        cases = [case for case in provers if case.benchmark is not None]
     words = ["dzsym bench"] + [flag for flag, on in (("--quick", args.quick), ("--json", args.json),
                                                     ("--no-prove", args.no_prove)) if on]
-    words += [f"--problem {name}" for name in args.problem or ()]
+    words += list(args.targets)
 
     def progress(message):
         print(message, file=sys.stderr, flush=True)
 
-    results = run_benchmarks(config, progress=progress, command=" ".join(words))
+    results = run_benchmarks(cases, config, provers=provers, progress=progress, command=" ".join(words))
     if args.json:
         print(json.dumps(results, indent=2))
     else:
@@ -106,7 +115,7 @@ def format_report(results: dict) -> str:
     if "error" in sweep:
         lines.append(f"sweep: failed: {sweep['error']}")
     elif sweep:
-        lines.append(f"sweep: {sweep['draws']} draws x {sweep['n_steps']} steps (law S, chunks of {sweep['chunk']}, "
+        lines.append(f"sweep: {sweep['draws']} draws x {sweep['n_steps']} steps ({sweep.get('law', '')}, chunks of {sweep['chunk']}, "
                      f"{sweep['threads']} threads), {sweep['seconds']:.2f} s, peak RSS {sweep['peak_rss_mib']:.0f} MiB, "
                      f"tracemalloc peak {sweep['tracemalloc_peak_mib']:.1f} MiB")
     if results.get("provers"):

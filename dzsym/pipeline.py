@@ -1,22 +1,22 @@
-"""The main job, ``dzsym check``, as data: every section's outcome in one JSON-able dictionary.
+"""The main job, ``dzsym check``, as data: every stage for a set of cases in one JSON-able dictionary.
 
-:func:`run_checks` verifies the bundled claims, runs the weakest-condition studies, checks that
-``generated/`` is fresh, runs each paper's experiments on a short horizon and the property checks on a
-few random draws, and returns a *results* dictionary; the HTML and Markdown reports
-(:mod:`dzsym.report.html`, :mod:`dzsym.report.markdown`) render only that dictionary, so a report can
-be rebuilt from ``results.json`` without rerunning anything.
+:func:`run_checks` verifies the cases' claims, runs their weakest-condition studies, checks their
+generated code (against a committed folder, or by generating and compiling it), runs the papers'
+experiments on a short horizon and the property checks on a few random draws per case, and
+returns a *results* dictionary; the HTML and Markdown reports (:mod:`dzsym.report.html`,
+:mod:`dzsym.report.markdown`) render only that dictionary, so a report can be rebuilt from
+``results.json`` without rerunning anything.
 
 Notes
 -----
-Every section and every row has a ``status``: ``pass``, ``FAIL``, ``unknown`` or ``skipped``
-(the vocabulary of :attr:`dzsym.prove.verdict.Verdict.status`). The overall status is ``FAIL`` when
-any part fails, else ``unknown`` when any part is undecided, else ``pass``; :func:`exit_code` maps it
-to the CLI's 1, 2 and 0. Formulas are stored both as LaTeX (for Markdown) and as presentation
-MathML (for HTML); figures as base64-encoded PNG.
+Every section and every row has a ``status`` (:mod:`dzsym.status`): ``pass``, ``FAIL``, ``unknown``
+or ``skipped``. The overall status is the worst part's; :func:`exit_code` maps it to the CLI's
+exit code. Formulas are stored both as LaTeX (for Markdown) and as presentation MathML (for
+HTML); figures as base64-encoded PNG.
 
-The short horizons (:data:`EXPERIMENT_HORIZONS`, :data:`PROPERTY_HORIZONS`) keep the whole run
-under a minute or two: their numbers are not the papers' (see docs/EXPERIMENTS.md for those), and
-``omega_eps`` (reached only asymptotically) is not checked on them.
+The horizons are short (each case's ``horizons.check``, each experiment's ``check_t_final``) to
+keep the whole run under a minute or two: their numbers are not the papers' (see
+docs/EXPERIMENTS.md for those), and ``omega_eps`` (reached only asymptotically) is not checked on them.
 """
 
 from __future__ import annotations
@@ -26,12 +26,35 @@ import datetime
 import io
 import math
 import platform
+import tempfile
 import time
+from importlib import metadata
 from pathlib import Path
 
+import matplotlib.pyplot as plt
+import numpy as np
+from hypothesis import HealthCheck, Phase, given
+from hypothesis import seed as fix_seed
+from hypothesis import settings as hsettings
+
+from dzsym.codegen.build import CompilerNotFound, build_shared_library
+from dzsym.codegen.config import c_basename
+from dzsym.codegen.emit import check as check_generated_files
+from dzsym.codegen.emit import generate
+from dzsym.codegen.functions import loop_functions
+from dzsym.derive.formulas import formula_latex, formula_mathml
+from dzsym.errors import CodegenError, ModelError, SimulationError
+from dzsym.experiments.common import figure
+from dzsym.prove.record import grouped_residual, verdict_dict
+from dzsym.prove.suite import claims_of, verify
+from dzsym.prove.weakest import run_weakest_studies
+from dzsym.simulate.integrate import simulate
+from dzsym.status import STATUSES, combine_status
+from dzsym.status import exit_code as status_exit_code
+from dzsym.testing.properties import check_case
+from dzsym.testing.strategies import case_draws
+
 __all__ = [
-    "EXPERIMENT_HORIZONS",
-    "PROPERTY_HORIZONS",
     "SECTIONS",
     "STATUSES",
     "check_experiments",
@@ -40,7 +63,6 @@ __all__ = [
     "check_verify",
     "check_weakest",
     "combine_status",
-    "default_generated_root",
     "exit_code",
     "figure_png",
     "results_from_verdicts",
@@ -51,61 +73,22 @@ __all__ = [
 
 #: The sections of a check, in the order they run and are reported.
 SECTIONS = ("verify", "weakest", "generated", "experiments", "properties")
-#: Row and section statuses, worst first (``skipped`` never makes a run fall short).
-STATUSES = ("FAIL", "unknown", "pass", "skipped")
-
-#: Simulated seconds of each experiment in ``dzsym check`` (the papers' are 50 s and 12 s).
-EXPERIMENT_HORIZONS = {"paper001": 3.0, "paper000": 2.0}
-#: Simulated seconds of each property draw (the default test run's horizons).
-PROPERTY_HORIZONS = {"wang2004": 1.5, "sato2005": 1.5, "jasim_t1": 3.0, "jasim_t2": 3.0}
-
-_EXIT = {"pass": 0, "skipped": 0, "FAIL": 1, "unknown": 2}
-
-
-def combine_status(statuses) -> str:
-    """The worst of ``statuses`` (``FAIL`` > ``unknown`` > ``pass``); ``skipped`` when all are skipped.
-
-    Examples
-    --------
-    >>> combine_status(["pass", "unknown", "skipped"])
-    'unknown'
-    >>> combine_status([])
-    'skipped'
-    """
-    statuses = list(statuses)
-    for status in STATUSES:
-        if status in statuses:
-            if status == "skipped" and any(s != "skipped" for s in statuses):
-                continue
-            return status
-    return "skipped"
 
 
 def exit_code(results: dict) -> int:
     """The CLI exit code of a results dictionary: 0 pass, 1 something failed, 2 something undecided."""
-    return _EXIT[results["status"]]
+    return status_exit_code(results["status"])
 
 
 def figure_png(fig, *, dpi: int = 80) -> str:
     """A matplotlib figure as base64-encoded PNG text (the figure is closed afterwards)."""
-    import matplotlib.pyplot as plt
-
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
     plt.close(fig)
     return base64.b64encode(buffer.getvalue()).decode("ascii")
 
 
-def default_generated_root() -> Path:
-    """``generated/`` beside the bundled ``derivations`` package (the repository's own)."""
-    from dzsym.codegen.emit import default_root
-
-    return default_root()
-
-
 def _formula(name: str, expr) -> dict:
-    from dzsym.report.formulas import formula_latex, formula_mathml
-
     return {"name": name, "latex": formula_latex(expr), "mathml": formula_mathml(expr), "text": str(expr)}
 
 
@@ -123,8 +106,6 @@ def verdict_entry(verdict) -> dict:
         grouped by its nonsmooth atoms), each as ``latex``, ``mathml`` and ``text``; and
         ``region_list``: the nonsmooth case split with each region's verdict.
     """
-    from dzsym.report.record import grouped_residual, verdict_dict
-
     entry = verdict_dict(verdict)
     entry["formulas"] = [_formula("V'", verdict.lhs), _formula("W", verdict.bound),
                          _formula("V' - W", grouped_residual(verdict))]
@@ -146,12 +127,10 @@ def _tick(progress, section, done, total, message):
         progress(section, done, total, message)
 
 
-def check_verify(*, settings=None, progress=None) -> dict:
-    """Decide every bundled claim (``dzsym verify``); ``claims`` holds one :func:`verdict_entry` each."""
-    from dzsym.prove.suite import select, verify
-
+def check_verify(cases, *, settings=None, progress=None) -> dict:
+    """Decide every claim of ``cases`` (``dzsym verify``); ``claims`` holds one :func:`verdict_entry` each."""
     started = time.perf_counter()
-    pairs = select(None)
+    pairs = claims_of(cases)
     entries = []
 
     def done(verdict):
@@ -159,17 +138,17 @@ def check_verify(*, settings=None, progress=None) -> dict:
         _tick(progress, "verify", len(entries), len(pairs),
               f"{verdict.claim_id}: {verdict.verdict} ({verdict.status}, {verdict.seconds:.1f} s)")
 
-    _tick(progress, "verify", 0, len(pairs), "deciding the bundled claims")
+    _tick(progress, "verify", 0, len(pairs), "deciding the claims")
     verify(pairs, settings=settings, progress=done)
     return _section(combine_status(e["status"] for e in entries), started, claims=entries)
 
 
-def check_weakest(*, settings=None, progress=None) -> dict:
-    """The weakest-condition studies the bundled modules declare (``dzsym verify --weakest``)."""
-    from dzsym.prove.weakest import bundled_weakest_studies, run_weakest_studies
-
+def check_weakest(cases, *, settings=None, progress=None) -> dict:
+    """The weakest-condition studies the cases declare (``dzsym verify --weakest``)."""
+    studies = [study for case in cases for study in case.studies]
+    if not studies:
+        return _skipped("no weakest-condition studies declared")
     started = time.perf_counter()
-    studies = bundled_weakest_studies()
     _tick(progress, "weakest", 0, len(studies), "bisecting the design conditions")
 
     done = []
@@ -183,44 +162,64 @@ def check_weakest(*, settings=None, progress=None) -> dict:
     return _section(combine_status(r["status"] for r in rows), started, studies=rows)
 
 
-def check_generated(root=None, *, progress=None) -> dict:
-    """Regenerate the bundled code into a temporary folder and compare with ``root`` (``generated/``)."""
-    from derivations import BUNDLED
-    from dzsym.codegen.emit import check
+def check_generated(cases, root=None, *, progress=None) -> dict:
+    """The cases' generated code: compared with the committed folder ``root``, or generated and compiled.
 
+    With ``root`` (the checkout's ``generated/`` for the bundled laws), the code is regenerated into
+    a temporary folder and compared file by file. Without one (a user's law), it is generated and
+    compiled into a temporary folder, which shows the law goes through code generation and the
+    compiler (no compiler: ``unknown``, saying so).
+    """
     started = time.perf_counter()
-    root = Path(root) if root is not None else default_generated_root()
-    _tick(progress, "generated", 0, 1, f"regenerating and comparing with {root}")
-    if not root.is_dir():
-        _tick(progress, "generated", 1, 1, f"{root} not found")
-        return _section("unknown", started, root=str(root), derivations=list(BUNDLED), stale=[],
-                        note=f"{root} does not exist: run from a checkout, or pass --generated DIR")
-    stale = check(root, BUNDLED)
-    _tick(progress, "generated", 1, 1, "fresh" if not stale else f"{len(stale)} stale files")
-    note = "" if not stale else "run `dzsym generate` to refresh it"
-    return _section("FAIL" if stale else "pass", started, root=str(root), derivations=list(BUNDLED),
-                    stale=stale, note=note)
+    names = [case.name for case in cases if case.loop is not None]
+    looped = [case for case in cases if case.loop is not None]
+    if not looped:
+        return _skipped("no closed loop declared")
+    if root is not None:
+        root = Path(root)
+        _tick(progress, "generated", 0, 1, f"regenerating and comparing with {root}")
+        if not root.is_dir():
+            _tick(progress, "generated", 1, 1, f"{root} not found")
+            return _section("unknown", started, root=str(root), derivations=names, stale=[],
+                            note=f"{root} does not exist: pass --generated DIR")
+        stale = check_generated_files(looped, root)
+        _tick(progress, "generated", 1, 1, "fresh" if not stale else f"{len(stale)} stale files")
+        note = "" if not stale else "run `dzsym generate` to refresh it"
+        return _section("FAIL" if stale else "pass", started, root=str(root), derivations=names,
+                        stale=stale, note=note)
+    _tick(progress, "generated", 0, 1, "generating and compiling the C")
+    with tempfile.TemporaryDirectory(prefix="dzsym-check-generate-") as scratch:
+        written = generate(looped, scratch)
+        try:
+            for case in looped:
+                functions = loop_functions(case.loop)
+                build_shared_library(list(functions.functions().values()), c_basename(case.loop.name))
+        except CompilerNotFound as missing:
+            status, note = "unknown", f"generated {len(written)} files; not compiled: {missing}"
+        except CodegenError as error:
+            status, note = "FAIL", f"the generated C did not compile: {error}"
+        else:
+            status, note = "pass", f"generated {len(written)} files and compiled them (no committed folder to compare)"
+    _tick(progress, "generated", 1, 1, note)
+    return _section(status, started, root="", derivations=names, stale=[], note=note)
 
 
-def check_experiments(*, horizons=None, progress=None) -> dict:
-    """Each paper's experiments on a short horizon: measured beside reported, and the figures.
+def check_experiments(experiments, *, progress=None) -> dict:
+    """Each experiment on its short horizon (``check_t_final``): measured beside reported, and the figures.
 
     An experiment fails when it raises (a blow-up) or measures a non-finite number; the reported
     values are envelopes read from the papers, shown beside the measured ones, not compared.
     """
-    import importlib
-
-    from dzsym.errors import SimulationError
-
-    horizons = {**EXPERIMENT_HORIZONS, **(horizons or {})}
+    if not experiments:
+        return _skipped("no experiments declared")
     started = time.perf_counter()
     runs = []
-    _tick(progress, "experiments", 0, len(horizons), "simulating the papers' experiments")
-    for name, t_final in horizons.items():
-        module = importlib.import_module(f"dzsym.experiments.{name}")
+    _tick(progress, "experiments", 0, len(experiments), "simulating the papers' experiments")
+    for experiment in experiments:
+        name, t_final = experiment.name, experiment.check_t_final
         begun = time.perf_counter()
         try:
-            result = module.run(t_final=t_final, dt=1e-4, compiled=False)
+            result = experiment.run(t_final=t_final, dt=1e-4, compiled=False)
         except SimulationError as error:
             runs.append({"name": name, "status": "FAIL", "t_final": t_final, "error": str(error),
                          "measured": {}, "reported": {}, "settings": {}, "figures": {}})
@@ -234,20 +233,13 @@ def check_experiments(*, horizons=None, progress=None) -> dict:
                 "figures": {key: figure_png(fig) for key, fig in result.figures.items()},
                 "error": "" if finite else "non-finite measurements",
             })
-        _tick(progress, "experiments", len(runs), len(horizons), f"{name} ({t_final:g} s): {runs[-1]['status']}")
+        _tick(progress, "experiments", len(runs), len(experiments), f"{name} ({t_final:g} s): {runs[-1]['status']}")
     return _section(combine_status(r["status"] for r in runs), started, runs=runs)
 
 
-def _draws(loop, example_name, count, seed):
-    """``count`` draws of the property tests' strategy (:func:`dzsym.testing.strategies.loop_draws`)."""
-    from hypothesis import HealthCheck, Phase, given
-    from hypothesis import seed as fix_seed
-    from hypothesis import settings as hsettings
-
-    from dzsym.model.examples import bundled_examples
-    from dzsym.testing.strategies import STATE_BOXES, loop_draws
-
-    strategy = loop_draws(loop, bounds=bundled_examples()[example_name].bounds, state_box=STATE_BOXES[example_name])
+def _draws(case, count, seed):
+    """``count`` draws of the property tests' strategy (:func:`dzsym.testing.strategies.case_draws`)."""
+    strategy = case_draws(case)
     drawn = []
 
     @fix_seed(seed)
@@ -262,10 +254,9 @@ def _draws(loop, example_name, count, seed):
 
 
 def _property_figure(traces):
-    from dzsym.experiments.common import figure
-
-    fig, axes = figure(1, len(traces), figsize=(3.0 * len(traces), 2.6))
-    for ax, (name, runs) in zip(list(axes), traces.items()):
+    fig, axes = figure(1, len(traces), figsize=(3.0 * len(traces), 2.6), squeeze=False)
+    axes = list(axes.flat)
+    for ax, (name, runs) in zip(axes, traces.items()):
         for index, (t, v) in enumerate(runs):
             ax.plot(t, v, lw=0.8, label=f"draw {index + 1}")
         ax.set_title(name, fontsize=9)
@@ -278,48 +269,40 @@ def _property_figure(traces):
     return fig
 
 
-def check_properties(*, draws: int = 2, seed: int = 0, horizons=None, progress=None) -> dict:
-    """The claimed properties (:func:`dzsym.testing.properties.check_claims`) on a few random draws per law.
+def check_properties(cases, *, draws: int = 2, seed: int = 0, progress=None) -> dict:
+    """Each case's claimed properties (:func:`dzsym.testing.properties.check_case`) on a few random draws.
 
     Parameters
     ----------
+    cases : sequence of Case
+        Those with claimed properties are run, each over its ``horizons.check`` seconds at its ``dt``.
     draws : int
-        Random dead zones, initial states and estimates per law (the property tests' strategy).
+        Random dead zones, initial states and estimates per case (the property tests' strategy).
     seed : int
-        Hypothesis seed of the draws (reproducible).
-    horizons : dict, optional
-        Overrides of :data:`PROPERTY_HORIZONS` (simulated seconds per law).
+        The hypothesis seed of the draws (reproducible).
     """
-    import importlib
-
-    import numpy as np
-
-    from dzsym.errors import ModelError, SimulationError
-    from dzsym.simulate.command import LOOPS
-    from dzsym.simulate.integrate import simulate
-    from dzsym.testing.properties import LAW_PROPERTIES, check_claims
-
     if draws < 1:
         raise ModelError(f"draws={draws!r} must be >= 1")
-    horizons = {**PROPERTY_HORIZONS, **(horizons or {})}
+    tested = [case for case in cases if case.properties]
+    if not tested:
+        return _skipped("no claimed properties declared")
     started = time.perf_counter()
     laws, traces = [], {}
-    total = draws * len(horizons)
+    total = draws * len(tested)
     _tick(progress, "properties", 0, total, "simulating random draws")
-    for name, t_final in horizons.items():
-        module, options, example_name, dt, _ = LOOPS[name]
-        loop = importlib.import_module(module).closed_loop(**options)
-        wanted = [p for p in LAW_PROPERTIES[name] if p != "omega_eps"]
+    for case in tested:
+        name, t_final, dt = case.name, case.horizons.check, case.horizons.dt
+        wanted = [p for p in case.properties if p != "omega_eps"]
         rows, traces[name] = [], []
-        for draw in _draws(loop, example_name, draws, seed):
+        for draw in _draws(case, draws, seed):
             row = {"parameters": draw.parameters, "initial_state": draw.initial_state, "results": {}, "error": ""}
             try:
-                run = simulate(loop, t_final=t_final, dt=dt, parameters=draw.parameters,
+                run = simulate(case.loop, t_final=t_final, dt=dt, parameters=draw.parameters,
                                initial_state=draw.initial_state, compiled=False)
             except SimulationError as error:
                 row.update(status="FAIL", error=str(error))
             else:
-                results = check_claims(run, properties=wanted)
+                results = check_case(case, run, properties=wanted)
                 row["results"] = {k: {"holds": r.holds, "measured": r.measured, "allowed": r.allowed,
                                       "signal": r.signal, "detail": r.detail} for k, r in results.items()}
                 row["status"] = "pass" if all(r.holds for r in results.values()) else "FAIL"
@@ -331,7 +314,7 @@ def check_properties(*, draws: int = 2, seed: int = 0, horizons=None, progress=N
         laws.append({"name": name, "t_final": t_final, "dt": dt, "properties": wanted, "draws": rows,
                      "status": combine_status(r["status"] for r in rows),
                      "note": "omega_eps is reached only asymptotically: not checked on this horizon"
-                     if "omega_eps" in LAW_PROPERTIES[name] else ""})
+                     if "omega_eps" in case.properties else ""})
     figures = {"properties_V": figure_png(_property_figure({k: v for k, v in traces.items() if v}))} \
         if any(traces.values()) else {}
     return _section(combine_status(law["status"] for law in laws), started, draws=draws, seed=seed,
@@ -356,8 +339,6 @@ def section_summary(name: str, section: dict) -> str:
 
 
 def _environment() -> dict:
-    from importlib import metadata
-
     versions = {}
     for package in ("dzsym", "sympy", "z3-solver", "casadi", "numpy", "hypothesis"):
         try:
@@ -381,19 +362,24 @@ def _assemble(sections: dict, seconds: float) -> dict:
     return results
 
 
-def run_checks(*, skip=(), draws: int = 2, seed: int = 0, settings=None, generated=None, progress=None) -> dict:
-    """Run every section of ``dzsym check`` and return the results dictionary.
+def run_checks(cases, *, experiments=(), skip=(), draws: int = 2, seed: int = 0, settings=None,
+               generated=None, progress=None) -> dict:
+    """Run every section of ``dzsym check`` for ``cases`` and return the results dictionary.
 
     Parameters
     ----------
+    cases : sequence of Case
+    experiments : sequence, optional
+        Experiments with ``name``, ``check_t_final`` and ``run(t_final=, dt=, compiled=)``
+        (:func:`dzsym.load.bundled_experiments`).
     skip : iterable of str
         Sections (of :data:`SECTIONS`) not to run; they are reported as ``skipped``.
     draws, seed : int
-        Random draws per law for the property checks, and their seed.
+        Random draws per case for the property checks, and their seed.
     settings : dzsym.prove.check.ProverSettings, optional
         Prover settings for ``verify`` and ``weakest``.
     generated : path, optional
-        The generated folder to check (default: :func:`default_generated_root`).
+        The committed generated folder to compare with (see :func:`check_generated`).
     progress : callable, optional
         ``progress(section, done, total, message)``, called as the work advances.
 
@@ -403,18 +389,16 @@ def run_checks(*, skip=(), draws: int = 2, seed: int = 0, settings=None, generat
         ``{"schema", "created", "environment", "seconds", "status", "exit_code", "sections"}``; see
         the module notes.
     """
-    from dzsym.errors import ModelError
-
     unknown = sorted(set(skip) - set(SECTIONS))
     if unknown:
         raise ModelError(f"cannot skip {unknown}: the sections are {', '.join(SECTIONS)}")
     started = time.perf_counter()
     runners = {
-        "verify": lambda: check_verify(settings=settings, progress=progress),
-        "weakest": lambda: check_weakest(settings=settings, progress=progress),
-        "generated": lambda: check_generated(generated, progress=progress),
-        "experiments": lambda: check_experiments(progress=progress),
-        "properties": lambda: check_properties(draws=draws, seed=seed, progress=progress),
+        "verify": lambda: check_verify(cases, settings=settings, progress=progress),
+        "weakest": lambda: check_weakest(cases, settings=settings, progress=progress),
+        "generated": lambda: check_generated(cases, generated, progress=progress),
+        "experiments": lambda: check_experiments(experiments, progress=progress),
+        "properties": lambda: check_properties(cases, draws=draws, seed=seed, progress=progress),
     }
     sections = {name: (_skipped() if name in skip else runners[name]()) for name in SECTIONS}
     return _assemble(sections, time.perf_counter() - started)
@@ -423,7 +407,7 @@ def run_checks(*, skip=(), draws: int = 2, seed: int = 0, settings=None, generat
 def results_from_verdicts(verdicts, *, sections=None) -> dict:
     """A results dictionary from verdicts already decided (other sections ``skipped`` unless given).
 
-    The fast path to a report: ``results_from_verdicts(verify_bundled("sato2005"))``.
+    The fast path to a report: ``results_from_verdicts(verify(claims_of([case])))``.
     """
     entries = [verdict_entry(v) for v in verdicts]
     built = {"verify": {"status": combine_status(e["status"] for e in entries),

@@ -1,17 +1,26 @@
-"""``dzsym verify``: decide every bundled claim, a module's, a file's, or one claim."""
+"""``dzsym verify``: decide every claim of a law (bundled or a file), or one claim."""
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
+
+from dzsym.errors import DerivationError
+from dzsym.load import bundled_names, is_law_file, load_cases
+from dzsym.prove.check import ProverSettings
+from dzsym.prove.record import record_latex, record_markdown, record_text, verdict_dict
+from dzsym.prove.suite import select_claims, summary_exit_code, verify
+from dzsym.prove.weakest import run_weakest_studies
 
 __all__ = ["register", "run"]
 
 EPILOG = """examples:
   dzsym verify                     every bundled claim (W1, S1, T1, T2 and the findings)
-  dzsym verify T1                  one claim by id (or a derivation or module name)
-  dzsym verify my_law.py --json    a derivation module of your own, as JSON
+  dzsym verify T1                  one claim by id (or a derivation name) among the bundled
+  dzsym verify my_law.py --json    a law file of your own, as JSON
+  dzsym verify my_law.py --claim MY1   one claim of a file
   dzsym verify wang2004 --weakest  also the weakest k* under which W1 holds
   dzsym verify S1-eq21 --format latex   a record for a paper's appendix
 
@@ -29,11 +38,14 @@ def register(commands) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog=EPILOG,
     )
-    parser.add_argument("target", nargs="?", help="bundled module, derivation, claim id, or path/to/file.py")
+    parser.add_argument("target", nargs="?", metavar="NAME|FILE|CLAIM",
+                        help="a bundled law, a law file, or a claim id / derivation name among the bundled")
+    parser.add_argument("--claim", metavar="ID", help="decide only this claim (or derivation) of the target")
     parser.add_argument("--json", action="store_true", help="print the verdicts as JSON")
     parser.add_argument("--format", choices=("summary", "text", "markdown", "latex"), default="summary",
                         help="summary table (default) or a full record per claim")
-    parser.add_argument("--weakest", action="store_true", help="also find the weakest design conditions")
+    parser.add_argument("--weakest", action="store_true",
+                        help="also run the law's weakest-condition studies")
     parser.add_argument("--timeout", type=float, default=20.0, help="seconds per z3 query (default 20)")
     parser.set_defaults(handler=run)
 
@@ -48,15 +60,19 @@ def _print_weakest(row, *, stream):
           f"paper requires {row['paper_condition']:.4g}; {comparison} {row['note']}", file=stream)
 
 
+def _targets(target):
+    """The cases and the claim selector a ``verify`` target means."""
+    if target is None or target in bundled_names() or is_law_file(target):
+        return load_cases(target), None
+    return load_cases(None), target  # a claim id or derivation name among the bundled
+
+
 def run(args) -> int:
-    import json
-
-    from dzsym.prove.check import ProverSettings
-    from dzsym.prove.suite import select, summary_exit_code, verify
-    from dzsym.report.record import record_latex, record_markdown, record_text, verdict_dict
-
     settings = ProverSettings(query_timeout=args.timeout)
-    pairs = select(args.target)
+    cases, selector = _targets(args.target)
+    if not any(case.claims for case in cases):
+        raise DerivationError(f"{args.target} declares no claims: give a Derivation claims=(Claim(...), ...)")
+    pairs = select_claims(cases, args.claim or selector)
     started = time.perf_counter()
     progress_stream = sys.stderr if args.json else sys.stdout
 
@@ -73,13 +89,14 @@ def run(args) -> int:
     total = time.perf_counter() - started
     weakest = []
     if args.weakest:
-        from derivations import BUNDLED
-        from dzsym.prove.weakest import bundled_weakest_studies, run_weakest_studies
-
-        module = args.target if args.target in BUNDLED else None
-        print("weakest conditions:", file=progress_stream)
-        weakest = run_weakest_studies(bundled_weakest_studies(module), settings,
-                                      progress=lambda row: _print_weakest(row, stream=progress_stream))
+        studies = [study for case in cases for study in case.studies]
+        if not studies:
+            print(f"weakest conditions: {', '.join(c.name for c in cases)} declares no weakest-condition "
+                  "studies (Case(studies=...))", file=progress_stream)
+        else:
+            print("weakest conditions:", file=progress_stream)
+            weakest = run_weakest_studies(studies, settings,
+                                          progress=lambda row: _print_weakest(row, stream=progress_stream))
     if args.json:
         print(json.dumps({"claims": [verdict_dict(v) for v in verdicts], "seconds": round(total, 3),
                           "weakest": weakest}, indent=2))

@@ -1,0 +1,67 @@
+"""The ``dzsym`` command line: one module per command, thin, over library functions that take cases.
+
+Each command module exposes ``register(commands)``, which adds its sub-parser and sets ``handler``;
+a handler returns the exit code of :data:`dzsym.status.EXIT_CODES`. Every command that works on a
+law takes ``NAME|FILE``: a bundled law's name or a law file (:mod:`dzsym.load`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from dzsym.cli import bench, check, experiment, generate, listing, simulate, sweep, verify
+from dzsym.errors import DzsymError, SimulationError
+from dzsym.status import EXIT_FAILED, EXIT_OK, EXIT_UNKNOWN, EXIT_USAGE
+
+__all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAILED", "EXIT_UNKNOWN", "EXIT_USAGE", "EXIT_CODES_HELP"]
+
+#: The modules that register a command, in the order ``dzsym --help`` lists them.
+COMMAND_MODULES = (listing, verify, generate, simulate, sweep, check, experiment, bench)
+
+EXIT_CODES_HELP = """exit codes (every command):
+  0   everything passes
+  1   something failed: a claim refuted (or an expected refutation proved), a property
+      violated, a run that blew up, generated code stale, a design condition violated
+  2   something is undecided (unknown) and nothing failed
+  64  bad input: the message names the option or field and its value"""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="dzsym",
+        description="Check, compile and test adaptive control laws for plants with an unknown dead zone.\n"
+        "NAME is a bundled law (wang2004, sato2005, jasim_t1, jasim_t2); FILE a law file of your own.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="Run 'dzsym COMMAND --help' for a command's options and examples.\n\n" + EXIT_CODES_HELP,
+    )
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for module in COMMAND_MODULES:
+        module.register(commands)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exit_:
+        # argparse exits 2 on bad usage, which is dzsym's "unknown": report usage as 64 instead.
+        return EXIT_USAGE if exit_.code == 2 else (exit_.code or EXIT_OK)
+    if args.command is None:
+        parser.print_help()
+        return EXIT_USAGE
+    try:
+        return args.handler(args)
+    except SimulationError as error:  # a run that blew up is a failed check, not bad usage
+        print(f"dzsym {args.command}: failed: {error}", file=sys.stderr)
+        return EXIT_FAILED
+    except DzsymError as error:
+        print(f"dzsym {args.command}: error: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    except BrokenPipeError:
+        return EXIT_OK
+
+
+if __name__ == "__main__":
+    sys.exit(main())

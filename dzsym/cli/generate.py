@@ -1,0 +1,69 @@
+"""``dzsym generate``: write (or ``--check``) the C, headers, serialized Functions and manifests of laws."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from dzsym.codegen.emit import check, generate
+from dzsym.errors import CodegenError
+from dzsym.load import bundled_generated_root, is_law_file, load_cases
+
+__all__ = ["register", "run"]
+
+
+def register(commands) -> None:
+    parser = commands.add_parser(
+        "generate",
+        help="write generated code (C, headers, serialized CasADi Functions, manifests); --check diffs it",
+        description="Generate the C code, headers, serialized CasADi Functions and manifests of laws into\n"
+        "DIR/<law>/: the bundled laws into the checkout's generated/, a law file's next to it in\n"
+        "generated/ unless --output says where. With --check, regenerate into a temporary folder and\n"
+        "compare with DIR instead (exit 1, naming the stale files, when they differ).",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="examples:\n  dzsym generate\n  dzsym generate --check\n  dzsym generate --output build/gen wang2004\n"
+        "  dzsym generate --output build/gen my_law.py\n\n"
+        "exit codes: 0 written (or up to date), 1 stale (--check), 64 bad input.",
+    )
+    parser.add_argument("targets", nargs="*", metavar="NAME|FILE",
+                        help="bundled laws or law files to generate (default: every bundled law)")
+    parser.add_argument("--output", default=None, metavar="DIR",
+                        help="the generated folder (default: generated/ of the checkout for bundled laws, "
+                        "generated/ beside a law file)")
+    parser.add_argument("--check", action="store_true",
+                        help="do not write: regenerate into a temporary folder and diff against DIR")
+    parser.set_defaults(handler=run)
+
+
+def _output(args) -> Path:
+    if args.output is not None:
+        return Path(args.output)
+    files = {Path(t).resolve().parent for t in args.targets if is_law_file(t)}
+    if not files:
+        return bundled_generated_root()
+    if len(files) > 1 or not all(is_law_file(t) for t in args.targets):
+        raise CodegenError("targets mix bundled laws and law files, or files from several folders: "
+                           "say where the code goes with --output DIR")
+    return files.pop() / "generated"
+
+
+def run(args) -> int:
+    cases = [case for target in (args.targets or [None]) for case in load_cases(target)]
+    for case in cases:
+        case.require_loop("generated")
+    output = _output(args)
+    names = ", ".join(case.name for case in cases)
+    if args.check:
+        stale = check(cases, output)
+        if stale:
+            print(f"{output} is stale; run `dzsym generate` to refresh it:", file=sys.stderr)
+            for entry in stale:
+                print(f"  {entry}", file=sys.stderr)
+            return 1
+        print(f"{output} is up to date ({len(cases)} laws: {names})")
+        return 0
+    written = generate(cases, output)
+    total = sum(path.stat().st_size for path in written)
+    print(f"wrote {len(written)} files ({total / 1024:.0f} KiB) to {output}/ for {names}")
+    return 0

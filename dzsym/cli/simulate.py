@@ -1,0 +1,105 @@
+"""``dzsym simulate``: run one law's closed loop with changed parameters and check its claimed properties."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from dzsym.errors import ModelError
+from dzsym.experiments.common import figure
+from dzsym.load import load_case
+from dzsym.simulate.integrate import simulate
+from dzsym.testing.properties import OMEGA_MIN_T_FINAL, check_run
+
+__all__ = ["register", "run", "pairs", "add_preset"]
+
+
+def add_preset(parser) -> None:
+    parser.add_argument("--preset", "--sets", dest="preset", default=None, metavar="NAME",
+                        help="a preset of the law's defaults (jasim_t1/jasim_t2: 'paper' or 'consistent' "
+                        "projection sets; wang2004/sato2005: 'case 1' or 'case 2' initial estimates); "
+                        "default: the law's own")
+
+
+def register(commands) -> None:
+    parser = commands.add_parser(
+        "simulate", help="simulate a law's closed loop and check its claimed properties",
+        description="Simulate one law's closed loop (a bundled NAME or a law FILE) with changed parameters,\n"
+        "print the envelopes and the claimed properties, optionally plot or print JSON. omega_eps is\n"
+        f"checked on runs of at least {OMEGA_MIN_T_FINAL:g} s.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="examples:\n  dzsym simulate sato2005 --set b_r=0.6 --set b_l=-0.7 --t-final 5\n"
+        "  dzsym simulate wang2004 --set epsilon=0.01 --plot w.png\n"
+        "  dzsym simulate jasim_t1 --preset paper --json\n"
+        "  dzsym simulate my_law.py --plot my_law.png\n\n"
+        "exit codes: 0 every claimed property holds, 1 a property is violated or the run blew up, 64 bad input.",
+    )
+    parser.add_argument("target", metavar="NAME|FILE")
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                        help="override a parameter (repeatable), e.g. --set m_r=1.25")
+    parser.add_argument("--init", action="append", default=[], metavar="STATE=VALUE",
+                        help="override an initial state (repeatable), e.g. --init x_1=0")
+    parser.add_argument("--t-final", type=float, default=None, help="simulated seconds (default: the law's)")
+    parser.add_argument("--dt", type=float, default=None, help="RK4 step (default: the law's)")
+    add_preset(parser)
+    parser.add_argument("--plot", metavar="PNG", help="save x_tilde_1, s, v and V to this PNG")
+    parser.add_argument("--json", action="store_true", help="print the results as JSON")
+    parser.add_argument("--in-memory", action="store_true", help="do not compile to C")
+    parser.set_defaults(handler=run)
+
+
+def pairs(items, what) -> dict:
+    """``NAME=VALUE`` options as ``{name: float}``."""
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise ModelError(f"--{what} {item!r} must be NAME=VALUE")
+        try:
+            out[key.strip()] = float(value)
+        except ValueError:
+            raise ModelError(f"--{what} {item!r}: value {value!r} is not a number") from None
+    return out
+
+
+def _plot(run, path) -> None:
+    keys = [key for key in ("x_tilde_1", "s", "v", "V") if key in run]
+    fig, axes = figure(len(keys), 1, figsize=(7, 2 * len(keys)), sharex=True, squeeze=False)
+    for ax, key in zip(axes.flat, keys):
+        ax.plot(run.t, run[key], lw=0.7)
+        ax.set_ylabel(key)
+    axes.flat[-1].set_xlabel("t [s]")
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+
+
+def run(args) -> int:
+    case = load_case(args.target)
+    loop = case.require_loop("simulated")
+    chosen = case.preset_values(args.preset)
+    horizons = case.horizons
+    t_final = args.t_final or (horizons.t_final if horizons else None)
+    dt = args.dt or (horizons.dt if horizons else None)
+    if t_final is None or dt is None:
+        raise ModelError(f"case {case.name!r} declares no horizons: pass --t-final and --dt")
+    parameters = {**chosen.parameters, **pairs(args.set, "set")}
+    initial = {**chosen.initial_state, **pairs(args.init, "init")}
+    run_ = simulate(loop, t_final=t_final, dt=dt, parameters=parameters, initial_state=initial or None,
+                    compiled=not args.in_memory)
+    results = check_run(case, run_)
+    summary = {"name": case.name, "t_final": t_final, "dt": dt, "preset": args.preset or case.preset,
+               "envelope_x_tilde_1_last_half": run_.envelope("x_tilde_1", t_final / 2) if "x_tilde_1" in run_
+               else None,
+               "final": {k: float(v[-1]) for k, v in run_.signals.items()},
+               "properties": {k: {"holds": r.holds, "measured": r.measured, "allowed": r.allowed, "detail": r.detail}
+                              for k, r in results.items()}}
+    if args.plot:
+        _plot(run_, args.plot)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        envelope = summary["envelope_x_tilde_1_last_half"]
+        shown = "" if envelope is None else f"; max|x_tilde_1| over the last half = {envelope:.4g}"
+        print(f"{case.name}: t_final={t_final:g} s, dt={dt:g}{shown}")
+        for result in results.values():
+            print(f"  {result}")
+    return 0 if all(r.holds for r in results.values()) else 1

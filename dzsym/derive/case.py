@@ -1,0 +1,314 @@
+"""One declaration per law: the :class:`Case` every stage of dzsym takes as an object.
+
+A law module (bundled in ``derivations/`` or a user's file) declares one ``CASE``; the provers read
+its derivations and studies, code generation and simulation its closed loop, the property tests its
+claimed properties, state box, dead-zone bounds and horizons, and the report all of them. Library
+code never looks a law up by name: :func:`dzsym.load.load_cases` turns a name or a file into cases.
+
+Notes
+-----
+A case whose derivation and closed loop are written separately (a plant of neither class A nor
+class B) is checked for agreement: :func:`check_agreement` differentiates each derivation state,
+written as an expression of the loop (``loop.realization``), along the loop's right-hand side at
+random points and compares it with the derivation's rate there. The class A and class B builders
+(:mod:`dzsym.derive.class_a`, :mod:`dzsym.derive.class_b`) write that map themselves.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from dataclasses import dataclass, field
+
+import sympy as sp
+
+from dzsym.derive.closed_loop import ClosedLoop
+from dzsym.derive.derivation import PROVED, Derivation
+from dzsym.errors import DerivationError, ModelError
+from dzsym.model.deadzone import DeadZoneBounds
+from dzsym.model.examples import Horizons
+
+__all__ = ["Benchmark", "Case", "Preset", "Study", "Agreement", "check_agreement", "PROPERTY_NAMES"]
+
+#: The claimed properties a case may name (see :mod:`dzsym.testing.properties`).
+PROPERTY_NAMES = ("bounded", "in_sets", "lyapunov", "dissipation", "omega_eps", "omega_eps_approach")
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A named variant of a closed loop's defaults: parameter values and initial states, by name."""
+
+    parameters: dict = field(default_factory=dict)
+    initial_state: dict = field(default_factory=dict)
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class Study:
+    """A weakest-condition question: the smallest ``parameter`` in ``[low, high]`` for which the claim holds.
+
+    Decided by :func:`dzsym.prove.weakest.run_weakest_studies` (bisection on the prover), and
+    compared with the paper's own condition ``paper_value``.
+    """
+
+    label: str
+    derivation: Derivation
+    claim_id: str
+    parameter: sp.Symbol
+    low: float
+    high: float
+    paper_value: float
+    without: tuple = ()
+    tolerance: float = 1e-3
+
+
+@dataclass(frozen=True)
+class Benchmark:
+    """What ``dzsym bench`` compares a case's generated C with.
+
+    Parameters
+    ----------
+    title : str
+        How the benchmark tables name the problem.
+    reference_c : path-like
+        A hand-written C RK4 of the same closed loop (the interface of :mod:`dzsym.benchmarks.reference`).
+    speedup_target : float
+        The per-run speed-up over ``lambdify`` + ``solve_ivp`` the benchmark reports as met or missed.
+    """
+
+    title: str
+    reference_c: object
+    speedup_target: float
+
+
+@dataclass(frozen=True)
+class Case:
+    """A law, declared once, with everything every stage needs.
+
+    Parameters
+    ----------
+    name, title, source : str
+        Identification; ``name`` names the generated folder and the report's rows.
+    derivations : tuple of Derivation
+        The pointwise derivations: the claims, the expected refutations (findings) and mutants.
+    loop : ClosedLoop, optional
+        The closed loop in plant coordinates, its defaults the design values (stated once, in the
+        law's module). Without one, only ``verify`` applies.
+    bounds : DeadZoneBounds, optional
+        The known dead-zone bounds; sweeps and property tests draw ``b_r``, ``b_l`` and ``m`` in them.
+    state_box : dict
+        ``{state name: (low, high)}``: where initial plant (and observer) states are drawn.
+    tied_states : dict
+        ``{state name: other state name}``: a state drawn equal to another (copies of one physical state).
+    estimate_box : (float, float)
+        Where unprojected estimates start (projected ones start anywhere in their sets).
+    properties : tuple of str
+        The claimed properties to test along runs (:data:`PROPERTY_NAMES`).
+    property_values : dict
+        Design values the property checks need that the loop does not carry (``gamma_inf``, ``h``
+        of Sato's dissipation inequality), by name.
+    horizons : Horizons, optional
+    presets : dict
+        ``{name: Preset}``: variants of the defaults (``"paper"`` projection sets, the papers' cases).
+    preset : str, optional
+        The preset that simulations, sweeps and property tests use unless told otherwise.
+    studies : tuple of Study
+    design_conditions : callable, optional
+        ``design_conditions() -> list of ConditionResult``: the design-condition checks at the
+        case's design values (``dzsym list``).
+    benchmark : Benchmark, optional
+        What ``dzsym bench`` compares the generated code with.
+    origin : str
+        Where the case was declared (set by the loader; written into generated headers).
+    """
+
+    name: str
+    title: str
+    source: str
+    derivations: tuple
+    loop: ClosedLoop | None = None
+    bounds: DeadZoneBounds | None = None
+    state_box: dict = field(default_factory=dict)
+    tied_states: dict = field(default_factory=dict)
+    estimate_box: tuple = (0.35, 0.85)
+    properties: tuple = ()
+    property_values: dict = field(default_factory=dict)
+    horizons: Horizons | None = None
+    presets: dict = field(default_factory=dict)
+    preset: str | None = None
+    studies: tuple = ()
+    design_conditions: object = None
+    benchmark: Benchmark | None = None
+    origin: str = ""
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise DerivationError(f"case name={self.name!r} must be a non-empty string")
+        for role in ("derivations", "properties", "studies"):
+            object.__setattr__(self, role, tuple(getattr(self, role)))
+        for item in self.derivations:
+            if not isinstance(item, Derivation):
+                raise DerivationError(f"case {self.name!r}: derivations holds a {type(item).__name__}, "
+                                      "not a dzsym Derivation")
+        names = [d.name for d in self.derivations]
+        if len(names) != len(set(names)):
+            raise DerivationError(f"case {self.name!r}: duplicate derivation names {names}")
+        if self.loop is not None and not isinstance(self.loop, ClosedLoop):
+            raise DerivationError(f"case {self.name!r}: loop is a {type(self.loop).__name__}, not a ClosedLoop")
+        unknown = [p for p in self.properties if p not in PROPERTY_NAMES]
+        if unknown:
+            raise DerivationError(f"case {self.name!r}: unknown properties {unknown}; known: {list(PROPERTY_NAMES)}")
+        if self.loop is not None:
+            self._check_loop_fields()
+        elif self.properties or self.presets or self.state_box:
+            raise DerivationError(f"case {self.name!r} declares properties, presets or a state box but no loop")
+        if self.preset is not None and self.preset not in self.presets:
+            raise DerivationError(f"case {self.name!r}: preset={self.preset!r} is not one of {sorted(self.presets)}")
+
+    def _check_loop_fields(self) -> None:
+        states = {str(s) for s in self.loop.states}
+        parameters = {str(p) for p in self.loop.parameters}
+        stray = sorted(set(self.state_box) - states)
+        if stray:
+            raise DerivationError(f"case {self.name!r}: state_box names {stray}, which are not states of the loop")
+        for copy, original in self.tied_states.items():
+            if copy not in states or original not in states:
+                raise DerivationError(f"case {self.name!r}: tied_states {copy!r} -> {original!r} names a "
+                                      "state the loop does not have")
+        for label, preset in self.presets.items():
+            if not isinstance(preset, Preset):
+                raise DerivationError(f"case {self.name!r}: preset {label!r} is a {type(preset).__name__}, "
+                                      "not a Preset")
+            bad = sorted(set(preset.parameters) - parameters) + sorted(set(preset.initial_state) - states)
+            if bad:
+                raise DerivationError(f"case {self.name!r}: preset {label!r} names {bad}, which are neither "
+                                      "parameters nor states of the loop")
+        if self.properties and (self.bounds is None or self.horizons is None):
+            raise DerivationError(f"case {self.name!r} claims properties but has no dead-zone bounds or horizons")
+
+    # -- what each stage asks of a case ------------------------------------------------------
+    @property
+    def claims(self) -> list:
+        """``(derivation, claim)`` for every claim of every derivation."""
+        return [(d, c) for d in self.derivations for c in d.claims]
+
+    @property
+    def realized(self) -> tuple:
+        """The derivations the loop realizes: those with a claim expected to be proved.
+
+        Findings and mutants (every claim expected refuted) vary the law or its structure on
+        purpose, so they are not the loop's derivation.
+        """
+        return tuple(d for d in self.derivations if any(c.expect == PROVED for c in d.claims))
+
+    def agreement(self, **options) -> list:
+        """:func:`check_agreement` of each realized derivation with the loop (empty without a loop)."""
+        if self.loop is None:
+            return []
+        return [check_agreement(d, self.loop, **options) for d in self.realized]
+
+    def require_loop(self, stage: str) -> ClosedLoop:
+        """The closed loop, or a clear error saying the case has none for ``stage``."""
+        if self.loop is None:
+            where = f" ({self.origin})" if self.origin else ""
+            raise DerivationError(
+                f"case {self.name!r}{where} declares no closed loop, so it cannot be {stage}: declare a "
+                "dzsym.Case with loop=... (see docs/TOUR.md)"
+            )
+        return self.loop
+
+    def preset_values(self, name: str | None = None) -> Preset:
+        """The preset ``name`` (default: the case's own ``preset``; none gives the loop's defaults)."""
+        name = self.preset if name is None else name
+        if name is None:
+            return Preset()
+        if name not in self.presets:
+            raise ModelError(f"case {self.name!r} has no preset {name!r}; it has {sorted(self.presets) or 'none'}")
+        return self.presets[name]
+
+
+@dataclass(frozen=True)
+class Agreement:
+    """The outcome of :func:`check_agreement`: the largest relative gap between derivation and loop rates."""
+
+    holds: bool
+    worst: float
+    derivation: str
+    state: str
+    point: dict
+    points: int
+    tolerance: float
+
+    def __str__(self):
+        verdict = "agree" if self.holds else "DISAGREE"
+        return (f"derivation {self.derivation!r} and its loop {verdict}: largest relative gap {self.worst:.3g} in the rate of "
+                f"{self.state} over {self.points} random points (tolerance {self.tolerance:g})")
+
+
+def _random_point(loop: ClosedLoop, rng: random.Random) -> dict:
+    point = {loop.time: sp.Float(rng.uniform(0.0, 10.0))}
+    for state in loop.states:
+        point[state] = sp.Float(rng.uniform(-2.0, 2.0))
+    for parameter in loop.parameters:
+        nominal = float(loop.defaults[parameter])
+        # Near the design values (keeping signs), so assumptions such as positivity still hold.
+        point[parameter] = sp.Float(nominal * rng.uniform(0.8, 1.25) if nominal else rng.uniform(-0.1, 0.1))
+    return point
+
+
+def check_agreement(derivation: Derivation, loop: ClosedLoop, *, points: int = 12, seed: int = 0,
+                    tolerance: float = 1e-9) -> Agreement:
+    """Check that a derivation's rates are the closed loop's error dynamics.
+
+    Parameters
+    ----------
+    derivation : Derivation
+    loop : ClosedLoop
+        With ``loop.realization``: every symbol of the derivation's rates (states, signals,
+        unknowns, design parameters) as an expression of the loop's time, states and parameters.
+        A symbol missing from it must be a loop parameter or state of the same name.
+    points : int
+        Random points (time, states, parameters near their defaults).
+    tolerance : float
+        On ``|derivation rate - d/dt realization| / max(1, |d/dt realization|)``. Both sides are
+        evaluated by sympy at points of double precision, so the gap of two equal expressions is
+        rounding, ~1e-15; ``1e-9`` leaves a wide margin, and a retyped sign or factor is of order 1.
+
+    Returns
+    -------
+    Agreement
+
+    Raises
+    ------
+    DerivationError
+        If a derivation symbol has no expression in the loop.
+    """
+    realization = dict(loop.realization)
+    loop_symbols = {str(s): s for s in (*loop.states, *loop.parameters)}
+    used = set().union(*(sp.sympify(r).free_symbols for r in derivation.dynamics.values())) | set(derivation.states)
+    for symbol in used:
+        if symbol not in realization:
+            match = loop_symbols.get(str(symbol))
+            if match is None:
+                raise DerivationError(
+                    f"derivation {derivation.name!r}: {symbol} has no expression in closed loop {loop.name!r}; "
+                    "add it to the loop's realization (derivation symbol -> expression of the loop)"
+                )
+            realization[symbol] = match
+    rhs = dict(zip(loop.states, loop.rhs))
+    rng = random.Random(seed)
+    worst = (0.0, "", {})
+    for _ in range(points):
+        point = _random_point(loop, rng)
+        for state, rate in derivation.dynamics.items():
+            along = sp.sympify(realization[state])
+            moved = sp.diff(along, loop.time) + sum(sp.diff(along, x) * rhs[x] for x in loop.states)
+            expected = complex(moved.xreplace(point).evalf(30))
+            claimed = complex(sp.sympify(rate).xreplace(realization).xreplace(point).evalf(30))
+            gap = abs(claimed - expected) / max(1.0, abs(expected))
+            if not math.isfinite(gap):
+                gap = math.inf
+            if gap > worst[0] or not worst[1]:
+                worst = (gap, str(state), {str(k): float(v) for k, v in point.items()})
+    gap, state, point = worst
+    return Agreement(bool(gap <= tolerance), float(gap), derivation.name, state, point, points, tolerance)

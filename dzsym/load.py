@@ -1,0 +1,171 @@
+"""Turn a bundled law's name or a user's file into :class:`~dzsym.derive.case.Case` records.
+
+This is the one module that imports the bundled ``derivations`` package; every other stage takes
+the cases it returns as objects.
+
+A law file is executed as Python (like a ``conftest.py``), with its own folder importable, and
+declares, in order of preference:
+
+- ``CASE``: one :class:`~dzsym.derive.case.Case`, or ``CASES``: a sequence of them, or
+  ``cases()`` returning one;
+- otherwise ``derivations()`` (or ``DERIVATIONS``, or ``derivation()``): derivations alone, which
+  become one case named after the file that only ``dzsym verify`` can take.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import sys
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import derivations
+from dzsym.derive.case import Case
+from dzsym.derive.derivation import Derivation
+from dzsym.errors import DerivationError
+
+__all__ = ["Experiment", "bundled_names", "bundled_cases", "bundled_experiments", "bundled_generated_root",
+           "load_cases", "load_case",
+           "is_law_file"]
+
+
+def bundled_names() -> tuple:
+    """The names of the bundled laws, in the order they are reported."""
+    return tuple(derivations.BUNDLED)
+
+
+def _bundled_case(name: str) -> Case:
+    module = importlib.import_module(f"derivations.{name}")
+    case = _cases_of(module, f"derivations/{name}.py")[0]
+    return replace(case, origin=case.origin or f"derivations/{name}.py")
+
+
+def bundled_generated_root() -> Path:
+    """``generated/`` beside the bundled ``derivations`` package: the checkout's own, whatever the cwd."""
+    return Path(derivations.__file__).resolve().parent.parent / "generated"
+
+
+def bundled_cases() -> tuple:
+    """Every bundled law's case."""
+    return tuple(_bundled_case(name) for name in bundled_names())
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """A paper's experiment: a runner over the cases it simulates (``runner(*cases, t_final=..., ...)``).
+
+    ``check_t_final`` is the horizon of its short run in ``dzsym check``.
+    """
+
+    name: str
+    cases: tuple
+    runner: object
+    check_t_final: float
+
+    def run(self, **options):
+        return self.runner(*self.cases, **options)
+
+
+def bundled_experiments() -> tuple:
+    """The papers' experiments (``derivations.EXPERIMENTS``), each with its cases loaded."""
+    experiments = []
+    for name, declared in derivations.EXPERIMENTS.items():
+        module = importlib.import_module(f"dzsym.experiments.{name}")
+        cases = tuple(_bundled_case(c) for c in declared["cases"])
+        experiments.append(Experiment(name, cases, module.run, float(declared["check_t_final"])))
+    return tuple(experiments)
+
+
+def is_law_file(target: str) -> bool:
+    """Whether ``target`` names a file rather than a bundled law (``.py``, or a path that exists)."""
+    return target.endswith(".py") or Path(target).exists()
+
+
+def _derivation_list(found, origin: str) -> list:
+    if isinstance(found, Derivation):
+        return [found]
+    if found is None or isinstance(found, (str, bytes)) or not hasattr(found, "__iter__"):
+        raise DerivationError(f"{origin}: derivations() returned {type(found).__name__}, not a list of "
+                              "dzsym Derivation records")
+    items = list(found)
+    for item in items:
+        if not isinstance(item, Derivation):
+            raise DerivationError(f"{origin}: derivations() returned a {type(item).__name__} among its items, "
+                                  "not a dzsym Derivation")
+    return items
+
+
+def _cases_of(module, origin: str) -> list:
+    if hasattr(module, "CASE"):
+        declared = [module.CASE]
+    elif hasattr(module, "CASES"):
+        declared = list(module.CASES)
+    elif hasattr(module, "cases"):
+        declared = module.cases()
+        declared = [declared] if isinstance(declared, Case) else list(declared)
+    else:
+        for attribute in ("derivations", "DERIVATIONS", "derivation"):
+            if hasattr(module, attribute):
+                found = getattr(module, attribute)
+                found = found() if callable(found) else found
+                stem = Path(origin).stem
+                return [Case(name=stem, title=stem, source=origin, derivations=_derivation_list(found, origin),
+                             origin=origin)]
+        raise DerivationError(
+            f"{origin} declares no law: give it CASE = dzsym.Case(...) (every stage), or a function "
+            "derivations() returning a list of dzsym.Derivation (verify only)"
+        )
+    for item in declared:
+        if not isinstance(item, Case):
+            raise DerivationError(f"{origin}: CASE is a {type(item).__name__}, not a dzsym.Case")
+    if not declared:
+        raise DerivationError(f"{origin} declares an empty list of cases")
+    return [replace(case, origin=case.origin or origin) for case in declared]
+
+
+def _load_file(path: Path) -> list:
+    if not path.is_file():
+        raise DerivationError(f"law file {str(path)!r} does not exist")
+    if path.suffix != ".py":
+        raise DerivationError(f"law file {str(path)!r} is not a Python file (.py)")
+    module_name = f"dzsym_law_{abs(hash(str(path.resolve()))):x}_{path.stem}"
+    spec = importlib.util.spec_from_file_location(module_name, path)
+    module = importlib.util.module_from_spec(spec)
+    folder = str(path.resolve().parent)
+    sys.path.insert(0, folder)  # the file's helpers beside it import as they would for the user
+    try:
+        spec.loader.exec_module(module)
+    except DerivationError:
+        raise
+    except Exception as error:  # a user's file: report its own error, not ours
+        raise DerivationError(f"executing {str(path)!r} failed: {type(error).__name__}: {error}") from error
+    finally:
+        if sys.path and sys.path[0] == folder:
+            sys.path.pop(0)
+    return _cases_of(module, str(path))
+
+
+def load_cases(target: str | None = None) -> tuple:
+    """The cases ``target`` names: every bundled law (``None``), one bundled law, or a file's.
+
+    Bundled names are looked up before the file system, so a file in the working directory named
+    like a bundled law does not shadow it (write ``./wang2004.py`` for the file).
+    """
+    if target is None:
+        return bundled_cases()
+    names = bundled_names()
+    if target in names:
+        return (_bundled_case(target),)
+    if is_law_file(target):
+        return tuple(_load_file(Path(target)))
+    raise DerivationError(f"{target!r} is neither a bundled law ({', '.join(names)}) nor a law file (.py)")
+
+
+def load_case(target: str) -> Case:
+    """The one case ``target`` names (a file that declares several is an error naming them)."""
+    cases = load_cases(target)
+    if len(cases) != 1:
+        raise DerivationError(f"{target!r} declares {len(cases)} cases ({', '.join(c.name for c in cases)}); "
+                              "this command takes one: split the file")
+    return cases[0]
