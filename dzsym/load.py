@@ -143,7 +143,21 @@ def _load_file(path: Path) -> list:
     finally:
         if sys.path and sys.path[0] == folder:
             sys.path.pop(0)
-    return _cases_of(module, str(path))
+    cases = _cases_of(module, str(path))
+    for case in cases:
+        _require_agreement(case)
+    return cases
+
+
+def _require_agreement(case: Case) -> None:
+    """A law file's derivations must be its loop's error dynamics (:func:`~dzsym.derive.case.check_agreement`)."""
+    for agreement in case.agreement():
+        if not agreement.holds:
+            point = ", ".join(f"{k}={v:.4g}" for k, v in agreement.point.items())
+            raise DerivationError(
+                f"{case.origin}: {agreement} (at {point}): the derivation's rates are not the closed loop's "
+                "error dynamics; a law was retyped differently in one of them"
+            )
 
 
 def load_cases(target: str | None = None) -> tuple:

@@ -127,11 +127,22 @@ def _tick(progress, section, done, total, message):
         progress(section, done, total, message)
 
 
+def _agreement_entry(agreement) -> dict:
+    return {"derivation": agreement.derivation, "status": "pass" if agreement.holds else "FAIL",
+            "worst": agreement.worst, "state": agreement.state, "points": agreement.points,
+            "tolerance": agreement.tolerance, "text": str(agreement)}
+
+
 def check_verify(cases, *, settings=None, progress=None) -> dict:
-    """Decide every claim of ``cases`` (``dzsym verify``); ``claims`` holds one :func:`verdict_entry` each."""
+    """Decide every claim of ``cases`` (``dzsym verify``); ``claims`` holds one :func:`verdict_entry` each.
+
+    ``agreement`` holds, per case with a loop, the check that the derivation it proves is the
+    loop it simulates (:func:`dzsym.derive.case.check_agreement`).
+    """
     started = time.perf_counter()
     pairs = claims_of(cases)
     entries = []
+    agreement = [_agreement_entry(a) for case in cases for a in case.agreement()]
 
     def done(verdict):
         entries.append(verdict_entry(verdict))
@@ -140,7 +151,8 @@ def check_verify(cases, *, settings=None, progress=None) -> dict:
 
     _tick(progress, "verify", 0, len(pairs), "deciding the claims")
     verify(pairs, settings=settings, progress=done)
-    return _section(combine_status(e["status"] for e in entries), started, claims=entries)
+    statuses = [e["status"] for e in entries] + [a["status"] for a in agreement]
+    return _section(combine_status(statuses), started, claims=entries, agreement=agreement)
 
 
 def check_weakest(cases, *, settings=None, progress=None) -> dict:
@@ -199,7 +211,7 @@ def check_generated(cases, root=None, *, progress=None) -> dict:
         except CodegenError as error:
             status, note = "FAIL", f"the generated C did not compile: {error}"
         else:
-            status, note = "pass", f"generated {len(written)} files and compiled them (no committed folder to compare)"
+            status, note = "pass", f"generated {len(written)} files and compiled them; no committed folder to compare"
     _tick(progress, "generated", 1, 1, note)
     return _section(status, started, root="", derivations=names, stale=[], note=note)
 
@@ -324,7 +336,10 @@ def check_properties(cases, *, draws: int = 2, seed: int = 0, progress=None) -> 
 def section_summary(name: str, section: dict) -> str:
     """A few words on a section's outcome (``"8 / 8 claims pass"``, ``"fresh"`` ...)."""
     if section["status"] == "skipped":
-        return "skipped"
+        note = section.get("note", "")
+        return f"skipped: {note}" if note and note != "skipped on request" else "skipped"
+    if name == "generated" and not section.get("root"):
+        return section.get("note", "").split(";")[0]
     if name == "verify":
         claims = section["claims"]
         return f"{sum(c['status'] == 'pass' for c in claims)} / {len(claims)} claims pass"

@@ -161,6 +161,9 @@ def _problems(results) -> list:
     """One line per row that is not ``pass`` (what fell short, and where)."""
     sections = results["sections"]
     lines = []
+    for agreement in sections["verify"].get("agreement", []):
+        if agreement["status"] != "pass":
+            lines.append(agreement["text"])
     for claim in sections["verify"].get("claims", []):
         if claim["status"] != "pass":
             lines.append(f"claim {claim['id']}: {claim['verdict']} (expected {claim['expected']})")

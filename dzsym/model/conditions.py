@@ -63,7 +63,7 @@ def check_robust_gain(k_star, bounds: DeadZoneBounds) -> ConditionResult:
     tight = float(bounds.tight_bound)
     values = {"k_star": k_star, "rho/m_min": needed, "max(b_r_max, -b_l_min)": tight}
     status = HOLDS if k_star >= needed else VIOLATED
-    detail = f"the tight requirement is k* >= {tight:.4g}; the paper's is {needed / tight:.3g}x larger"
+    detail = f"the tight requirement is k* >= {tight:.4g}; rho/m_min is {needed / tight:.3g}x larger"
     return ConditionResult("robust gain", status, f"k* = {k_star:.4g} >= rho/m_min = {needed:.4g}", values, detail)
 
 

@@ -163,10 +163,21 @@ def _claim_card(claim) -> str:
     )
 
 
+def _agreement(section) -> str:
+    rows = [[_td(a["derivation"]), _td(_number(a["worst"]), raw=True, num=True), _td(a["state"]),
+             _td(str(a["points"]), raw=True, num=True), _td(_pill(a["status"]), raw=True)]
+            for a in section.get("agreement", [])]
+    if not rows:
+        return ""
+    return ('<p class="note">Each proved derivation against the closed loop that is generated and simulated: '
+            "its rates and the loop's error dynamics at random points (largest relative gap).</p>"
+            + _table(["derivation", "largest gap", "in the rate of", "points", "status"], rows))
+
+
 def _verify(section) -> str:
     claims = section["claims"]
     cards = "".join(_claim_card(c) for c in claims)
-    return (f"{_verdict_table(claims)}<h2>Derivations</h2>"
+    return (f"{_verdict_table(claims)}{_agreement(section)}<h2>Derivations</h2>"
             '<p class="note">For each claim: V&prime; along the closed loop, the claimed bound W and the residual '
             "V&prime; &minus; W (collected by its nonsmooth atoms); the claim holds where the residual is &le; 0.</p>"
             f"{cards}")
@@ -188,6 +199,8 @@ def _weakest(section) -> str:
 
 def _generated(section) -> str:
     names = ", ".join(section.get("derivations", []))
+    if not section.get("root"):
+        return f'<p>{_pill(section["status"])} {escape(names)}: {escape(section.get("note", ""))}</p>'
     if section["status"] == "pass":
         return f'<p>{_pill("pass")} <code>{escape(section["root"])}</code> matches a fresh generation of {escape(names)}.</p>'
     items = "".join(f"<li><code>{escape(entry)}</code></li>" for entry in section.get("stale", []))

@@ -36,7 +36,9 @@ def _verify(section, lines):
     lines += _table(["claim", "derivation", "verdict", "expected", "status", "method", "time"],
                     [[c["id"], c["derivation"], c["verdict"], c["expected"], f"**{c['status']}**", c["method"],
                       f"{c['seconds']:.2f} s"] for c in section["claims"]])
-    lines += ["## Derivations", ""]
+    for agreement in section.get("agreement", []):
+        lines += [f"- {agreement['text']}: **{agreement['status']}**"]
+    lines += ["", "## Derivations", ""]
     for c in section["claims"]:
         lines += [f"### {c['id']} ({c['derivation']}): {c['verdict']}", "", c["statement"], "",
                   f"- expected: {c['expected']}; status: **{c['status']}**",
@@ -59,7 +61,9 @@ def _weakest(section, lines):
 
 
 def _generated(section, lines):
-    if section["status"] == "pass":
+    if not section.get("root"):
+        lines += [f"{', '.join(section['derivations'])}: {section.get('note', '')}", ""]
+    elif section["status"] == "pass":
         lines += [f"`{section['root']}` matches a fresh generation of {', '.join(section['derivations'])}.", ""]
     else:
         lines += [f"`{section['root']}`: {section.get('note', '')}", ""] + [f"- `{s}`" for s in section["stale"]] + [""]

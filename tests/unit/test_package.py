@@ -10,7 +10,7 @@ import dzsym
 
 
 def test_import_pulls_in_no_heavy_backend():
-    code = "import sys, json, dzsym; print(json.dumps(sorted(m for m in ('z3', 'casadi', 'control', 'matplotlib', 'scipy') if m in sys.modules)))"
+    code = "import sys, json, dzsym; print(json.dumps(sorted(m for m in ('z3', 'casadi', 'control', 'matplotlib', 'scipy', 'sympy') if m in sys.modules)))"
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert json.loads(result.stdout) == []
 

@@ -1,0 +1,146 @@
+"""The per-law record: Case validation, the loader, proof-loop agreement, matrix assumptions, the public face."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+import sympy as sp
+
+import dzsym
+from dzsym.derive.assumptions import matrix_inequality, positive_definite, positive_semidefinite
+from dzsym.derive.case import Case, Preset, check_agreement
+from dzsym.errors import DerivationError, ModelError
+from dzsym.load import bundled_cases, bundled_names, load_case, load_cases
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "docs" / "examples"
+
+
+@pytest.fixture(scope="module")
+def cases():
+    return {case.name: case for case in bundled_cases()}
+
+
+def test_every_bundled_law_is_one_complete_case(cases):
+    assert tuple(cases) == bundled_names() == ("wang2004", "sato2005", "jasim_t1", "jasim_t2")
+    for case in cases.values():
+        assert case.origin == f"derivations/{case.name}.py"
+        assert case.loop is not None and case.loop.name == case.name
+        assert case.properties and case.horizons and case.bounds and case.state_box
+        assert case.design_conditions is not None
+
+
+def test_design_values_are_stated_once(cases):
+    """The loop's defaults are the design values the design-condition checks read."""
+    gain = next(r for r in cases["wang2004"].design_conditions() if r.name == "robust gain")
+    assert gain.values["k_star"] == cases["wang2004"].loop.defaults[sp.Symbol("k_star", positive=True)]
+    assert not hasattr(dzsym.wang2004_example(), "design")
+
+
+@pytest.mark.parametrize("name", ["wang2004", "sato2005", "jasim_t1", "jasim_t2"])
+def test_bundled_derivations_agree_with_their_loops(cases, name):
+    agreements = cases[name].agreement()
+    assert agreements and all(a.holds for a in agreements), [str(a) for a in agreements]
+    assert all(a.worst < 1e-12 for a in agreements)
+
+
+def test_agreement_refutes_a_loop_with_one_sign_retyped(cases):
+    case = cases["wang2004"]
+    loop = case.loop
+    index = loop.states.index(next(s for s in loop.states if str(s) == "phihat"))
+    wrong = replace(loop, rhs=tuple(-r if i == index else r for i, r in enumerate(loop.rhs)))
+    agreement = check_agreement(case.derivations[0], wrong)
+    assert not agreement.holds and agreement.state == "phihat" and agreement.worst > 0.5
+
+
+def test_agreement_names_a_derivation_symbol_the_loop_does_not_define(cases):
+    loop = replace(cases["wang2004"].loop, realization={})
+    with pytest.raises(DerivationError, match="has no expression in closed loop"):
+        check_agreement(cases["wang2004"].derivations[0], loop)
+
+
+def test_findings_are_not_held_to_the_loop(cases):
+    """T1-dense-G and T1-full-B vary the structure on purpose: only the proved derivation is the loop's."""
+    assert [d.name for d in cases["jasim_t1"].realized] == ["jasim_t1"]
+
+
+def test_a_law_file_whose_loop_disagrees_is_refused(tmp_path):
+    text = (EXAMPLES / "direct_law.py").read_text(encoding="utf-8")
+    retyped = text.replace("rhs=(a * x + gain * u,", "rhs=(a * x - gain * u,")
+    assert retyped != text
+    path = tmp_path / "retyped.py"
+    path.write_text(retyped, encoding="utf-8")
+    with pytest.raises(DerivationError, match="DISAGREE.*rate of s"):
+        load_case(str(path))
+
+
+def test_case_validation_names_the_field():
+    derivation = load_case("wang2004").derivations[0]
+    loop = load_case("wang2004").loop
+    with pytest.raises(DerivationError, match="unknown properties"):
+        Case("x", "x", "x", derivations=(derivation,), loop=loop, properties=("stable",))
+    with pytest.raises(DerivationError, match="state_box names"):
+        Case("x", "x", "x", derivations=(derivation,), loop=loop, state_box={"q": (0, 1)})
+    with pytest.raises(DerivationError, match="preset 'p' names"):
+        Case("x", "x", "x", derivations=(derivation,), loop=loop, presets={"p": Preset(parameters={"nope": 1})})
+    with pytest.raises(DerivationError, match="not a dzsym Derivation"):
+        Case("x", "x", "x", derivations=("W1",))
+    with pytest.raises(DerivationError, match="duplicate derivation names"):
+        Case("x", "x", "x", derivations=(derivation, derivation))
+    with pytest.raises(ModelError, match="no preset 'nope'"):
+        load_case("jasim_t1").preset_values("nope")
+
+
+def test_a_case_without_a_loop_says_which_stage_it_cannot_reach():
+    (case,) = load_cases(str(EXAMPLES / "my_law.py"))
+    assert case.name == "my_law" and case.loop is None
+    with pytest.raises(DerivationError, match="declares no closed loop, so it cannot be simulated"):
+        case.require_loop("simulated")
+
+
+def test_loader_errors(tmp_path):
+    with pytest.raises(DerivationError, match="neither a bundled law"):
+        load_cases("no_such_law")
+    (tmp_path / "notes.txt").write_text("x")
+    with pytest.raises(DerivationError, match="not a Python file"):
+        load_cases(str(tmp_path / "notes.txt"))
+    (tmp_path / "empty.py").write_text("x = 1\n")
+    with pytest.raises(DerivationError, match="declares no law"):
+        load_cases(str(tmp_path / "empty.py"))
+    (tmp_path / "none.py").write_text("def derivations():\n    return None\n")
+    with pytest.raises(DerivationError, match="returned NoneType"):
+        load_cases(str(tmp_path / "none.py"))
+
+
+def test_a_law_file_imports_its_own_helpers(tmp_path):
+    (tmp_path / "helper.py").write_text("import sympy as sp\nK = sp.Symbol('k', positive=True)\n")
+    (tmp_path / "law.py").write_text(
+        "import sympy as sp\nfrom helper import K\nfrom dzsym import Claim, Derivation\n"
+        "x = sp.Symbol('x', real=True)\n"
+        "def derivations():\n"
+        "    return [Derivation(name='h', title='h', source='h', dynamics={x: -K * x}, lyapunov=x**2 / 2,\n"
+        "                       design=(K,), claims=(Claim('H1', -K * x**2),))]\n")
+    (case,) = load_cases(str(tmp_path / "law.py"))
+    assert case.claims[0][1].id == "H1"
+
+
+def test_matrix_assumptions_use_the_sound_minors():
+    p, q, r = sp.symbols("p q r", real=True)
+    semidefinite = positive_semidefinite("M >= 0", sp.Matrix([[p, q], [q, r]])).relation
+    # every principal minor, so diag(0, -1) (leading minors 0, 0) is excluded
+    assert semidefinite.subs({p: 0, q: 0, r: -1}) == sp.false
+    assert semidefinite.subs({p: 1, q: 0, r: 0}) == sp.true
+    definite = positive_definite("M > 0", sp.Matrix([[p, q], [q, r]])).relation
+    assert definite.subs({p: 1, q: 0, r: 1}) == sp.true and definite.subs({p: 1, q: 1, r: 1}) == sp.false
+    b = sp.Symbol("b", real=True)
+    dissipation = matrix_inequality("A3", sp.Matrix([[2 * b]]), sp.Matrix([[-1]])).relation
+    assert dissipation == (-2 * b - 1 >= 0)
+    with pytest.raises(DerivationError, match="not symmetric"):
+        positive_semidefinite("bad", sp.Matrix([[p, q], [r, p]]))
+
+
+def test_the_public_face_is_sorted_and_the_old_name_gone():
+    assert dzsym.__all__ == sorted(dzsym.__all__)
+    with pytest.raises(AttributeError, match="no attribute 'Hypothesis'"):
+        dzsym.Hypothesis  # noqa: B018 - renamed to Assumption
