@@ -180,8 +180,6 @@ def derivation(*, dense_G=False, full_B=False, correction=True, name="jasim_t1",
         claims=(Claim(claim_id, claim_bound(s_eps),
                       "V' <= -k_d s_eps^2 - 1/2 Z_tilde^T D Q_z Z_tilde (paper 000 theorem 1, eq. A.9)",
                       expect=expect),),
-        metadata={"command": the_law.command, "slope": 1 / Phi, "disturbance": signals.d, "gain": k_star,
-                  "bounds": (m_min, m_max, rho), "disturbance_scale": Phi},
     )
 
 

@@ -74,8 +74,6 @@ def derivation(*, correction=True, name="jasim_t2") -> Derivation:
         ),
         claims=(Claim("T2", t1.claim_bound(s_eps),
                       "V' <= -k_d s_eps^2 - 1/2 Z_tilde^T D Q_z Z_tilde (paper 000 theorem 2)"),),
-        metadata={"command": the_law.command, "slope": 1 / t1.Phi, "disturbance": signals.d,
-                  "disturbance_scale": t1.Phi},
     )
 
 

@@ -77,8 +77,6 @@ def derivation() -> Derivation:
         claims=(
             Claim("W1", -k_d * s_eps**2, "V' <= -k_d s_eps^2 along law W (Wang et al. 2004, paper 001 sec. III)"),
         ),
-        metadata={"command": LAW.command, "slope": m, "disturbance": d, "gain": k_star,
-                  "bounds": (m_min, m_max, rho)},
     )
 
 
@@ -106,7 +104,8 @@ def weakest_studies() -> list:
              k_d: sp.nsimplify(DESIGN_VALUES[k_d]), eps: sp.nsimplify(DESIGN_VALUES[eps])}
     paper = float(bounds.paper_gain_bound)
     bound_only = derivation().substitute(fixed, name="wang2004 (|d| <= rho)")
-    exact = with_exact_dead_zone(derivation(), b_r_bounds=bounds.b_r, b_l_bounds=bounds.b_l)
+    exact = with_exact_dead_zone(derivation(), command=LAW.command, slope=m, disturbance=d,
+                                 b_r_bounds=bounds.b_r, b_l_bounds=bounds.b_l)
     exact = exact.substitute({m_min: bounds.m[0], m_max: bounds.m[1], k_d: fixed[k_d], eps: fixed[eps]},
                              name="wang2004 (exact dead zone)")
     return [

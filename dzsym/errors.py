@@ -14,7 +14,9 @@ __all__ = [
     "DerivationError",
     "UnsupportedExpressionError",
     "CodegenError",
+    "CompilerNotFound",
     "SimulationError",
+    "ResultsError",
 ]
 
 
@@ -40,3 +42,11 @@ class CodegenError(DzsymError, RuntimeError):
 
 class SimulationError(DzsymError, RuntimeError):
     """A closed-loop integration blew up: the message names the time and the signal."""
+
+
+class CompilerNotFound(CodegenError):
+    """No C compiler on this machine: set ``CC`` or install one (``gcc``, ``clang``)."""
+
+
+class ResultsError(DzsymError, ValueError):
+    """A results file that cannot be read back (missing, not JSON, or not from ``dzsym check``)."""

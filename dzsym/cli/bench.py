@@ -10,6 +10,7 @@ from dataclasses import replace
 from dzsym.benchmarks.reference import reference_source
 from dzsym.benchmarks.runner import FULL, QUICK, run_benchmarks
 from dzsym.load import load_cases
+from dzsym.status import EXIT_OK
 
 __all__ = ["format_report", "register"]
 
@@ -63,7 +64,7 @@ def run(args) -> int:
         print(json.dumps(results, indent=2))
     else:
         print(format_report(results))
-    return 0
+    return EXIT_OK
 
 
 def _number(value, digits=3, suffix="", *, void=True):

@@ -6,6 +6,7 @@ import argparse
 
 from dzsym.errors import ModelError
 from dzsym.load import bundled_experiments
+from dzsym.status import EXIT_OK
 
 __all__ = ["register", "run"]
 
@@ -35,4 +36,4 @@ def run(args) -> int:
     for path in result.save(args.out):
         print(f"wrote {path}")
     print(result.table())
-    return 0
+    return EXIT_OK

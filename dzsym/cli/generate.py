@@ -9,6 +9,7 @@ from pathlib import Path
 from dzsym.codegen.emit import check, generate
 from dzsym.errors import CodegenError
 from dzsym.load import bundled_generated_root, is_law_file, load_cases
+from dzsym.status import EXIT_FAILED, EXIT_OK
 
 __all__ = ["register", "run"]
 
@@ -60,10 +61,10 @@ def run(args) -> int:
             print(f"{output} is stale; run `dzsym generate` to refresh it:", file=sys.stderr)
             for entry in stale:
                 print(f"  {entry}", file=sys.stderr)
-            return 1
+            return EXIT_FAILED
         print(f"{output} is up to date ({len(cases)} laws: {names})")
-        return 0
+        return EXIT_OK
     written = generate(cases, output)
     total = sum(path.stat().st_size for path in written)
     print(f"wrote {len(written)} files ({total / 1024:.0f} KiB) to {output}/ for {names}")
-    return 0
+    return EXIT_OK

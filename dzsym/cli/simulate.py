@@ -9,6 +9,7 @@ from dzsym.errors import ModelError
 from dzsym.experiments.common import figure
 from dzsym.load import load_case
 from dzsym.simulate.integrate import simulate
+from dzsym.status import EXIT_FAILED, EXIT_OK
 from dzsym.testing.properties import OMEGA_MIN_T_FINAL, check_run
 
 __all__ = ["register", "run", "pairs", "add_preset"]
@@ -102,4 +103,4 @@ def run(args) -> int:
         print(f"{case.name}: t_final={t_final:g} s, dt={dt:g}{shown}")
         for result in results.values():
             print(f"  {result}")
-    return 0 if all(r.holds for r in results.values()) else 1
+    return EXIT_OK if all(r.holds for r in results.values()) else EXIT_FAILED

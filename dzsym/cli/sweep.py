@@ -8,6 +8,7 @@ import sys
 
 from dzsym.cli.simulate import add_preset
 from dzsym.load import load_case
+from dzsym.status import EXIT_FAILED, EXIT_OK
 from dzsym.sweep.local import run_sweep
 
 __all__ = ["register", "run"]
@@ -58,4 +59,4 @@ def run(args) -> int:
         for worst in result.worst.values():
             print(f"  {worst.result}\n      draw {worst.draw.index}; replay: "
                   f"{worst.draw.replay(args.target, result.t_final)}")
-    return 0 if result.holds else 1
+    return EXIT_OK if result.holds else EXIT_FAILED

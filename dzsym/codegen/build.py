@@ -18,7 +18,7 @@ from pathlib import Path
 import casadi
 
 from dzsym.codegen.config import COMPILER_FLAGS, DEFAULT_CONFIG, CodegenConfig, default_cache_directory
-from dzsym.errors import CodegenError
+from dzsym.errors import CodegenError, CompilerNotFound
 
 __all__ = [
     "COMPILER_FLAGS",
@@ -32,10 +32,6 @@ __all__ = [
 ]
 
 _CANDIDATES = ("cc", "gcc", "clang")
-
-
-class CompilerNotFound(CodegenError):
-    """No C compiler on this machine: set ``CC`` or install one (``gcc``, ``clang``)."""
 
 
 def find_c_compiler() -> str | None:

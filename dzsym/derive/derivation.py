@@ -10,7 +10,7 @@ satisfy the hypotheses.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import sympy as sp
 
@@ -134,8 +134,6 @@ class Derivation:
     design: tuple = ()
     hypotheses: tuple = ()
     claims: tuple = ()
-    notes: str = ""
-    metadata: dict = field(default_factory=dict)
 
     def __post_init__(self):
         object.__setattr__(self, "dynamics", {k: exact(v) for k, v in dict(self.dynamics).items()})

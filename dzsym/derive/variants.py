@@ -21,15 +21,25 @@ __all__ = ["with_exact_dead_zone", "flip_rate", "drop_hypothesis", "expect_refut
 DEAD_ZONE_BREAKS = (sp.Symbol("b_r", positive=True), sp.Symbol("b_l", negative=True))
 
 
-def with_exact_dead_zone(derivation: Derivation, *, b_r_bounds, b_l_bounds, name=None) -> Derivation:
-    """``d`` becomes ``d(v)`` (paper 001 eq. 4) at the law's command, with ``b_r``, ``b_l`` in boxes."""
-    meta = derivation.metadata
-    for key in ("command", "slope", "disturbance"):
-        if key not in meta:
-            raise DerivationError(f"derivation {derivation.name!r} lacks metadata {key!r} for the exact dead zone")
+def with_exact_dead_zone(derivation: Derivation, *, command, slope, disturbance, b_r_bounds, b_l_bounds,
+                         name=None) -> Derivation:
+    """``d`` becomes ``d(v)`` (paper 001 eq. 4) at the law's command, with ``b_r``, ``b_l`` in boxes.
+
+    Parameters
+    ----------
+    derivation : Derivation
+    command : Expr
+        The law's dead-zone command ``v`` in the derivation's symbols.
+    slope : Expr
+        The derivation's slope ``m``; ``disturbance`` its symbol for ``d(v)``.
+    b_r_bounds, b_l_bounds : (number, number)
+        The boxes of the break points.
+    """
+    if disturbance not in derivation.declared:
+        raise DerivationError(f"derivation {derivation.name!r} does not declare the disturbance {disturbance}")
     b_r, b_l = DEAD_ZONE_BREAKS
-    d = meta["disturbance"]
-    exact = dead_zone_disturbance(meta["command"], b_r, b_l, meta["slope"])
+    d = disturbance
+    exact = dead_zone_disturbance(command, b_r, b_l, slope)
     widened = replace(derivation, unknowns=derivation.unknowns + DEAD_ZONE_BREAKS)
     substituted = widened.substitute({d: exact}, name=name or f"{derivation.name}-exact-dead-zone")
     kept = tuple(h for h in substituted.hypotheses if d not in h.relation.free_symbols

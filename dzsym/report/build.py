@@ -6,15 +6,11 @@ import base64
 import json
 from pathlib import Path
 
-from dzsym.errors import DzsymError
+from dzsym.errors import ResultsError
 from dzsym.report.html import render_html
 from dzsym.report.markdown import figure_files, render_markdown
 
-__all__ = ["ResultsError", "read_results", "write_report"]
-
-
-class ResultsError(DzsymError, ValueError):
-    """A results file that cannot be read back (missing, not JSON, or not from ``dzsym check``)."""
+__all__ = ["read_results", "write_report"]
 
 
 def write_report(results: dict, out) -> dict:
