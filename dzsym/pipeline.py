@@ -37,7 +37,7 @@ from hypothesis import HealthCheck, Phase, given
 from hypothesis import seed as fix_seed
 from hypothesis import settings as hsettings
 
-from dzsym.codegen.build import CompilerNotFound, build_shared_library
+from dzsym.codegen.build import CompilerNotFound, build_shared_library, find_c_compiler
 from dzsym.codegen.config import c_basename
 from dzsym.codegen.emit import check as check_generated_files
 from dzsym.codegen.emit import generate
@@ -360,10 +360,12 @@ def _environment() -> dict:
             versions[package] = metadata.version(package)
         except metadata.PackageNotFoundError:
             versions[package] = "not installed"
-    return {"python": platform.python_version(), "platform": platform.platform(), **versions}
+    compiler = find_c_compiler()
+    return {"python": platform.python_version(), "platform": platform.platform(), **versions,
+            "c_compiler": compiler or "none (compiled code not used: no C compiler found)"}
 
 
-def _assemble(sections: dict, seconds: float) -> dict:
+def _assemble(sections: dict, seconds: float, *, partial: bool = False) -> dict:
     status = combine_status(section["status"] for section in sections.values())
     results = {
         "schema": 1,
@@ -373,12 +375,14 @@ def _assemble(sections: dict, seconds: float) -> dict:
         "status": status,
         "sections": sections,
     }
+    if partial:
+        results["partial"] = True
     results["exit_code"] = exit_code(results)
     return results
 
 
 def run_checks(cases, *, experiments=(), skip=(), draws: int = 2, seed: int = 0, settings=None,
-               generated=None, progress=None) -> dict:
+               generated=None, progress=None, on_section=None) -> dict:
     """Run every section of ``dzsym check`` for ``cases`` and return the results dictionary.
 
     Parameters
@@ -397,6 +401,9 @@ def run_checks(cases, *, experiments=(), skip=(), draws: int = 2, seed: int = 0,
         The committed generated folder to compare with (see :func:`check_generated`).
     progress : callable, optional
         ``progress(section, done, total, message)``, called as the work advances.
+    on_section : callable, optional
+        ``on_section(results)`` after each section, with the results so far (``"partial": True``,
+        the sections not run yet ``skipped``): what an interrupted run keeps.
 
     Returns
     -------
@@ -415,7 +422,13 @@ def run_checks(cases, *, experiments=(), skip=(), draws: int = 2, seed: int = 0,
         "experiments": lambda: check_experiments(experiments, progress=progress),
         "properties": lambda: check_properties(cases, draws=draws, seed=seed, progress=progress),
     }
-    sections = {name: (_skipped() if name in skip else runners[name]()) for name in SECTIONS}
+    sections = {}
+    for name in SECTIONS:
+        sections[name] = _skipped() if name in skip else runners[name]()
+        if on_section is not None and name != SECTIONS[-1]:
+            pending = {later: _skipped("not run: the check was interrupted before it") for later in SECTIONS
+                       if later not in sections}
+            on_section(_assemble({**sections, **pending}, time.perf_counter() - started, partial=True))
     return _assemble(sections, time.perf_counter() - started)
 
 

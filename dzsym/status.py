@@ -8,13 +8,13 @@ Every verdict, property, section and row has a status: ``pass``, ``FAIL``, ``unk
 from __future__ import annotations
 
 __all__ = ["PASS", "FAIL", "UNKNOWN", "SKIPPED", "STATUSES", "EXIT_CODES", "EXIT_OK", "EXIT_FAILED",
-           "EXIT_UNKNOWN", "EXIT_USAGE", "EXIT_INTERRUPTED", "combine_status", "exit_code"]
+           "EXIT_UNKNOWN", "EXIT_USAGE", "EXIT_INTERNAL", "EXIT_INTERRUPTED", "combine_status", "exit_code"]
 
 PASS, FAIL, UNKNOWN, SKIPPED = "pass", "FAIL", "unknown", "skipped"
 #: Worst first.
 STATUSES = (FAIL, UNKNOWN, PASS, SKIPPED)
 
-EXIT_OK, EXIT_FAILED, EXIT_UNKNOWN, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 64, 130
+EXIT_OK, EXIT_FAILED, EXIT_UNKNOWN, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 64, 70, 130
 
 #: The exit code of each status, and of the outcomes that are not a status.
 EXIT_CODES = {
@@ -23,6 +23,7 @@ EXIT_CODES = {
     FAIL: EXIT_FAILED,
     UNKNOWN: EXIT_UNKNOWN,
     "bad input": EXIT_USAGE,
+    "internal error": EXIT_INTERNAL,
     "interrupted": EXIT_INTERRUPTED,
 }
 

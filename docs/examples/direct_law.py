@@ -85,6 +85,7 @@ LOOP = ClosedLoop(
     switching={"s": error, "v": v},
     # What each derivation symbol is along the loop (the slope m is the true one, d = D(v) - m v).
     realization={s: error, x_d_rate: reference_rate, g: gain, m: m_r, d: u - m_r * v},
+    dead_zone_parameters=(b_r, b_l, m_r, m_l),
 )
 
 CASE = Case(

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dzsym.codegen.build import COMPILER_FLAGS, compile_shared_library
+from dzsym.codegen.build import COMPILER_FLAGS, compile_shared_library, verified
 from dzsym.errors import CodegenError
 
 __all__ = ["ReferenceLoop", "load_reference", "reference_source"]
@@ -104,7 +104,7 @@ def load_reference(case, directory, *, flags=None) -> ReferenceLoop:
     source = reference_source(case)
     digest = hashlib.sha256(source.read_bytes() + " ".join(flags).encode()).hexdigest()[:16]
     library = Path(directory) / f"ref_{loop.name}-{digest}.so"
-    if not library.exists():
+    if not verified(library):
         compile_shared_library(source, library, flags=flags)
     handle = ctypes.CDLL(str(library))
     run = handle.dzref_run

@@ -9,22 +9,27 @@ from __future__ import annotations
 
 import argparse
 import sys
+import traceback
 
+import dzsym
 from dzsym.cli import bench, check, experiment, generate, listing, simulate, sweep, verify
 from dzsym.errors import DzsymError, SimulationError
-from dzsym.status import EXIT_FAILED, EXIT_OK, EXIT_UNKNOWN, EXIT_USAGE
+from dzsym.status import EXIT_FAILED, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_UNKNOWN, EXIT_USAGE
 
-__all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAILED", "EXIT_UNKNOWN", "EXIT_USAGE", "EXIT_CODES_HELP"]
+__all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAILED", "EXIT_UNKNOWN", "EXIT_USAGE", "EXIT_INTERNAL",
+           "EXIT_CODES_HELP"]
 
 #: The modules that register a command, in the order ``dzsym --help`` lists them.
 COMMAND_MODULES = (listing, verify, generate, simulate, sweep, check, experiment, bench)
 
 EXIT_CODES_HELP = """exit codes (every command):
-  0   everything passes
-  1   something failed: a claim refuted (or an expected refutation proved), a property
-      violated, a run that blew up, generated code stale, a design condition violated
-  2   something is undecided (unknown) and nothing failed
-  64  bad input: the message names the option or field and its value"""
+  0    everything passes
+  1    something failed: a claim refuted (or an expected refutation proved), a property
+       violated, a run that blew up, generated code stale, a design condition violated
+  2    something is undecided (unknown) and nothing failed
+  64   bad input: the message names the option or field and its value
+  70   an internal error of dzsym (a bug: rerun with --debug and report the traceback)
+  130  interrupted (Ctrl-C): what was finished is kept, and the message says where"""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -35,6 +40,8 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="Run 'dzsym COMMAND --help' for a command's options and examples.\n\n" + EXIT_CODES_HELP,
     )
+    parser.add_argument("--version", action="version", version=f"dzsym {dzsym.__version__}")
+    parser.add_argument("--debug", action="store_true", help="show the full traceback of an error")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
     for module in COMMAND_MODULES:
         module.register(commands)
@@ -54,13 +61,24 @@ def main(argv=None) -> int:
     try:
         return args.handler(args)
     except SimulationError as error:  # a run that blew up is a failed check, not bad usage
-        print(f"dzsym {args.command}: failed: {error}", file=sys.stderr)
-        return EXIT_FAILED
+        return _report(args, f"failed: {error}", EXIT_FAILED)
     except DzsymError as error:
-        print(f"dzsym {args.command}: error: {error}", file=sys.stderr)
-        return EXIT_USAGE
+        return _report(args, f"error: {error}", EXIT_USAGE)
+    except KeyboardInterrupt:
+        return _report(args, "interrupted; " + getattr(args, "kept", "nothing was written"), EXIT_INTERRUPTED)
     except BrokenPipeError:
         return EXIT_OK
+    except Exception as error:  # the one boundary: a bug is one line, not a traceback, unless --debug
+        return _report(args, f"internal error: {type(error).__name__}: {error} (rerun with --debug for the "
+                       "traceback, and report it)", EXIT_INTERNAL)
+
+
+def _report(args, message: str, code: int) -> int:
+    if getattr(args, "debug", False):
+        traceback.print_exc(file=sys.stderr)
+    first = message.splitlines()[0] if message else message
+    print(f"dzsym {args.command}: {first}", file=sys.stderr)
+    return code
 
 
 if __name__ == "__main__":

@@ -24,11 +24,12 @@ from rich.progress import (
 )
 from rich.table import Table
 
+from dzsym.cli.simulate import positive
 from dzsym.errors import ModelError
 from dzsym.load import bundled_experiments, bundled_generated_root, bundled_names, load_cases
 from dzsym.pipeline import SECTIONS, run_checks, section_summary
 from dzsym.prove.check import ProverSettings
-from dzsym.report.build import read_results, write_report
+from dzsym.report.build import prepare_out, read_results, write_partial_results, write_report
 
 __all__ = ["DEFAULT_OUT", "register", "run_check", "run_report"]
 
@@ -195,6 +196,9 @@ def _print_summary(results, paths) -> None:
     Console().print(table)
     for line in _problems(results):
         print(f"  falls short: {line}")
+    compiler = results.get("environment", {}).get("c_compiler", "")
+    if compiler.startswith("none"):
+        print(f"  note: C compiler: {compiler}")
     if paths:
         print(f"report: {paths['html']} (and {paths['markdown'].name}, {paths['json'].name})")
 
@@ -218,18 +222,37 @@ def _machine_summary(results, paths) -> dict:
 def _run_all(args) -> dict:
     if args.draws < 1:
         raise ModelError(f"--draws {args.draws} must be >= 1")
-    if args.timeout <= 0:
-        raise ModelError(f"--timeout {args.timeout} must be > 0 seconds")
+    if args.seed < 0:
+        raise ModelError(f"--seed {args.seed} must be >= 0")
+    positive("--timeout", args.timeout)
+    if set(args.skip) >= set(SECTIONS):
+        raise ModelError("--skip names every section: nothing would run")
     cases = load_cases(args.target)
     bundled = args.target is None or args.target in bundled_names()
     # The papers' experiments run with every bundled law; a single law or a file has none.
     experiments = bundled_experiments() if args.target is None else ()
     # Bundled laws are compared with the committed generated/; a law file's C is generated and compiled.
     generated = args.generated if args.generated is not None else (bundled_generated_root() if bundled else None)
-    with _progress() as progress:
-        return run_checks(cases, experiments=experiments, skip=tuple(args.skip), draws=args.draws, seed=args.seed,
-                          settings=ProverSettings(query_timeout=args.timeout), generated=generated,
-                          progress=progress)
+    out = prepare_out(args.out)  # before the work: an unwritable --out fails now, not after a minute
+    finished = {}
+
+    def keep(results):  # each finished section goes to results.json as the run goes
+        finished["results"] = results
+        write_partial_results(results, out)
+
+    try:
+        with _progress() as progress:
+            return run_checks(cases, experiments=experiments, skip=tuple(args.skip), draws=args.draws,
+                              seed=args.seed, settings=ProverSettings(query_timeout=args.timeout),
+                              generated=generated, progress=progress, on_section=keep)
+    except KeyboardInterrupt:
+        if "results" in finished:
+            write_report(finished["results"], out)
+            done = [n for n, sec in finished["results"]["sections"].items()
+                    if "interrupted" not in sec.get("note", "")]
+            args.kept = (f"the finished sections ({', '.join(done)}) are in {out}/ "
+                         f"(`dzsym report --out {out}` shows them)")
+        raise
 
 
 def _finish(args, results) -> int:

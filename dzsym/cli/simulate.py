@@ -4,15 +4,18 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
+from pathlib import Path
 
 from dzsym.errors import ModelError
 from dzsym.experiments.common import figure
 from dzsym.load import load_case
-from dzsym.simulate.integrate import simulate
+from dzsym.simulate.integrate import MEMORY_LIMIT, simulate
 from dzsym.status import EXIT_FAILED, EXIT_OK
 from dzsym.testing.properties import OMEGA_MIN_T_FINAL, check_run
 
-__all__ = ["register", "run", "pairs", "add_preset"]
+__all__ = ["register", "run", "pairs", "add_preset", "positive", "writable"]
 
 
 def add_preset(parser) -> None:
@@ -46,7 +49,29 @@ def register(commands) -> None:
     parser.add_argument("--plot", metavar="PNG", help="save x_tilde_1, s, v and V to this PNG")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     parser.add_argument("--in-memory", action="store_true", help="do not compile to C")
+    parser.add_argument("--force", action="store_true",
+                        help=f"run even when the samples kept would exceed {MEMORY_LIMIT / 2**30:g} GiB")
     parser.set_defaults(handler=run)
+
+
+def positive(option: str, value) -> float:
+    """``value`` if it is a finite number > 0, else a ModelError naming the option."""
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise ModelError(f"{option} {value!r} must be a finite number > 0")
+    return value
+
+
+def writable(option: str, path) -> Path:
+    """``path`` if a file can be written there (its folder exists and is writable), else a ModelError."""
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    if path.is_dir():
+        raise ModelError(f"{option} {str(path)!r} is a folder, not a file")
+    if not folder.is_dir():
+        raise ModelError(f"{option} {str(path)!r}: the folder {str(folder)!r} does not exist")
+    if not os.access(folder, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise ModelError(f"{option} {str(path)!r} cannot be written (permission denied)")
+    return path
 
 
 def pairs(items, what) -> dict:
@@ -57,9 +82,12 @@ def pairs(items, what) -> dict:
         if not sep:
             raise ModelError(f"--{what} {item!r} must be NAME=VALUE")
         try:
-            out[key.strip()] = float(value)
+            number = float(value)
         except ValueError:
             raise ModelError(f"--{what} {item!r}: value {value!r} is not a number") from None
+        if not math.isfinite(number):
+            raise ModelError(f"--{what} {item!r}: value {value!r} must be a finite number")
+        out[key.strip()] = number
     return out
 
 
@@ -78,14 +106,18 @@ def run(args) -> int:
     loop = case.require_loop("simulated")
     chosen = case.preset_values(args.preset)
     horizons = case.horizons
-    t_final = args.t_final or (horizons.t_final if horizons else None)
-    dt = args.dt or (horizons.dt if horizons else None)
+    t_final = args.t_final if args.t_final is not None else (horizons.t_final if horizons else None)
+    dt = args.dt if args.dt is not None else (horizons.dt if horizons else None)
     if t_final is None or dt is None:
         raise ModelError(f"case {case.name!r} declares no horizons: pass --t-final and --dt")
+    positive("--t-final", t_final)
+    positive("--dt", dt)
+    if args.plot:
+        writable("--plot", args.plot)
     parameters = {**chosen.parameters, **pairs(args.set, "set")}
     initial = {**chosen.initial_state, **pairs(args.init, "init")}
     run_ = simulate(loop, t_final=t_final, dt=dt, parameters=parameters, initial_state=initial or None,
-                    compiled=not args.in_memory)
+                    compiled=not args.in_memory, memory_limit=None if args.force else MEMORY_LIMIT)
     results = check_run(case, run_)
     summary = {"name": case.name, "t_final": t_final, "dt": dt, "preset": args.preset or case.preset,
                "envelope_x_tilde_1_last_half": run_.envelope("x_tilde_1", t_final / 2) if "x_tilde_1" in run_

@@ -7,6 +7,7 @@ import json
 import sys
 import time
 
+from dzsym.cli.simulate import positive
 from dzsym.errors import DerivationError
 from dzsym.load import bundled_names, is_law_file, load_cases
 from dzsym.prove.check import ProverSettings
@@ -68,7 +69,7 @@ def _targets(target):
 
 
 def run(args) -> int:
-    settings = ProverSettings(query_timeout=args.timeout)
+    settings = ProverSettings(query_timeout=positive("--timeout", args.timeout))
     cases, selector = _targets(args.target)
     if not any(case.claims for case in cases):
         raise DerivationError(f"{args.target} declares no claims: give a Derivation claims=(Claim(...), ...)")

@@ -28,6 +28,7 @@ __all__ = [
     "compile_shared_library",
     "default_cache_directory",
     "find_c_compiler",
+    "verified",
     "write_c",
 ]
 
@@ -97,7 +98,38 @@ def compile_shared_library(source, output, *, compiler: str | None = None, flags
             f"command: {' '.join(arguments)}\n{completed.stderr.strip()}"
         )
     os.replace(partial, output)
+    _record_digest(output)
     return output
+
+
+def _sidecar(library: Path) -> Path:
+    return library.with_name(library.name + ".sha256")
+
+
+def _record_digest(library: Path) -> None:
+    digest = hashlib.sha256(library.read_bytes()).hexdigest()
+    partial = _sidecar(library).with_name(f".{_sidecar(library).name}.{os.getpid()}.partial")
+    partial.write_text(digest + "\n")
+    os.replace(partial, _sidecar(library))
+
+
+def verified(library) -> bool:
+    """Whether a cached library is the one dzsym compiled: present, with a digest that matches its bytes.
+
+    A truncated, damaged or foreign library (no digest, or another one) is not loaded: it is rebuilt.
+    """
+    library = Path(library)
+    try:
+        recorded = _sidecar(library).read_text().strip()
+        return hashlib.sha256(library.read_bytes()).hexdigest() == recorded
+    except OSError:
+        return False
+
+
+def _private(folder: Path) -> Path:
+    """The cache folder, made readable and writable by its owner only when dzsym creates it."""
+    folder.mkdir(parents=True, exist_ok=True, mode=0o700)
+    return folder
 
 
 def write_c(functions, basename: str, directory, *, config: CodegenConfig = DEFAULT_CONFIG) -> tuple[Path, Path]:
@@ -145,13 +177,12 @@ def build_shared_library(functions, basename: str, *, config: CodegenConfig = DE
     compiler = compiler or find_c_compiler()
     if compiler is None:
         raise CompilerNotFound("no C compiler found (looked at $CC, then cc, gcc, clang on PATH)")
-    root = config.cache
-    root.mkdir(parents=True, exist_ok=True)
+    root = _private(config.cache)
     with tempfile.TemporaryDirectory(dir=root, prefix=".staging-") as staging:
         c_file, _ = write_c(functions, basename, staging, config=config)
         target = root / f"{basename}-{_digest(c_file, config)}"
         library = target / f"{basename}.so"
-        if library.exists():
+        if verified(library):
             return library
         target.mkdir(parents=True, exist_ok=True)
         source = target / c_file.name
@@ -186,14 +217,13 @@ def compile_function(function, *, config: CodegenConfig = DEFAULT_CONFIG, compil
     CompilerNotFound, CodegenError
         See :func:`compile_shared_library`.
     """
-    root = config.cache
-    root.mkdir(parents=True, exist_ok=True)
+    root = _private(config.cache)
     name = function.name()
     with tempfile.TemporaryDirectory(dir=root, prefix=".function-") as scratch:
         source, _ = write_c([function], name, scratch, config=config)
         library = root / f"{name}-{_digest(source, config)}.so"
         seconds = 0.0
-        if not library.exists():
+        if not verified(library):
             started = time.perf_counter()
             compile_shared_library(source, library, compiler=compiler, flags=config.compiler_flags)
             seconds = time.perf_counter() - started

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import os
 import re
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -41,9 +40,17 @@ COMPILER_FLAGS = ("-O3", "-fPIC", "-shared")
 
 
 def default_cache_directory() -> Path:
-    """``<tmp>/dzsym-codegen-<user id>``: where compiled libraries are kept between runs."""
-    user = os.getuid() if hasattr(os, "getuid") else os.environ.get("USERNAME", "user")
-    return Path(tempfile.gettempdir()) / f"dzsym-codegen-{user}"
+    """Where compiled libraries are kept between runs: the user's own cache folder.
+
+    ``$DZSYM_CACHE_DIR`` when set, else ``$XDG_CACHE_HOME/dzsym/codegen`` (``~/.cache/dzsym/codegen``):
+    private to the user, never a shared, predictable folder of the system's temporary directory,
+    where another user could plant a library of the expected name.
+    """
+    explicit = os.environ.get("DZSYM_CACHE_DIR", "").strip()
+    if explicit:
+        return Path(explicit)
+    base = os.environ.get("XDG_CACHE_HOME", "").strip() or str(Path.home() / ".cache")
+    return Path(base) / "dzsym" / "codegen"
 
 
 @dataclass(frozen=True)

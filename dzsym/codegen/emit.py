@@ -29,6 +29,7 @@ import sympy as sp
 from dzsym.codegen.build import write_c
 from dzsym.codegen.config import CODEGEN_OPTIONS, DEFAULT_CONFIG, CodegenConfig, c_basename
 from dzsym.codegen.functions import FUNCTION_KINDS, LoopFunctions, loop_functions
+from dzsym.files import exclusive_lock, install_files
 
 __all__ = [
     "CODEGEN_OPTIONS",
@@ -42,6 +43,8 @@ __all__ = [
 ]
 
 MANIFEST_NAME = "manifest.json"
+#: Held while a generation installs its files, so that two generations at once take turns.
+LOCK_NAME = ".dzsym-generate.lock"
 
 _MANIFEST_FORMAT = 1
 
@@ -164,10 +167,23 @@ def write_case(case, root, *, config: CodegenConfig = DEFAULT_CONFIG) -> list[Pa
     return [*files, manifest_path]
 
 
-def generate(cases, root, *, config: CodegenConfig = DEFAULT_CONFIG) -> list[Path]:
-    """Write ``<root>/<name>/`` for each case.
+def _written_before(directory: Path) -> list:
+    """The files the last generation wrote into ``directory``, from its manifest (none if it has none)."""
+    try:
+        manifest = json.loads((directory / MANIFEST_NAME).read_text())
+    except (OSError, ValueError):
+        return []
+    files = manifest.get("files", {}) if isinstance(manifest, dict) else {}
+    return [*files, MANIFEST_NAME] if isinstance(files, dict) else []
 
-    Folders of ``root`` are replaced whole, so a file no longer generated does not linger.
+
+def generate(cases, root, *, config: CodegenConfig = DEFAULT_CONFIG) -> list[Path]:
+    """Write ``<root>/<name>/`` for each case, without ever leaving it half-written.
+
+    Each case is generated into a temporary folder beside its target and installed file by file
+    (:func:`dzsym.files.install_files`), under a lock on ``<root>/.dzsym-generate.lock`` so that two
+    generations at once take turns. A file the previous generation wrote (its manifest says) and this
+    one does not is removed; a file dzsym did not write is kept.
 
     Returns
     -------
@@ -175,12 +191,18 @@ def generate(cases, root, *, config: CodegenConfig = DEFAULT_CONFIG) -> list[Pat
         Every file written.
     """
     root = Path(root)
+    root.mkdir(parents=True, exist_ok=True)
     written = []
-    for case in cases:
-        directory = root / case.name
-        if directory.exists():
-            shutil.rmtree(directory)
-        written.extend(write_case(case, root, config=config))
+    with exclusive_lock(root / LOCK_NAME):
+        for case in cases:
+            staging = Path(tempfile.mkdtemp(dir=root, prefix=f".{case.name}.staging-"))
+            try:
+                files = write_case(case, staging, config=config)
+                target = root / case.name
+                install_files(staging / case.name, target, written_before=_written_before(target))
+            finally:
+                shutil.rmtree(staging, ignore_errors=True)
+            written.extend(target / path.name for path in files)
     return written
 
 

@@ -164,6 +164,7 @@ def class_a_closed_loop(
         dead_zone=dead.expression,
         switching={"s": tracking.s, "v": command},
         realization=realization,
+        dead_zone_parameters=DEAD_ZONE_SYMBOLS,
     )
 
 

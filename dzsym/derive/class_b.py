@@ -194,4 +194,5 @@ def class_b_closed_loop(
         projection=projection,
         switching={"s": tracking.s, "v": command},
         realization=realization,
+        dead_zone_parameters=DEAD_ZONE_SYMBOLS,
     )

@@ -7,6 +7,7 @@ and an example plant, by substituting each pointwise signal symbol (``s``, ``u_f
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import sympy as sp
@@ -91,6 +92,9 @@ class ClosedLoop:
         ``{derivation symbol: Expr}``: each symbol of the pointwise derivation (``s``, ``u_fd``,
         ``Y_i``, ``d``, ``m``, observer errors ...) as an expression of this loop, so that
         :func:`dzsym.derive.case.check_agreement` can check the derivation's rates are this loop's.
+    dead_zone_parameters : tuple of Symbol, optional
+        ``(b_r, b_l, m_r, m_l)`` among ``parameters``: values must keep ``b_l < 0 < b_r`` and
+        positive slopes (:meth:`parameter_vector` refuses others).
     """
 
     name: str
@@ -107,6 +111,7 @@ class ClosedLoop:
     projection: dict = field(default_factory=dict)
     switching: dict = field(default_factory=dict)
     realization: dict = field(default_factory=dict)
+    dead_zone_parameters: tuple = ()
 
     def __post_init__(self):
         if len(self.rhs) != len(self.states):
@@ -128,7 +133,12 @@ class ClosedLoop:
                 )
 
     def parameter_vector(self, overrides: dict | None = None) -> list:
-        """Parameter values in ``parameters`` order; ``overrides`` maps names or symbols to values."""
+        """Parameter values in ``parameters`` order; ``overrides`` maps names or symbols to values.
+
+        Every value must be a finite number that keeps its symbol's sign assumption (``positive``,
+        ``nonnegative``, ``negative``, ``nonpositive``) and, for the dead zone, ``b_l < 0 < b_r`` and
+        positive slopes: a :class:`~dzsym.errors.ModelError` names the first that does not.
+        """
         values = dict(self.defaults)
         by_name = {str(p): p for p in self.parameters}
         for key, value in (overrides or {}).items():
@@ -136,7 +146,33 @@ class ClosedLoop:
             if symbol not in values:
                 raise ModelError(f"closed loop {self.name!r} has no parameter {key!r}; it has {sorted(by_name)}")
             values[symbol] = value
-        return [float(values[p]) for p in self.parameters]
+        vector = []
+        for p in self.parameters:
+            try:
+                number = float(values[p])
+            except (TypeError, ValueError):
+                raise ModelError(f"parameter {p}={values[p]!r} is not a number") from None
+            vector.append(number)
+        self._check_values(dict(zip(self.parameters, vector)))
+        return vector
+
+    def _check_values(self, values: dict) -> None:
+        signs = (("positive", lambda v: v > 0, "> 0"), ("nonnegative", lambda v: v >= 0, ">= 0"),
+                 ("negative", lambda v: v < 0, "< 0"), ("nonpositive", lambda v: v <= 0, "<= 0"))
+        for symbol, value in values.items():
+            if not math.isfinite(value):
+                raise ModelError(f"parameter {symbol}={value!r} must be a finite number")
+            for assumption, holds, text in signs:
+                if getattr(symbol, f"is_{assumption}") and not holds(value):
+                    raise ModelError(f"parameter {symbol}={value!r} must be {text} (it is declared {assumption})")
+        if self.dead_zone_parameters:
+            b_r, b_l, m_r, m_l = self.dead_zone_parameters
+            for symbol, holds, what in ((b_r, lambda v: v > 0, "> 0 (the right break point)"),
+                                        (b_l, lambda v: v < 0, "< 0 (the left break point)"),
+                                        (m_r, lambda v: v > 0, "> 0 (the right slope)"),
+                                        (m_l, lambda v: v > 0, "> 0 (the left slope)")):
+                if not holds(values[symbol]):
+                    raise ModelError(f"dead-zone parameter {symbol}={values[symbol]!r} must be {what}")
 
     def state_index(self, name: str) -> int:
         for index, state in enumerate(self.states):

@@ -4,17 +4,54 @@ from __future__ import annotations
 
 import base64
 import json
+import os
 from pathlib import Path
 
 from dzsym.errors import ResultsError
+from dzsym.files import atomic_write_bytes, atomic_write_text, deferred_interrupt
 from dzsym.report.html import render_html
 from dzsym.report.markdown import figure_files, render_markdown
 
-__all__ = ["read_results", "write_report"]
+__all__ = ["prepare_out", "read_results", "write_partial_results", "write_report"]
+
+
+#: The list of files the last report wrote into its folder: what the next one may replace or remove.
+WRITTEN_LIST = ".dzsym-report-files.json"
+
+
+def prepare_out(out) -> Path:
+    """The report folder, made (if missing) and probed for writing before any work: an error names it."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ResultsError(f"--out {str(out)!r} is a file, not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / f".dzsym-probe-{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as error:
+        raise ResultsError(f"--out {str(out)!r} cannot be written: {error.strerror or error}") from None
+    return out
+
+
+def _rendered(results: dict) -> dict:
+    """Every file of the report as bytes, rendered in memory (a results dict of the wrong shape is a ResultsError)."""
+    try:
+        files = {f"figures/{name}": base64.b64decode(data) for name, data in figure_files(results).items()}
+        files["report.html"] = render_html(results).encode("utf-8")
+        files["report.md"] = render_markdown(results, figures="figures").encode("utf-8")
+    except (KeyError, TypeError, ValueError, AttributeError) as error:
+        raise ResultsError(f"the results have the wrong shape ({type(error).__name__}: {error}); they were not "
+                           "written by this version of `dzsym check`") from None
+    files["results.json"] = json.dumps(results, indent=1).encode("utf-8")
+    return files
 
 
 def write_report(results: dict, out) -> dict:
-    """Write the report of ``results`` into the folder ``out`` (created when missing).
+    """Write the report of ``results`` into the folder ``out`` (created when missing), losing nothing.
+
+    Every file is rendered first, then each is written atomically (:func:`dzsym.files.atomic_write_bytes`);
+    figures the previous report wrote and this one does not are removed; other files are left alone.
 
     Parameters
     ----------
@@ -27,19 +64,27 @@ def write_report(results: dict, out) -> dict:
     dict
         ``{"html": Path, "markdown": Path, "json": Path, "figures": [Path, ...]}``.
     """
-    out = Path(out)
-    figures_dir = out / "figures"
-    figures_dir.mkdir(parents=True, exist_ok=True)
-    figures = []
-    for name, data in figure_files(results).items():
-        path = figures_dir / name
-        path.write_bytes(base64.b64decode(data))
-        figures.append(path)
-    html_path, md_path, json_path = out / "report.html", out / "report.md", out / "results.json"
-    html_path.write_text(render_html(results), encoding="utf-8")
-    md_path.write_text(render_markdown(results, figures="figures"), encoding="utf-8")
-    json_path.write_text(json.dumps(results, indent=1), encoding="utf-8")
-    return {"html": html_path, "markdown": md_path, "json": json_path, "figures": figures}
+    out = prepare_out(out)
+    files = _rendered(results)
+    try:
+        before = json.loads((out / WRITTEN_LIST).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        before = []
+    with deferred_interrupt():
+        (out / "figures").mkdir(exist_ok=True)
+        for name, data in files.items():
+            atomic_write_bytes(out / name, data)
+        for name in set(before if isinstance(before, list) else []) - set(files):
+            if isinstance(name, str) and name.startswith("figures/"):
+                (out / name).unlink(missing_ok=True)
+        atomic_write_text(out / WRITTEN_LIST, json.dumps(sorted(files)))
+    return {"html": out / "report.html", "markdown": out / "report.md", "json": out / "results.json",
+            "figures": [out / name for name in files if name.startswith("figures/")]}
+
+
+def write_partial_results(results: dict, out) -> Path:
+    """Write only ``results.json`` (atomically): the sections finished so far of a running check."""
+    return atomic_write_text(Path(out) / "results.json", json.dumps(results, indent=1))
 
 
 def read_results(path) -> dict:
@@ -51,6 +96,10 @@ def read_results(path) -> dict:
         results = json.loads(path.read_text(encoding="utf-8"))
     except json.JSONDecodeError as error:
         raise ResultsError(f"results file {str(path)!r} is not JSON: {error}") from None
-    if not isinstance(results, dict) or results.get("schema") != 1 or "sections" not in results:
+    if not isinstance(results, dict) or results.get("schema") != 1 or not isinstance(results.get("sections"), dict):
         raise ResultsError(f"results file {str(path)!r} was not written by `dzsym check` (schema 1)")
+    bad = [name for name, section in results["sections"].items()
+           if not isinstance(section, dict) or section.get("status") not in ("pass", "FAIL", "unknown", "skipped")]
+    if bad or "status" not in results:
+        raise ResultsError(f"results file {str(path)!r} has sections of the wrong shape: {bad or 'status'}")
     return results

@@ -287,6 +287,9 @@ def render_html(results: dict) -> str:
         body.append("</section>")
     versions = ", ".join(f"{k} {v}" for k, v in env.items() if k != "platform")
     status = results["status"]
+    if results.get("partial"):
+        body.insert(0, '<p class="note"><strong>Partial results</strong>: the check was interrupted; the '
+                    "sections it did not finish are marked skipped.</p>")
     return f"""<!DOCTYPE html>
 <html lang="en">
 <head>

@@ -115,6 +115,9 @@ def render_markdown(results: dict, *, figures: str = "figures") -> str:
     headline = (f"**{results['status']}** (exit code {results.get('exit_code')}) in "
                 f"{results.get('seconds', 0):.1f} s, {results.get('created', '')}")
     lines = ["# dzsym check", "", headline, ""]
+    if results.get("partial"):
+        lines += ["**Partial results**: the check was interrupted; the sections it did not finish are marked "
+                  "skipped.", ""]
     lines += _table(["section", "status", "time"],
                     [[name, f"**{s['status']}**", f"{s.get('seconds', 0):.1f} s"] for name, s in sections.items()])
     titles = {"verify": "Claims", "weakest": "Weakest conditions", "generated": "Generated code",

@@ -28,12 +28,14 @@ from dzsym.codegen.evaluate import evaluate
 from dzsym.codegen.functions import compiled_loop_functions, loop_functions
 from dzsym.errors import ModelError, SimulationError
 
-__all__ = ["Trajectory", "simulate", "functions_for", "DEFAULT_LIMIT", "METHODS"]
+__all__ = ["Trajectory", "simulate", "functions_for", "DEFAULT_LIMIT", "MEMORY_LIMIT", "METHODS"]
 
 #: The magnitude above which any state or output counts as a blow-up, unless ``limits`` says otherwise.
 DEFAULT_LIMIT = 1e6
 #: The integration methods :func:`simulate` knows.
 METHODS = ("rk4", "cvodes")
+#: The bytes a run's kept samples may take unless told otherwise (states, outputs and time, float64).
+MEMORY_LIMIT = 2.0 * 2**30
 #: Steps per call of the generated trajectory function (rounded to a multiple of ``decimation``).
 CHUNK_STEPS = 10_000
 
@@ -221,7 +223,7 @@ def _outputs_block(functions, times, X, p, mapped_cache=None):
 def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = None,
              initial_state=None, t0: float = 0.0, decimation: int = 1, compiled: bool = True,
              limits: Mapping | None = None, default_limit: float = DEFAULT_LIMIT, method: str = "rk4",
-             functions=None, tolerance: float = 1e-8) -> Trajectory:
+             functions=None, tolerance: float = 1e-8, memory_limit: float | None = MEMORY_LIMIT) -> Trajectory:
     """Integrate ``loop`` from ``t0`` to ``t0 + t_final`` and return every state and output.
 
     Parameters
@@ -254,6 +256,9 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
         Functions to use instead of building (and caching) them for ``loop``.
     tolerance : float
         Relative and absolute tolerance for CVODES.
+    memory_limit : float or None
+        Bytes the kept samples may take (:data:`MEMORY_LIMIT`); a run that would keep more is
+        refused before it starts, saying how much it needs (``None``: no limit).
 
     Returns
     -------
@@ -298,6 +303,12 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
                          f"use t_final = k * dt (k = {max(1, n_steps)} gives {max(1, n_steps) * dt!r})")
     if n_steps % decimation:
         raise ModelError(f"t_final/dt = {n_steps} steps is not a multiple of decimation={decimation}")
+    needed = 8.0 * (n_steps // decimation + 1) * (len(loop.states) + len(loop.outputs) + 1)
+    if memory_limit is not None and needed > memory_limit:
+        raise ModelError(f"t_final={t_final!r} at dt={dt!r} keeps {n_steps // decimation + 1} samples of "
+                         f"{len(loop.states) + len(loop.outputs)} signals, about {needed / 2**30:.1f} GiB (limit "
+                         f"{memory_limit / 2**30:.1f} GiB): raise dt or decimation, shorten t_final, or lift "
+                         "the limit (memory_limit=None; --force on the command line)")
 
     p = loop.parameter_vector(parameters)
     x0 = _initial_state(loop, initial_state)

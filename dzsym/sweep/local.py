@@ -52,6 +52,8 @@ class SweepResult:
     t_final: float
     worst: dict = field(default_factory=dict)
     blow_ups: tuple = ()
+    done: int = 0
+    interrupted: bool = False
 
     @property
     def holds(self) -> bool:
@@ -92,6 +94,9 @@ def run_sweep(case, *, samples: int, seed: int = 0, t_final: float | None = None
         The case's preset the draws start from (its own ``preset`` by default).
     progress : callable, optional
         ``progress(index, draw, results_or_error)`` after each draw.
+
+    Ctrl-C ends the sweep after the draw under way: the result holds the draws finished so far,
+    with ``interrupted`` set.
     """
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
         raise ModelError(f"samples={samples!r} must be an integer >= 1")
@@ -100,22 +105,27 @@ def run_sweep(case, *, samples: int, seed: int = 0, t_final: float | None = None
     loop = case.require_loop("swept")
     t_final = case.horizons.t_final if t_final is None else t_final
     rng = np.random.default_rng(seed)
-    worst, blow_ups = {}, []
-    for index in range(samples):
-        draw = random_draw(case, rng, index, preset=preset)
-        try:
-            run = simulate(loop, t_final=t_final, dt=case.horizons.dt, parameters=draw.parameters,
-                           initial_state=draw.initial_state)
-        except SimulationError as error:
-            blow_ups.append((draw, str(error)))
+    worst, blow_ups, done = {}, [], 0
+    try:
+        for index in range(samples):
+            draw = random_draw(case, rng, index, preset=preset)
+            try:
+                run = simulate(loop, t_final=t_final, dt=case.horizons.dt, parameters=draw.parameters,
+                               initial_state=draw.initial_state)
+            except SimulationError as error:
+                blow_ups.append((draw, str(error)))
+                done += 1
+                if progress is not None:
+                    progress(index, draw, error)
+                continue
+            results = check_run(case, run)
+            for key, result in results.items():
+                margin = result.measured - result.allowed
+                if key not in worst or margin > worst[key].margin:
+                    worst[key] = Worst(margin, result, draw)
+            done += 1
             if progress is not None:
-                progress(index, draw, error)
-            continue
-        results = check_run(case, run)
-        for key, result in results.items():
-            margin = result.measured - result.allowed
-            if key not in worst or margin > worst[key].margin:
-                worst[key] = Worst(margin, result, draw)
-        if progress is not None:
-            progress(index, draw, results)
-    return SweepResult(case.name, samples, seed, t_final, worst, tuple(blow_ups))
+                progress(index, draw, results)
+    except KeyboardInterrupt:  # the draws finished so far are the result, marked interrupted
+        return SweepResult(case.name, samples, seed, t_final, worst, tuple(blow_ups), done, interrupted=True)
+    return SweepResult(case.name, samples, seed, t_final, worst, tuple(blow_ups), done)

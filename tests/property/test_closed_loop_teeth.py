@@ -44,7 +44,8 @@ def test_law_w_with_robust_gain_below_the_weakest_condition_breaks_v_monotonicit
     k* = 0: the paper's condition k* >= rho/m_min ignores that margin.)
     """
     law_w = load_case("wang2004")
-    adversarial = {"k_star": 0.0, "epsilon": 0.01, "b_r": 0.6, "b_l": -0.7, "m_r": 0.85, "m_l": 0.85}
+    # k_star is declared positive, so "no robust term" is the smallest positive gain, not 0.
+    adversarial = {"k_star": 1e-9, "epsilon": 0.01, "b_r": 0.6, "b_l": -0.7, "m_r": 0.85, "m_l": 0.85}
     run = simulate(law_w.loop, t_final=4.0, dt=2.5e-5, decimation=2, compiled=False, parameters=adversarial,
                    initial_state={"x_1": 0.0, "x_2": 2.5})
     results = check_case(law_w, run, properties=["bounded", "lyapunov"])

@@ -1,7 +1,7 @@
 """The HTML report rendered in a real headless Chromium: table, MathML and plots present and drawn.
 
-Chromium is Debian's ``chromium``; the session fixture installs it with apt-get when it is missing
-(CI runs as root with apt access, so there it must run: a failed install fails under ``CI=true``).
+Chromium is Debian's ``chromium``. The tests never install it: ``.ci/run`` does, so under ``CI=true``
+a missing Chromium fails; elsewhere the tests skip with the reason (``apt-get install chromium`` to run them).
 """
 
 from __future__ import annotations
@@ -35,29 +35,15 @@ window.addEventListener("load", () => {
 </script>"""
 
 
-def _install_chromium():
-    if shutil.which("apt-get") is None or os.geteuid() != 0:
-        return "apt-get is not available as root"
-    for command in (["apt-get", "update"], ["apt-get", "install", "-y", "chromium"]):
-        result = subprocess.run(command, capture_output=True, text=True, timeout=900, check=False,
-                                env={**os.environ, "DEBIAN_FRONTEND": "noninteractive"})
-        if result.returncode != 0:
-            return f"{' '.join(command)} failed: {result.stderr[-500:]}"
-    return None
-
-
 @pytest.fixture(scope="session")
 def chromium():
-    """The path of a Chromium binary, installed with ``apt-get install -y chromium`` when missing."""
+    """The path of Debian's Chromium binary (skip without it; under CI, fail: ``.ci/run`` installs it)."""
     found = shutil.which("chromium") or (os.path.exists("/usr/bin/chromium") and "/usr/bin/chromium")
     if not found:
-        why = _install_chromium()
-        found = shutil.which("chromium")
-        if not found:
-            message = f"headless Chromium is missing and could not be installed ({why}); install Debian's chromium"
-            if os.environ.get("CI") == "true":
-                pytest.fail(message)
-            pytest.skip(message)
+        message = "headless Chromium is not installed (Debian: apt-get install chromium)"
+        if os.environ.get("CI") == "true":
+            pytest.fail(message + "; .ci/run should have installed it")
+        pytest.skip(message)
     return found
 
 

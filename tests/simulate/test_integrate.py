@@ -85,9 +85,15 @@ def test_blow_up_names_the_signal_and_the_time(law_w):
         simulate(law_w, t_final=0.2, dt=1e-4, compiled=False, limits={"x_2": 5.0})
 
 
-def test_nan_stops_the_run(law_w):
-    with pytest.raises(SimulationError, match="is NaN at t = 0 s"):
+def test_a_nan_parameter_is_refused_before_the_run(law_w):
+    with pytest.raises(ModelError, match="parameter a_1=nan must be a finite number"):
         simulate(law_w, t_final=0.01, dt=1e-4, compiled=False, parameters={"a_1": float("nan")})
+
+
+def test_nan_stops_the_run(law_w):
+    # exp(1000) overflows in the regressor (1 - e^-x)/(1 + e^-x): inf/inf is NaN from the first step.
+    with pytest.raises(SimulationError, match="is NaN at t = "):
+        simulate(law_w, t_final=0.01, dt=1e-4, compiled=False, initial_state={"x_1": -1000.0})
 
 
 def test_too_large_a_step_is_caught_as_a_blow_up(law_w):
