@@ -96,19 +96,31 @@ def _derivation_list(found, origin: str) -> list:
     return items
 
 
+def _call(function, origin: str):
+    """A user's ``derivations()`` or ``cases()``: its own error is reported as the file's, in one line."""
+    try:
+        return function()
+    except DerivationError:
+        raise
+    except SystemExit as exit_:
+        raise DerivationError(f"{origin}: {function.__name__}() called sys.exit({exit_.code!r})") from None
+    except Exception as error:
+        raise DerivationError(f"{origin}: {function.__name__}() failed: {type(error).__name__}: {error}") from error
+
+
 def _cases_of(module, origin: str) -> list:
     if hasattr(module, "CASE"):
         declared = [module.CASE]
     elif hasattr(module, "CASES"):
         declared = list(module.CASES)
     elif hasattr(module, "cases"):
-        declared = module.cases()
+        declared = _call(module.cases, origin)
         declared = [declared] if isinstance(declared, Case) else list(declared)
     else:
         for attribute in ("derivations", "DERIVATIONS", "derivation"):
             if hasattr(module, attribute):
                 found = getattr(module, attribute)
-                found = found() if callable(found) else found
+                found = _call(found, origin) if callable(found) else found
                 stem = Path(origin).stem
                 return [Case(name=stem, title=stem, source=origin, derivations=_derivation_list(found, origin),
                              origin=origin)]
@@ -138,6 +150,8 @@ def _load_file(path: Path) -> list:
         spec.loader.exec_module(module)
     except DerivationError:
         raise
+    except SystemExit as exit_:  # the file called sys.exit(): its own choice, reported, not ours to exit with
+        raise DerivationError(f"executing {str(path)!r} stopped: it called sys.exit({exit_.code!r})") from None
     except Exception as error:  # a user's file: report its own error, not ours
         raise DerivationError(f"executing {str(path)!r} failed: {type(error).__name__}: {error}") from error
     finally:

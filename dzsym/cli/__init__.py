@@ -11,8 +11,11 @@ import argparse
 import sys
 import traceback
 
+from hypothesis.configuration import set_hypothesis_home_dir
+
 import dzsym
 from dzsym.cli import bench, check, experiment, generate, listing, simulate, sweep, verify
+from dzsym.codegen.config import default_cache_directory
 from dzsym.errors import DzsymError, SimulationError
 from dzsym.status import EXIT_FAILED, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_UNKNOWN, EXIT_USAGE
 
@@ -49,6 +52,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    # dzsym's own use of hypothesis (the falsifier, the property draws) keeps its files in dzsym's
+    # cache folder, not in a .hypothesis/ of the user's working directory; the default comes back after.
+    set_hypothesis_home_dir(str(default_cache_directory().parent / "hypothesis"))
+    try:
+        return _main(argv)
+    finally:
+        set_hypothesis_home_dir(None)
+
+
+def _main(argv) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

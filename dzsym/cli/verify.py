@@ -12,7 +12,7 @@ from dzsym.errors import DerivationError
 from dzsym.load import bundled_names, is_law_file, load_cases
 from dzsym.prove.check import ProverSettings
 from dzsym.prove.record import record_latex, record_markdown, record_text, verdict_dict
-from dzsym.prove.suite import select_claims, summary_exit_code, verify
+from dzsym.prove.suite import claims_of, select_claims, summary_exit_code, verify
 from dzsym.prove.weakest import run_weakest_studies
 
 __all__ = ["register", "run"]
@@ -62,10 +62,18 @@ def _print_weakest(row, *, stream):
 
 
 def _targets(target):
-    """The cases and the claim selector a ``verify`` target means."""
-    if target is None or target in bundled_names() or is_law_file(target):
+    """The cases and the claim selector a ``verify`` target means.
+
+    In order: every bundled law (no target), a ``.py`` file, a bundled law's name, a claim id or
+    derivation name among the bundled laws, then any other existing path (so a file in the working
+    directory named like a claim does not shadow the claim).
+    """
+    if target is None or target.endswith(".py") or target in bundled_names():
         return load_cases(target), None
-    return load_cases(None), target  # a claim id or derivation name among the bundled
+    bundled = load_cases(None)
+    if any(target in (d.name, c.id) for d, c in claims_of(bundled)) or not is_law_file(target):
+        return bundled, target
+    return load_cases(target), None
 
 
 def run(args) -> int:
