@@ -3,7 +3,8 @@
 Each module writes its law once (``LAW``), its pointwise derivations and claims, findings included
 (``derivations()``), its closed loop on the paper's example plant with its design values
 (``closed_loop()``), and the ``CASE`` that carries them and everything else every stage needs.
-Only :mod:`dzsym.load` imports this package.
+It installs as ``dzsym.bundled`` (the repository keeps it at its top level); only :mod:`dzsym.load`
+imports it.
 """
 
 #: The bundled laws, in the order they are reported.

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import sympy as sp
 
-from derivations import jasim_t1 as t1
+from . import jasim_t1 as t1
 from dzsym.derive.case import Benchmark, Case
 from dzsym.derive.class_a import DEAD_ZONE_SYMBOLS
 from dzsym.derive.class_b import class_b_signals

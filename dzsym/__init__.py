@@ -82,6 +82,7 @@ _HOMES = {
     "verify": ("dzsym.prove.suite", "verify_case"),
     "generate": "dzsym.codegen.emit",
     "simulate": "dzsym.simulate.integrate",
+    "to_iosystem": "dzsym.simulate.python_control",
     "check_case": "dzsym.testing.properties",
     "case_draws": "dzsym.testing.strategies",
     "dead_zones": "dzsym.testing.strategies",

@@ -1,7 +1,8 @@
 """Turn a bundled law's name or a user's file into :class:`~dzsym.derive.case.Case` records.
 
-This is the one module that imports the bundled ``derivations`` package; every other stage takes
-the cases it returns as objects.
+This is the one module that imports the bundled laws, the package ``dzsym.bundled`` (the
+repository's ``derivations/``, installed under dzsym's own namespace); every other stage takes the
+cases it returns as objects.
 
 A law file is executed as Python (like a ``conftest.py``), with its own folder importable, and
 declares, in order of preference:
@@ -20,7 +21,7 @@ import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-import derivations
+import dzsym.bundled as bundle
 from dzsym.derive.case import Case
 from dzsym.derive.derivation import Derivation
 from dzsym.errors import DerivationError
@@ -32,18 +33,24 @@ __all__ = ["Experiment", "bundled_names", "bundled_cases", "bundled_experiments"
 
 def bundled_names() -> tuple:
     """The names of the bundled laws, in the order they are reported."""
-    return tuple(derivations.BUNDLED)
+    return tuple(bundle.BUNDLED)
 
 
 def _bundled_case(name: str) -> Case:
-    module = importlib.import_module(f"derivations.{name}")
+    module = importlib.import_module(f"{bundle.__name__}.{name}")
     case = _cases_of(module, f"derivations/{name}.py")[0]
     return replace(case, origin=case.origin or f"derivations/{name}.py")
 
 
 def bundled_generated_root() -> Path:
-    """``generated/`` beside the bundled ``derivations`` package: the checkout's own, whatever the cwd."""
-    return Path(derivations.__file__).resolve().parent.parent / "generated"
+    """The committed generated code of the bundled laws, whatever the working directory.
+
+    An installed wheel carries it inside the bundle (``dzsym/bundled/generated``); a checkout keeps
+    it beside ``derivations/`` at the repository's top level.
+    """
+    here = Path(bundle.__file__).resolve().parent
+    inside = here / "generated"
+    return inside if inside.is_dir() else here.parent / "generated"
 
 
 def bundled_cases() -> tuple:
@@ -68,9 +75,9 @@ class Experiment:
 
 
 def bundled_experiments() -> tuple:
-    """The papers' experiments (``derivations.EXPERIMENTS``), each with its cases loaded."""
+    """The papers' experiments (the bundle's ``EXPERIMENTS``), each with its cases loaded."""
     experiments = []
-    for name, declared in derivations.EXPERIMENTS.items():
+    for name, declared in bundle.EXPERIMENTS.items():
         module = importlib.import_module(f"dzsym.experiments.{name}")
         cases = tuple(_bundled_case(c) for c in declared["cases"])
         experiments.append(Experiment(name, cases, module.run, float(declared["check_t_final"])))

@@ -6,7 +6,7 @@
   (``<case>_controller`` ... ``<case>_rk4_step``), each file opening with a
   "generated from ... do not edit" header;
 * ``<case>.casadi``: the same Functions serialized (``casadi.FileSerializer``), in that order;
-* ``manifest.json``: the hash of the closed loop's expressions, the CasADi version, the
+* ``manifest.json``: the hash of the closed loop's expressions, dzsym's and CasADi's versions, the
   CodeGenerator options, each Function's inputs and outputs, and the hash of every file.
 
 Generation is deterministic: nothing run-dependent (time, absolute path, host) is written, so
@@ -26,6 +26,7 @@ from pathlib import Path
 import casadi
 import sympy as sp
 
+from dzsym import __version__
 from dzsym.codegen.build import write_c
 from dzsym.codegen.config import CODEGEN_OPTIONS, DEFAULT_CONFIG, CodegenConfig, c_basename
 from dzsym.codegen.functions import FUNCTION_KINDS, LoopFunctions, loop_functions
@@ -147,6 +148,7 @@ def write_case(case, root, *, config: CodegenConfig = DEFAULT_CONFIG) -> list[Pa
         "derivation": case.name,
         "generated_from": origin,
         "generated_by": "dzsym generate (dzsym.codegen.emit)",
+        "dzsym_version": __version__,
         "source_sha256": source_hash(loop),
         "casadi_version": casadi.__version__,
         "codegen_options": config.options,

@@ -6,6 +6,7 @@ import json
 import shutil
 
 import casadi
+import dzsym
 import numpy as np
 import pytest
 
@@ -65,6 +66,7 @@ def test_manifest_records_source_hash_versions_options_and_file_hashes(closed_lo
         manifest = json.loads((GENERATED / name / MANIFEST_NAME).read_text())
         assert manifest["source_sha256"] == source_hash(loop)
         assert manifest["casadi_version"] == casadi.__version__
+        assert manifest["dzsym_version"] == dzsym.__version__
         assert manifest["codegen_options"] == CODEGEN_OPTIONS
         for file, digest in manifest["files"].items():
             assert hashlib.sha256((GENERATED / name / file).read_bytes()).hexdigest() == digest

@@ -69,6 +69,10 @@ def _edges():
                 yield name, target, line, in_function
 
 
+def _bundle(module: str) -> bool:
+    return module.split(".")[0] == "derivations" or module == "dzsym.bundled" or module.startswith("dzsym.bundled.")
+
+
 def test_every_part_has_a_layer():
     assert {_part(m) for m in MODULES if _part(m)} <= set(LAYERS)
 
@@ -81,7 +85,7 @@ def test_no_import_inside_a_function_reaches_into_dzsym():
 def test_no_arrow_from_an_earlier_layer_to_a_later_one():
     offenders = []
     for src, dst, line, _ in _edges():
-        if dst.split(".")[0] == "derivations":
+        if _bundle(dst):
             continue
         a, b = _part(src), _part(dst)
         if not a or not b or a == b:
@@ -92,8 +96,17 @@ def test_no_arrow_from_an_earlier_layer_to_a_later_one():
 
 
 def test_only_the_loader_imports_the_bundled_laws():
-    importers = sorted({src for src, dst, _, _ in _edges() if dst.split(".")[0] == "derivations"})
+    importers = sorted({src for src, dst, _, _ in _edges() if _bundle(dst)})
     assert importers == ["dzsym.load"]
+
+
+def test_the_wheel_lists_every_subpackage():
+    import tomllib
+
+    config = tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["setuptools"]
+    packages = {m for m in MODULES if (PACKAGE.parent / m.replace(".", "/") / "__init__.py").is_file()}
+    assert packages <= set(config["packages"])
+    assert config["package-dir"] == {"dzsym.bundled": "derivations", "dzsym.bundled.generated": "generated"}
 
 
 def test_no_import_cycle_between_files():
