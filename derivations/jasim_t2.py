@@ -16,7 +16,6 @@ from pathlib import Path
 
 import sympy as sp
 
-from . import jasim_t1 as t1
 from dzsym.derive.case import Benchmark, Case
 from dzsym.derive.class_a import DEAD_ZONE_SYMBOLS
 from dzsym.derive.class_b import class_b_signals
@@ -24,6 +23,8 @@ from dzsym.derive.closed_loop import AdaptiveLaw
 from dzsym.derive.derivation import Assumption, Claim, Derivation
 from dzsym.model.conditions import check_plant_linear_part, check_projection_sets
 from dzsym.model.filtered_error import sat, tuning_error
+
+from . import jasim_t1 as t1
 
 gamma_beta, beta_max = sp.symbols("gamma_beta beta_max", positive=True)
 beta_min = sp.Symbol("beta_min", nonnegative=True)

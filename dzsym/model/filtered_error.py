@@ -46,6 +46,7 @@ class sat(sp.Function):  # noqa: N801 - the papers' name
 
     @classmethod
     def eval(cls, c):
+        """``sat`` of a real number is the clip to ``[-1, 1]``; of an argument known to be >= 1 or <= -1, its sign."""
         if c.is_number and c.is_real:
             return sp.Max(-1, sp.Min(1, c))
         if c.is_extended_real:

@@ -6,10 +6,10 @@ import json
 import shutil
 
 import casadi
-import dzsym
 import numpy as np
 import pytest
 
+import dzsym
 from dzsym.cli import main
 from dzsym.codegen.emit import CODEGEN_OPTIONS, MANIFEST_NAME, source_hash, write_case
 from dzsym.load import load_case
