@@ -15,6 +15,8 @@ structure the proof needs (one nonzero per row of G; B diagonal) and are expecte
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import sympy as sp
 
 from dzsym.derive.assumptions import matrix_inequality
@@ -159,10 +161,10 @@ def pointwise(signals, the_law: AdaptiveLaw) -> dict:
 
 
 def derivation(*, dense_G=False, full_B=False, correction=True, name="jasim_t1", claim_id="T1",
-               expect="proved") -> Derivation:
+               expect="proved", the_law: AdaptiveLaw | None = None) -> Derivation:
     """The pointwise derivation of T1; the options rebuild it without the structure it needs."""
     signals = class_b_signals(P_COUNT, Q_COUNT, COUPLING, dense_G=dense_G, full_B=full_B)
-    the_law = law(signals, correction=correction)
+    the_law = law(signals, correction=correction) if the_law is None else the_law
     s_eps = tuning_error(signals.s, eps)
     return Derivation(
         name=name,
@@ -262,6 +264,12 @@ def design_conditions() -> list:
                                    psi_upper=[PAPER_SETS[p] for p in Psi_max])]
 
 
+def rebuild(the_law: AdaptiveLaw) -> Case:
+    """The case with its derivation and loop built from ``the_law`` (a mutant of theorem 1's law)."""
+    return replace(CASE, derivations=(derivation(the_law=the_law),), loop=closed_loop(the_law=the_law),
+                   law=the_law)
+
+
 CASE = Case(
     name="jasim_t1",
     title=LAW.title,
@@ -276,4 +284,6 @@ CASE = Case(
     presets=PRESETS,
     preset="consistent",
     design_conditions=design_conditions,
+    law=LAW,
+    rebuild=rebuild,
 )

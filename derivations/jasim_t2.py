@@ -12,6 +12,7 @@ The observer and the Phi/Psi update laws are theorem 1's, imported from ``jasim_
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import sympy as sp
@@ -55,9 +56,9 @@ def law(signals=t1.SIGNALS, *, correction=True) -> AdaptiveLaw:
 LAW = law()
 
 
-def derivation(*, correction=True, name="jasim_t2") -> Derivation:
+def derivation(*, correction=True, name="jasim_t2", the_law: AdaptiveLaw | None = None) -> Derivation:
     signals = class_b_signals(t1.P_COUNT, t1.Q_COUNT, t1.COUPLING)
-    the_law = law(signals, correction=correction)
+    the_law = law(signals, correction=correction) if the_law is None else the_law
     s_eps = tuning_error(signals.s, t1.eps)
     return Derivation(
         name=name,
@@ -88,12 +89,12 @@ DESIGN_VALUES = {**{k: v for k, v in t1.DESIGN_VALUES.items() if k != t1.k_star}
 BETA_SET = {beta_min: 0.0, beta_max: 2.0}
 
 
-def closed_loop():
+def closed_loop(the_law: AdaptiveLaw = LAW):
     """Theorem 2's law on the LuGre link with the paper's sets; ``beta_hat`` starts at 0 (paper 000 section 4)."""
     b_r, b_l, _, _ = DEAD_ZONE_SYMBOLS
     # The smallest admissible beta for the true dead zone: |Phi d(v)| = |d/m| <= max(b_r, -b_l).
     true_beta = sp.Max(b_r, -b_l)
-    return t1.closed_loop(the_law=LAW, design_values=DESIGN_VALUES, extra_sets=BETA_SET,
+    return t1.closed_loop(the_law=the_law, design_values=DESIGN_VALUES, extra_sets=BETA_SET,
                           extra_lyapunov=(true_beta - beta_hat) ** 2 / (2 * gamma_beta))
 
 
@@ -103,6 +104,11 @@ def design_conditions() -> list:
     return [check_plant_linear_part(t1.EXAMPLE), t1.observer_condition(),
             *check_projection_sets(t1.EXAMPLE, phi=(sets[t1.Phi_min], sets[t1.Phi_max]),
                                    psi_upper=[sets[p] for p in t1.Psi_max], beta_upper=BETA_SET[beta_max])]
+
+
+def rebuild(the_law: AdaptiveLaw) -> Case:
+    """The case with its derivation and loop built from ``the_law`` (a mutant of theorem 2's law)."""
+    return replace(CASE, derivations=(derivation(the_law=the_law),), loop=closed_loop(the_law), law=the_law)
 
 
 CASE = Case(
@@ -119,5 +125,7 @@ CASE = Case(
     presets=t1.PRESETS,
     preset="consistent",
     design_conditions=design_conditions,
+    law=LAW,
+    rebuild=rebuild,
     benchmark=Benchmark("theorem 2 on the LuGre link", Path(__file__).with_name("reference") / "jasim_t2_rk4.c", speedup_target=100.0),
 )

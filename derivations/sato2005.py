@@ -12,6 +12,7 @@ S1-eq21 states its first line as printed and is expected to be refuted.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import sympy as sp
@@ -67,13 +68,13 @@ def _eq21_first_line(gain_term) -> sp.Expr:
     return -sp.Rational(1, 4) * (gain_term - 1 / delta) * s**2 - h * s**2 + v_h * s + d / m * s
 
 
-def derivation() -> Derivation:
+def derivation(the_law: AdaptiveLaw = LAW) -> Derivation:
     """The pointwise derivation of S1 and of eq. (21) as printed and as corrected."""
     return Derivation(
         name="sato2005",
-        title=LAW.title,
-        source=LAW.source,
-        dynamics=class_a_dynamics(LAW, PLANT, SIGNALS, m),
+        title=the_law.title,
+        source=the_law.source,
+        dynamics=class_a_dynamics(the_law, PLANT, SIGNALS, m),
         lyapunov=lyapunov(m),
         signals=SIGNALS.all,
         unknowns=(*PLANT.coefficients, PLANT.gain, m),
@@ -101,14 +102,19 @@ DESIGN_VALUES = {k_d: 10.0, gamma: 0.5, eta: 0.5, delta: 0.01, lam: 10.0}
 CLAIM_VALUES = {gamma_inf: 0.1, h: 1.0}
 
 
-def closed_loop():
+def closed_loop(the_law: AdaptiveLaw = LAW):
     """Law S on paper 001's plant (eq. 22) with section V's values and case 1's initial estimates."""
     start = EXAMPLE.initial_estimates["case 1"]
     return class_a_closed_loop(
-        LAW, EXAMPLE, SIGNALS, lam=lam, eps=None, lyapunov_terms=lyapunov, slope=m,
-        design_values=DESIGN_VALUES, initial_estimates={e: start for e in LAW.estimates},
+        the_law, EXAMPLE, SIGNALS, lam=lam, eps=None, lyapunov_terms=lyapunov, slope=m,
+        design_values=DESIGN_VALUES, initial_estimates={e: start for e in the_law.estimates},
         extra_outputs={"v_h": v_h},
     )
+
+
+def rebuild(the_law: AdaptiveLaw) -> Case:
+    """The case with its derivation and loop built from ``the_law`` (a mutant of law S)."""
+    return replace(CASE, derivations=(derivation(the_law),), loop=closed_loop(the_law), law=the_law)
 
 
 def design_conditions() -> list:
@@ -130,5 +136,7 @@ CASE = Case(
     horizons=EXAMPLE.horizons,
     presets=initial_estimate_presets(LAW, EXAMPLE),
     design_conditions=design_conditions,
+    law=LAW,
+    rebuild=rebuild,
     benchmark=Benchmark("law S on paper 001's plant", Path(__file__).with_name("reference") / "sato2005_rk4.c", speedup_target=10.0),
 )

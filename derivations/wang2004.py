@@ -8,6 +8,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import sympy as sp
 
 from dzsym.derive.case import Case, Study
@@ -62,13 +64,13 @@ HYPOTHESES = (
 )
 
 
-def derivation() -> Derivation:
+def derivation(the_law: AdaptiveLaw = LAW) -> Derivation:
     """The pointwise derivation of claim W1."""
     return Derivation(
         name="wang2004",
-        title=LAW.title,
-        source=LAW.source,
-        dynamics=class_a_dynamics(LAW, PLANT, SIGNALS, m),
+        title=the_law.title,
+        source=the_law.source,
+        dynamics=class_a_dynamics(the_law, PLANT, SIGNALS, m),
         lyapunov=lyapunov(m),
         signals=SIGNALS.all,
         unknowns=(*PLANT.coefficients, PLANT.gain, m),
@@ -88,13 +90,18 @@ def derivations() -> list:
 DESIGN_VALUES = {k_d: 10.0, gamma: 0.5, eta: 0.5, eps: 0.1, k_star: 2.5, lam: 10.0}
 
 
-def closed_loop():
+def closed_loop(the_law: AdaptiveLaw = LAW):
     """Law W on paper 001's plant (eq. 22) with section V's values and case 1's initial estimates."""
     start = EXAMPLE.initial_estimates["case 1"]
     return class_a_closed_loop(
-        LAW, EXAMPLE, SIGNALS, lam=lam, eps=eps, lyapunov_terms=lyapunov, slope=m,
-        design_values=DESIGN_VALUES, initial_estimates={e: start for e in LAW.estimates},
+        the_law, EXAMPLE, SIGNALS, lam=lam, eps=eps, lyapunov_terms=lyapunov, slope=m,
+        design_values=DESIGN_VALUES, initial_estimates={e: start for e in the_law.estimates},
     )
+
+
+def rebuild(the_law: AdaptiveLaw) -> Case:
+    """The case with its derivation and loop built from ``the_law`` (a mutant of law W)."""
+    return replace(CASE, derivations=(derivation(the_law),), loop=closed_loop(the_law), law=the_law, studies=())
 
 
 def weakest_studies() -> list:
@@ -132,4 +139,6 @@ CASE = Case(
     presets=initial_estimate_presets(LAW, EXAMPLE),
     studies=tuple(weakest_studies()),
     design_conditions=design_conditions,
+    law=LAW,
+    rebuild=rebuild,
 )

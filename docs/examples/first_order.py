@@ -11,6 +11,8 @@ and dzsym's class-A builders make both the pointwise derivation the provers deci
 loop that is generated, simulated and swept.
 """
 
+from dataclasses import replace
+
 import sympy as sp
 
 from dzsym import (
@@ -72,10 +74,10 @@ def lyapunov(slope):
     return adaptive_lyapunov(PLANT, s_eps, (thetahat,), phihat, gamma, eta, slope)
 
 
-def derivation():
+def derivation(law=LAW):
     return Derivation(
-        name="first_order", title=LAW.title, source=LAW.source,
-        dynamics=class_a_dynamics(LAW, PLANT, SIGNALS, m),
+        name="first_order", title=law.title, source=law.source,
+        dynamics=class_a_dynamics(law, PLANT, SIGNALS, m),
         lyapunov=lyapunov(m),
         signals=SIGNALS.all, unknowns=(a, b, m), design=(k_d, gamma, eta, eps, k_star, m_min, m_max, rho),
         hypotheses=(Assumption("disturbance bound", sp.Abs(d) <= rho, "|d(v)| <= rho"),
@@ -87,13 +89,24 @@ def derivation():
     )
 
 
+def closed_loop(law=LAW):
+    return class_a_closed_loop(law, EXAMPLE, SIGNALS, lam=lam, eps=eps, lyapunov_terms=lyapunov, slope=m,
+                               design_values=DESIGN_VALUES, initial_estimates={thetahat: 0.0, phihat: 0.5})
+
+
+def rebuild(law):
+    """The case built from another law: ``dzsym mutate`` edits the law once and both stages see it."""
+    return replace(CASE, derivations=(derivation(law),), loop=closed_loop(law), law=law)
+
+
 CASE = Case(
     name="first_order", title=LAW.title, source=LAW.source,
     derivations=(derivation(),),
-    loop=class_a_closed_loop(LAW, EXAMPLE, SIGNALS, lam=lam, eps=eps, lyapunov_terms=lyapunov, slope=m,
-                             design_values=DESIGN_VALUES, initial_estimates={thetahat: 0.0, phihat: 0.5}),
+    loop=closed_loop(),
     bounds=EXAMPLE.bounds, state_box=EXAMPLE.state_box, horizons=EXAMPLE.horizons,
     properties=("bounded", "in_sets", "lyapunov"),
     design_conditions=lambda: [check_robust_gain(DESIGN_VALUES[k_star], EXAMPLE.bounds),
                                check_plant_linear_part(EXAMPLE)],
+    law=LAW,
+    rebuild=rebuild,
 )

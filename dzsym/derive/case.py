@@ -118,6 +118,12 @@ class Case:
         case's design values (``dzsym list``).
     benchmark : Benchmark, optional
         What ``dzsym bench`` compares the generated code with.
+    law : AdaptiveLaw, optional
+        The law the derivations and the loop were built from (class A or B builders).
+    rebuild : callable, optional
+        ``rebuild(law) -> Case``: the case with its realized derivation and its loop built again from
+        another law (the mutants of ``dzsym mutate``: one edit of the law reaches both the proof and
+        the simulation).
     origin : str
         Where the case was declared (set by the loader; written into generated headers).
     """
@@ -139,6 +145,8 @@ class Case:
     studies: tuple = ()
     design_conditions: object = None
     benchmark: Benchmark | None = None
+    law: object = None
+    rebuild: object = None
     origin: str = ""
 
     def __post_init__(self):

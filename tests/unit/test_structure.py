@@ -23,7 +23,7 @@ LAYERS = {
     "sweep": 5,
     "experiments": 6,
     "load": 7,
-    "pipeline": 8, "benchmarks": 8,
+    "pipeline": 8, "benchmarks": 8, "mutate": 8,
     "report": 9,
     "cli": 10,
 }

@@ -1,0 +1,84 @@
+"""``dzsym mutate``: the mutation score of a law: which stage (proof, properties, sweep) kills each plausible edit."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+from dzsym.errors import ModelError
+from dzsym.files import atomic_write_text
+from dzsym.load import load_case
+from dzsym.mutate import STAGES, run_mutants
+from dzsym.prove.check import ProverSettings
+from dzsym.status import EXIT_FAILED, EXIT_OK
+
+__all__ = ["register", "run", "format_report"]
+
+
+def register(commands) -> None:
+    parser = commands.add_parser(
+        "mutate", help="mutation score: which stage kills each plausible edit of the law",
+        description="Apply a catalogue of plausible edits to a law (flipped signs, gains scaled by 1/2 and 2,\n"
+        "s for s_eps, dropped terms, removed projections, zeroed design values), rebuild proof and loop\n"
+        "from each edited law, and run the proof, the property checks and a short sweep on it.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="examples:\n  dzsym mutate first_order.py\n  dzsym mutate wang2004 --operator flip --json\n\n"
+        "exit codes: 0 every mutant that changes the loop is killed by some stage, 1 some survive, 64 bad input.",
+    )
+    parser.add_argument("target", metavar="NAME|FILE")
+    parser.add_argument("--operator", action="append", default=[],
+                        choices=("flip", "scale", "swap", "drop", "unproject", "zero"),
+                        help="only mutants of this operator (repeatable)")
+    parser.add_argument("--draws", type=int, default=2, help="random draws of the properties stage (default 2)")
+    parser.add_argument("--samples", type=int, default=3, help="random draws of the sweep stage (default 3)")
+    parser.add_argument("--timeout", type=float, default=20.0, help="seconds per z3 query (default 20)")
+    parser.add_argument("--first-kill", action="store_true", help="stop at the first stage that kills a mutant")
+    parser.add_argument("--json", action="store_true", help="print the report as JSON")
+    parser.add_argument("--write", metavar="JSON", help="also write the report as JSON to this file")
+    parser.set_defaults(handler=run)
+
+
+def _percent(value) -> str:
+    return "-" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{100 * value:.0f}%"
+
+
+def format_report(report) -> str:
+    """The table of a :class:`~dzsym.mutate.MutationReport`: one row a mutant, then the scores."""
+    lines = [f"{report.case}: {len(report.outcomes)} mutants, {len(report.outcomes) - len(report.scored)} "
+             f"equivalent, in {report.seconds:.0f} s", "",
+             f"  {'mutant':<12} {'inputs':<9} {'proof':<9} {'properties':<11} {'sweep':<9} edit"]
+    for o in report.outcomes:
+        if o.equivalent:
+            lines.append(f"  {o.id:<12} {'equivalent: ' + o.equivalent:<40} {o.description}")
+            continue
+        lines.append(f"  {o.id:<12} {o.stages['inputs']:<9} {o.stages['proof']:<9} {o.stages['properties']:<11} "
+                     f"{o.stages['sweep']:<9} {o.description}")
+    lines.append("")
+    lines.append("  killed by: " + ", ".join(f"{s} {_percent(report.score(s))}" for s in STAGES)
+                 + f"; any stage {_percent(report.score())}")
+    for o in report.survivors:
+        lines.append(f"  survivor {o.id}: {o.description} ({'; '.join(f'{k}: {v}' for k, v in o.details.items())})")
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    if args.draws < 1 or args.samples < 1:
+        raise ModelError(f"--draws {args.draws} and --samples {args.samples} must be >= 1")
+    case = load_case(args.target)
+    chosen = set(args.operator)
+
+    def progress(outcome):
+        verdict = "equivalent" if outcome.equivalent else ("killed" if outcome.killed else "SURVIVED")
+        print(f"[mutate] {outcome.id}: {verdict} ({outcome.seconds:.1f} s) {outcome.description}",
+              file=sys.stderr, flush=True)
+
+    report = run_mutants(case, draws=args.draws, samples=args.samples,
+                         settings=ProverSettings(query_timeout=args.timeout), every_stage=not args.first_kill,
+                         select=(lambda m: m.operator in chosen) if chosen else None, progress=progress)
+    data = report.as_dict()
+    if args.write:
+        atomic_write_text(args.write, json.dumps(data, indent=1))
+    print(json.dumps(data, indent=1) if args.json else format_report(report))
+    return EXIT_OK if not report.survivors else EXIT_FAILED
