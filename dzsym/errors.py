@@ -15,6 +15,9 @@ __all__ = [
     "UnsupportedExpressionError",
     "CodegenError",
     "SimulationError",
+    "SolverError",
+    "DzsymWarning",
+    "DerivationWarning",
 ]
 
 
@@ -40,3 +43,15 @@ class CodegenError(DzsymError, RuntimeError):
 
 class SimulationError(DzsymError, RuntimeError):
     """A closed-loop integration blew up: the message names the time and the signal."""
+
+
+class SolverError(DzsymError, RuntimeError):
+    """A prover could not finish a claim: too many regions, a solver that failed. Reported as a verdict."""
+
+
+class DzsymWarning(UserWarning):
+    """Root of every warning dzsym issues."""
+
+
+class DerivationWarning(DzsymWarning):
+    """A derivation is well-formed but suspicious: a rate for a state the Lyapunov candidate ignores."""

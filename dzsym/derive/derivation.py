@@ -10,27 +10,64 @@ satisfy the hypotheses.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field, replace
 
 import sympy as sp
+from mpmath import libmp
 
-from dzsym.errors import DerivationError
+from dzsym.errors import DerivationError, DerivationWarning
 from dzsym.model.filtered_error import sat
+from dzsym.model.semantics import sign_assumptions, unsupported_assumptions
 
-__all__ = ["Assumption", "Claim", "Derivation", "SUPPORTED_FUNCTIONS", "PROVED", "REFUTED", "UNKNOWN"]
+__all__ = ["Assumption", "Claim", "Derivation", "SUPPORTED_FUNCTIONS", "PROVED", "REFUTED", "UNKNOWN", "VACUOUS",
+           "ERROR", "exact", "exact_float", "describe_symbol"]
 
 PROVED, REFUTED, UNKNOWN = "proved", "refuted", "unknown"
+#: The hypotheses and sign assumptions of a claim contradict each other: it holds vacuously.
+VACUOUS = "vacuous"
+#: The provers failed on the claim (an internal error, an expression they cannot translate).
+ERROR = "error"
+
+
+def exact_float(value) -> sp.Rational:
+    """The exact rational a float stands for, as written.
+
+    A sympy ``Float`` of more than double precision (``sp.Float("0.10000000000000000001", 30)``)
+    is read as the decimal of its own precision (``1/10 + 1/10**20``), never rounded to a double
+    first; a double (a Python ``float``, or a ``Float`` of 53 bits) as the shortest decimal that
+    rounds back to it (``0.1`` is ``1/10``, ``0.1 + 0.2`` is ``3/10 + 4/10**17``). A decimal that
+    does not round back to the ``Float`` (which cannot happen for one written in decimal) falls
+    back to its exact binary value.
+    """
+    value = sp.Float(value) if not isinstance(value, sp.Float) else value
+    if value._prec <= 53:
+        return sp.Rational(repr(float(value)))
+    decimal = libmp.to_str(value._mpf_, libmp.prec_to_dps(value._prec))
+    candidate = sp.Rational(decimal)
+    if sp.Float(candidate, precision=value._prec)._mpf_ == value._mpf_:
+        return candidate
+    return sp.Rational(*libmp.to_rational(value._mpf_))
 
 
 def exact(expr):
-    """``expr`` with every float replaced by the decimal it prints as, an exact rational.
+    """``expr`` with every float replaced by the exact rational it stands for (:func:`exact_float`).
 
     Provers decide exact statements: ``0.1 * 1.05`` in binary is not ``0.105``, and a claim that
     holds with equality on a boundary would be refuted by rounding alone.
     """
     expr = sp.sympify(expr)
+    if not isinstance(expr, sp.Basic):
+        return expr
     floats = expr.atoms(sp.Float)
-    return expr.xreplace({f: sp.Rational(repr(float(f))) for f in floats}) if floats else expr
+    return expr.xreplace({f: exact_float(f) for f in floats}) if floats else expr
+
+
+def describe_symbol(symbol) -> str:
+    """``"d (positive)"``: a symbol's name with its sign assumptions, to tell apart two with one name."""
+    facts = sign_assumptions(symbol) or (("real",) if symbol.is_real else ("no assumptions",))
+    return f"{symbol} ({', '.join(facts)})"
+
 
 #: The expression nodes a derivation may use; the provers translate each of them.
 SUPPORTED_FUNCTIONS = (sp.Abs, sp.sign, sat, sp.Piecewise, sp.Min, sp.Max, sp.Heaviside)
@@ -138,6 +175,12 @@ class Derivation:
     metadata: dict = field(default_factory=dict)
 
     def __post_init__(self):
+        if isinstance(self.lyapunov, sp.MatrixBase | list | tuple) or (
+                isinstance(self.lyapunov, sp.Basic) and not isinstance(self.lyapunov, sp.Expr)):
+            raise DerivationError(
+                f"derivation {self.name!r}: the Lyapunov candidate V={self.lyapunov!r} must be a scalar sympy "
+                "expression, not a matrix or a relation; for a quadratic form write (e.T * P * e)[0, 0]"
+            )
         object.__setattr__(self, "dynamics", {k: exact(v) for k, v in dict(self.dynamics).items()})
         object.__setattr__(self, "lyapunov", exact(self.lyapunov))
         for role in ("signals", "unknowns", "design", "hypotheses", "claims"):
@@ -154,7 +197,7 @@ class Derivation:
         return set(self.states) | set(self.signals) | set(self.unknowns) | set(self.design)
 
     def _check_symbols(self, where: str, expr) -> None:
-        undeclared = sorted(str(s) for s in sp.sympify(expr).free_symbols - self.declared)
+        undeclared = sorted(describe_symbol(s) for s in sp.sympify(expr).free_symbols - self.declared)
         if undeclared:
             raise DerivationError(
                 f"derivation {self.name!r}: {where} uses undeclared symbol(s) {', '.join(undeclared)}; "
@@ -170,10 +213,8 @@ class Derivation:
                     "Heaviside: replace a smooth known function by a signal symbol for its value"
                 )
 
-    def validate(self) -> None:
-        names = [s for s in self.states if not isinstance(s, sp.Symbol)]
-        if names:
-            raise DerivationError(f"derivation {self.name!r}: states must be Symbols, got {names}")
+    def _parts(self) -> list:
+        """Every expression of the derivation, with where it is, for the checks."""
         parts = [(f"rate of {state}", rate) for state, rate in self.dynamics.items()]
         parts.append(("the Lyapunov candidate", self.lyapunov))
         parts += [(f"hypothesis {h.name!r}", h.relation) for h in self.hypotheses]
@@ -182,12 +223,66 @@ class Derivation:
             if claim.lhs is not None:
                 parts.append((f"claim {claim.id!r} left side", claim.lhs))
             parts += [(f"claim {claim.id!r} hypothesis {h.name!r}", h.relation) for h in claim.extra]
+        return parts
+
+    def _check_names(self, parts) -> None:
+        """One name, one symbol: two symbols that differ only in their assumptions are a mistake."""
+        seen: dict = {}
+        places = [(role, s) for role in ("states", "signals", "unknowns", "design") for s in getattr(self, role)]
+        places += [(where, s) for where, expr in parts for s in sp.sympify(expr).free_symbols]
+        for where, symbol in places:
+            if not isinstance(symbol, sp.Symbol):
+                continue
+            first = seen.setdefault(symbol.name, (where, symbol))
+            if first[1] != symbol:
+                raise DerivationError(
+                    f"derivation {self.name!r} has two different symbols named {symbol.name!r}: "
+                    f"{describe_symbol(first[1])} in {first[0]} and {describe_symbol(symbol)} in {where}; "
+                    "sympy and the provers would treat them as unrelated. Create the symbol once and reuse it"
+                )
+
+    def _check_assumptions(self) -> None:
+        for symbol in sorted(self.declared, key=str):
+            unsupported = unsupported_assumptions(symbol)
+            if unsupported:
+                raise DerivationError(
+                    f"derivation {self.name!r}: symbol {symbol.name!r} is declared {', '.join(unsupported)}, which "
+                    "the provers do not honour; use only positive, nonnegative, negative, nonpositive, nonzero, "
+                    "integer (or real) and state anything else as a hypothesis"
+                )
+
+    def _check_premises(self) -> None:
+        in_v = self.lyapunov.free_symbols
+        on_signals = sorted(str(s) for s in in_v & (set(self.signals) - set(self.states)))
+        if on_signals:
+            raise DerivationError(
+                f"derivation {self.name!r}: the Lyapunov candidate depends on the signal {', '.join(on_signals)}, "
+                "whose derivative the chain rule would take as zero; make it a state with a rate in dynamics, "
+                "or remove it from V"
+            )
+        for state in self.states:
+            if state not in in_v:
+                warnings.warn(
+                    f"derivation {self.name!r}: a rate for {state} is given but the Lyapunov candidate does not "
+                    f"depend on {state}, so it plays no part in V'; remove it or check V",
+                    DerivationWarning, stacklevel=4,
+                )
+
+    def validate(self) -> None:
+        names = [s for s in self.states if not isinstance(s, sp.Symbol)]
+        if names:
+            raise DerivationError(f"derivation {self.name!r}: states must be Symbols, got {names}")
+        parts = self._parts()
+        self._check_names(parts)
+        for claim in self.claims:
             unknown = set(claim.without) - {h.name for h in self.hypotheses}
             if unknown:
                 raise DerivationError(f"claim {claim.id!r} drops unknown hypothesis {sorted(unknown)}")
         for where, expr in parts:
             self._check_symbols(where, expr)
             self._check_functions(where, expr)
+        self._check_assumptions()
+        self._check_premises()
         ids = [claim.id for claim in self.claims]
         if len(ids) != len(set(ids)):
             raise DerivationError(f"derivation {self.name!r} has duplicate claim ids {ids}")

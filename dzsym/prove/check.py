@@ -1,47 +1,83 @@
-"""Deciding a claim ``V' <= W``: sympy first, then z3 region by region, block by block.
+"""Deciding a claim ``V' <= W``: premises, sympy, then z3 region by region, block by block, with cvc5
+as a second opinion.
 
 Notes
 -----
 The order of the provers, each sound on its own:
 
+0. the premises: the claim's hypotheses and its symbols' sign assumptions must be satisfiable
+   together (z3, with each one named); if they are not, the claim holds vacuously and the verdict
+   is ``vacuous`` (never ``proved``), naming the smallest conflicting set;
 1. sympy: the residual ``R = V' - W`` is identically zero or nonpositive by sign reasoning on
    the symbols' assumptions;
 2. numeric falsification (hypothesis) looks for a candidate counterexample quickly;
 3. the residual is split into regions where it is smooth (:mod:`dzsym.prove.regions`); on each,
    sympy's sign reasoning, then z3 on independent blocks of variables, then z3 on the whole
    region. z3 answers ``unsat`` (the region is proved), ``sat`` (a candidate) or ``unknown``
-   (a timeout, reported as unknown, never as proved).
+   (a timeout); on ``unknown`` cvc5 is asked (``ProverSettings(fallback=True)``), and with
+   ``ProverSettings(certify=True)`` every region z3 proved is decided again by cvc5 from its own
+   translation of the sympy expression: a disagreement makes the verdict unknown, with a note.
 
 A candidate is rationalised and re-evaluated exactly in sympy against every hypothesis, sign
-assumption and the original unsplit residual before the claim is called refuted. A claim is
-proved only when every region is proved; after a proof the falsifier runs once more as a
-cross-check, and a confirmed counterexample then would make the verdict unknown with a note.
+assumption (``integer`` included) and the original unsplit residual before the claim is called
+refuted; a point where a denominator of the residual or of a hypothesis vanishes is never a
+counterexample (the expression is undefined there). When a solver's model sits on such a point
+the region is asked again with those denominators nonzero, up to ``ProverSettings.retries`` times.
+A claim is proved only when every region is proved; after a proof the falsifier runs once more as
+a cross-check, and a confirmed counterexample then would make the verdict unknown with a note.
+An internal error on a claim is the verdict ``error`` with a one-line reason; a region split that
+passes ``max_regions`` is ``unknown`` with the count.
 """
 
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from fractions import Fraction
 
 import sympy as sp
 import z3
 
-from dzsym.derive.derivation import PROVED, REFUTED, UNKNOWN, Claim, Derivation
+from dzsym.derive.derivation import ERROR, PROVED, REFUTED, UNKNOWN, VACUOUS, Claim, Derivation
+from dzsym.model.semantics import holds_for, sign_assumptions
 from dzsym.prove.falsify import falsify
-from dzsym.prove.regions import conjuncts, split_blocks, split_regions
-from dzsym.prove.to_z3 import Z3Translator, assumption_constraints, z3_rational
-from dzsym.prove.verdict import RegionVerdict, Verdict
+from dzsym.prove.regions import RegionExplosion, conjuncts, split_blocks, split_regions
+from dzsym.prove.to_z3 import Z3Printer, z3_rational
+from dzsym.prove.verdict import Premises, RegionVerdict, Verdict
 
-__all__ = ["prove_claim", "prove_derivation", "confirm_counterexample", "ProverSettings"]
+__all__ = ["prove_claim", "prove_derivation", "confirm_counterexample", "denominators", "ProverSettings",
+           "premise_conflict"]
 
 
+@dataclass(frozen=True, kw_only=True)
 class ProverSettings:
-    """Budgets for the provers (seconds per z3 query, falsification examples)."""
+    """Budgets and options of the provers.
 
-    def __init__(self, *, query_timeout=20.0, falsify_examples=150, cross_check=True):
-        self.query_timeout = query_timeout
-        self.falsify_examples = falsify_examples
-        self.cross_check = cross_check
+    Parameters
+    ----------
+    query_timeout : float
+        Seconds per solver query (z3 or cvc5).
+    falsify_examples : int
+        Examples the numeric falsifier draws.
+    cross_check : bool
+        Run the falsifier once more after a proof.
+    certify : bool
+        Decide again with cvc5 every region z3 proved; a disagreement makes the verdict unknown.
+    fallback : bool
+        Ask cvc5 where z3 answers unknown.
+    max_regions : int
+        The most regions the nonsmooth split may make before the claim is unknown.
+    retries : int
+        How often a region is asked again when a model sits where a denominator vanishes.
+    """
+
+    query_timeout: float = 20.0
+    falsify_examples: int = 150
+    cross_check: bool = True
+    certify: bool = False
+    fallback: bool = True
+    max_regions: int = 1024
+    retries: int = 3
 
 
 def _positive(expr) -> bool:
@@ -56,101 +92,154 @@ def _clear_positive_denominator(expr):
     return expr
 
 
-class _Z3Context:
-    """One translator and the sign assumptions of every symbol it has seen."""
+def denominators(*exprs) -> set:
+    """The bases of every negative integer power in ``exprs``: where one vanishes, the expression is undefined."""
+    found = set()
+    for expr in exprs:
+        for node in sp.preorder_traversal(sp.sympify(expr)):
+            if isinstance(node, sp.Pow) and node.exp.is_negative:
+                found.add(node.base)
+    return found
 
-    def __init__(self, timeout):
-        self.translate = Z3Translator()
-        self.timeout_ms = int(timeout * 1000)
+
+class _SolverContext:
+    """One printer (z3 or cvc5) and its solvers; the sign assumptions of every symbol it has seen."""
+
+    def __init__(self, printer, timeout, name):
+        self.translate = printer
+        self.backend = printer.backend
+        self.name = name
+        self.timeout_ms = max(1, int(timeout * 1000))
         self.proved_blocks: set = set()
 
-    def solver(self):
-        solver = z3.SolverFor("QF_NRA")
-        solver.set("timeout", self.timeout_ms)
+    def solver(self, symbols=()):
+        if any(s.is_integer for s in symbols):
+            solver = self.backend.Solver()  # integrality leaves QF_NRA
+        else:
+            solver = self.backend.SolverFor("QF_NRA")
+        if self.name == "z3":
+            solver.set("timeout", self.timeout_ms)
+        else:
+            solver.set("tlimit-per", self.timeout_ms)
         return solver
-
-    def assert_all(self, solver, facts, symbols):
-        for symbol in sorted(symbols, key=str):
-            for fact in assumption_constraints(symbol, self.translate.variable(symbol)):
-                solver.add(fact)
-        for fact in facts:
-            solver.add(self.translate(fact))
 
     def check(self, facts, goal_positive=None, symbols=()):
         """``sat``/``unsat``/``unknown`` for facts (and ``goal > 0``), with the solver."""
-        solver = self.solver()
         every = set(symbols)
         for fact in facts:
             every |= fact.free_symbols
         if goal_positive is not None:
             every |= sp.sympify(goal_positive).free_symbols
-        self.assert_all(solver, facts, every)
+        solver = self.solver(every)
+        for symbol in sorted(every, key=str):
+            for fact in self.translate.assumption_constraints(symbol):
+                solver.add(fact)
+        for fact in facts:
+            solver.add(self.translate(fact))
         if goal_positive is not None:
             solver.add(self.translate(goal_positive) > 0)
-        return solver.check(), solver
+        answer = solver.check()
+        return self._answer(answer), solver
+
+    def _answer(self, answer):
+        if answer == self.backend.unsat:
+            return "unsat"
+        if answer == self.backend.sat:
+            return "sat"
+        return "unknown"
+
+    def reason(self, solver) -> str:
+        try:
+            return str(solver.reason_unknown())
+        except (AttributeError, RuntimeError):  # cvc5's pythonic API may not say
+            return "unknown"
+
+    def model_point(self, solver, symbols) -> dict | None:
+        """Rational values of ``symbols`` in the solver's model (pinned near algebraic ones), or None."""
+        model = solver.model()
+        point, irrational = {}, []
+        for symbol in sorted(symbols, key=str):
+            value = model.eval(self.translate.variable(symbol), model_completion=True)
+            fraction = _value_to_fraction(self.backend, value)
+            if fraction is None:
+                return None
+            point[symbol] = fraction
+            if not self.backend.is_rational_value(value):
+                irrational.append(symbol)
+        if not irrational or self.name != "z3":
+            return point
+        # Irrational (algebraic) values: pin each to a nearby short rational while z3 still agrees.
+        for symbol in irrational:
+            variable = self.translate.variable(symbol)
+            for digits in (2, 4, 8, 16):
+                candidate = Fraction(round(point[symbol] * 10**digits), 10**digits)
+                solver.push()
+                solver.add(variable == z3_rational(candidate))
+                if solver.check() == z3.sat:
+                    point[symbol] = candidate
+                    break
+                solver.pop()
+        model = solver.model()
+        return {s: _value_to_fraction(self.backend, model.eval(self.translate.variable(s), model_completion=True))
+                for s in point}
 
 
-def _value_to_fraction(value) -> Fraction:
-    if z3.is_rational_value(value):
-        return Fraction(value.numerator_as_long(), value.denominator_as_long())
-    if z3.is_algebraic_value(value):
+def _value_to_fraction(backend, value) -> Fraction | None:
+    if backend.is_rational_value(value):
+        return Fraction(value.as_fraction())
+    if backend is z3 and z3.is_algebraic_value(value):
         return Fraction(value.approx(30).as_fraction())
-    raise ValueError(f"unexpected z3 model value {value}")
+    return None
 
 
-def _rational_model(context: _Z3Context, solver, symbols) -> dict:
-    """Values of ``symbols`` in the solver's model, pinned to short rationals where z3 allows it."""
-    model = solver.model()
-    point, irrational = {}, []
-    for symbol in sorted(symbols, key=str):
-        variable = context.translate.variable(symbol)
-        value = model.eval(variable, model_completion=True)
-        point[symbol] = _value_to_fraction(value)
-        if not z3.is_rational_value(value):
-            irrational.append(symbol)
-    if not irrational:
-        return point
-    # Irrational (algebraic) values: pin each to a nearby short rational while z3 still agrees.
-    for symbol in irrational:
-        value = point[symbol]
-        variable = context.translate.variable(symbol)
-        for digits in (2, 4, 8, 16):
-            candidate = Fraction(round(value * 10**digits), 10**digits)
-            solver.push()
-            solver.add(variable == z3_rational(candidate))
-            if solver.check() == z3.sat:
-                point[symbol] = candidate
-                break
-            solver.pop()
-        else:
-            continue
-    model = solver.model()
-    return {s: _value_to_fraction(model.eval(context.translate.variable(s), model_completion=True))
-            for s in point}
+def _cvc5_context(timeout):
+    from dzsym.prove.to_cvc5 import CVC5Printer  # cvc5 is loaded only when asked for
+
+    return _SolverContext(CVC5Printer(), timeout, "cvc5")
+
+
+def _exact_point(point: dict) -> dict:
+    return {s: sp.Rational(v.numerator, v.denominator) if isinstance(v, Fraction) else sp.Rational(v)
+            for s, v in point.items()}
+
+
+def vanishing_denominators(exprs, point: dict) -> list:
+    """The denominators of ``exprs`` that are zero at ``point``."""
+    exact = _exact_point(point)
+    return [d for d in sorted(denominators(*exprs), key=sp.default_sort_key) if d.xreplace(exact) == 0]
 
 
 def confirm_counterexample(residual, hypotheses, point: dict):
     """Re-evaluate exactly: every hypothesis and assumption holds and the residual is > 0.
 
+    Every sign assumption of each symbol is checked (``positive``, ``nonnegative``, ``negative``,
+    ``nonpositive``, ``nonzero``, ``zero``, ``integer``); a point where a denominator of the residual
+    or of a hypothesis vanishes is rejected, the expression being undefined there.
+
     Returns the exact residual value, or ``None`` when the point is not a counterexample.
     """
-    exact = {s: sp.Rational(v.numerator, v.denominator) if isinstance(v, Fraction) else sp.Rational(v)
-             for s, v in point.items()}
+    exact = _exact_point(point)
     for symbol, value in exact.items():
-        if symbol.is_positive and not value > 0:
+        if not all(holds_for(name, value) for name in sign_assumptions(symbol)):
             return None
-        if symbol.is_nonnegative and not value >= 0:
-            return None
-        if symbol.is_negative and not value < 0:
-            return None
+    residual = sp.sympify(residual)
+    hypotheses = [sp.sympify(h) for h in hypotheses]
     missing = (residual.free_symbols.union(*(h.free_symbols for h in hypotheses))) - set(exact)
     if missing:
         return None
-    for hypothesis in hypotheses:
-        if sp.sympify(hypothesis).xreplace(exact) != sp.true:
+    if vanishing_denominators([residual, *hypotheses], point):
+        return None
+    try:
+        for hypothesis in hypotheses:
+            if hypothesis.xreplace(exact) != sp.true:
+                return None
+        value = residual.xreplace(exact)
+        if value.has(sp.zoo, sp.nan, sp.oo, -sp.oo):
             return None
-    value = sp.nsimplify(sp.sympify(residual).xreplace(exact))
-    if not (value.is_number and value.is_real and value > 0):
+        value = sp.nsimplify(value)
+        if not (value.is_number and value.is_extended_real and value.is_finite and value > 0):
+            return None
+    except TypeError:  # a comparison with an undefined value
         return None
     return value
 
@@ -159,48 +248,49 @@ def _facts(derivation: Derivation, claim: Claim) -> tuple:
     return tuple(c for h in derivation.hypotheses_for(claim) for c in conjuncts(h.relation))
 
 
-def _prove_region(context, region, facts, all_symbols):
-    """Decide one region: returns (verdict, method, blocks, candidate point or None)."""
-    residual = sp.expand(region.residual)
-    if residual == 0:
-        return PROVED, "sympy (identically zero)", 0, None
-    if residual.is_nonpositive:
-        return PROVED, "sympy (sign)", 0, None
-    residual = _clear_positive_denominator(residual)
-    local = tuple(facts) + tuple(c for cond in region.conditions for c in conjuncts(cond))
-    blocks = split_blocks(residual, local)
-    if len(blocks) > 1:
-        decided = True
-        for block in blocks:
-            expression = _clear_positive_denominator(block.expression)
-            if expression.is_nonpositive:
-                continue
-            # Regions repeat blocks (the observer block is the same under every projection switch).
-            key = (sp.srepr(expression), frozenset(sp.srepr(f) for f in block.facts))
-            if key in context.proved_blocks:
-                continue
-            answer, _ = context.check(block.facts, expression)
-            if answer != z3.unsat:
-                decided = False
-                break
-            context.proved_blocks.add(key)
-        if decided:
-            return PROVED, "z3 (independent blocks)", len(blocks), None
-    answer, solver = context.check(local, residual, symbols=all_symbols)
-    if answer == z3.unsat:
-        return PROVED, "z3", len(blocks), None
-    if answer == z3.sat:
-        return REFUTED, "z3 model", len(blocks), _rational_model(context, solver, all_symbols)
-    return UNKNOWN, f"z3 {solver.reason_unknown()}", len(blocks), None
+def premise_conflict(hypotheses, symbols, timeout=20.0) -> tuple | None:
+    """The smallest set of named premises that contradict each other, or ``None`` if they can all hold.
+
+    ``hypotheses`` are :class:`~dzsym.derive.derivation.Assumption` objects; the sign assumptions of
+    ``symbols`` are premises too (named ``"x is positive"``). ``None`` also when z3 cannot decide.
+    """
+    printer = Z3Printer()
+    named = []
+    for symbol in sorted(symbols, key=str):
+        for fact, name in zip(printer.assumption_constraints(symbol), sign_assumptions(symbol)):
+            named.append((f"{symbol} is {name}", fact))
+    for hypothesis in hypotheses:
+        named.append((f"hypothesis {hypothesis.name!r}", printer(hypothesis.relation)))
+    integer = any(s.is_integer for s in symbols)
+
+    def unsat(subset):
+        solver = z3.Solver() if integer else z3.SolverFor("QF_NRA")
+        solver.set("timeout", max(1, int(timeout * 1000)))
+        solver.add(*[fact for _, fact in subset])
+        return solver.check() == z3.unsat
+
+    if not unsat(named):
+        return None
+    core = list(named)
+    for item in list(core):  # deletion: what is left is a minimal conflicting set
+        trial = [c for c in core if c is not item]
+        if unsat(trial):
+            core = trial
+    return tuple(name for name, _ in core)
 
 
-def _feasibility(context):
-    def feasible(conditions):
-        facts = [c for cond in conditions for c in conjuncts(cond)]
-        answer, _ = context.check(facts)
-        return answer != z3.unsat
-
-    return feasible
+def _premises(derivation: Derivation, claim: Claim, symbols) -> Premises:
+    rates = tuple((state, rate) for state, rate in derivation.dynamics.items())
+    base = {h.name: h for h in derivation.hypotheses}
+    return Premises(
+        lyapunov=derivation.lyapunov,
+        rates=rates,
+        hypotheses=tuple(derivation.hypotheses_for(claim)),
+        assumptions=tuple((str(s), sign_assumptions(s)) for s in sorted(symbols, key=str)),
+        dropped=tuple(base[name] for name in claim.without if name in base),
+        added=tuple(claim.extra),
+        lhs_given=claim.lhs is not None,
+    )
 
 
 def _format_point(point) -> dict:
@@ -208,26 +298,168 @@ def _format_point(point) -> dict:
             for s, v in sorted(point.items(), key=lambda item: str(item[0]))}
 
 
+@dataclass
+class _RegionOutcome:
+    verdict: str
+    method: str
+    blocks: int = 0
+    point: dict | None = None
+    value: object = None
+    note: str = ""
+    solver: str = ""
+
+
+class _ClaimProver:
+    """The state of one claim's decision: contexts, facts, the exact re-evaluation."""
+
+    def __init__(self, settings, residual, relations, facts, symbols):
+        self.settings = settings
+        self.residual, self.relations, self.facts, self.symbols = residual, relations, facts, symbols
+        self.z3 = _SolverContext(Z3Printer(), settings.query_timeout, "z3")
+        self._cvc5 = None
+        self.dens = denominators(residual, *relations)
+
+    @property
+    def cvc5(self):
+        if self._cvc5 is None:
+            self._cvc5 = _cvc5_context(self.settings.query_timeout)
+        return self._cvc5
+
+    def confirm(self, point):
+        return confirm_counterexample(self.residual, self.relations, point)
+
+    def _ask(self, context, local, residual):
+        """Ask one solver with retries past vanishing denominators: an outcome."""
+        extras = []
+        for attempt in range(self.settings.retries + 1):
+            answer, solver = context.check(local + tuple(extras), residual, symbols=self.symbols)
+            where = " where denominators are nonzero" if extras else ""
+            if answer == "unsat":
+                return _RegionOutcome(PROVED, f"{context.name}{where}", solver=context.name)
+            if answer == "unknown":
+                return _RegionOutcome(UNKNOWN, f"{context.name} {context.reason(solver)}", solver=context.name)
+            point = context.model_point(solver, self.symbols)
+            if point is None:
+                return _RegionOutcome(UNKNOWN, f"{context.name} model with irrational values", solver=context.name,
+                                      note=f"{context.name} found a model that could not be read as rationals")
+            value = self.confirm(point)
+            if value is not None:
+                return _RegionOutcome(REFUTED, f"{context.name} model", point=point, value=value,
+                                      solver=context.name)
+            vanishing = vanishing_denominators(self.dens | denominators(residual), point)
+            if not vanishing or attempt == self.settings.retries:
+                reason = (f"on a vanishing denominator {', '.join(map(str, vanishing))} after {attempt} retries"
+                          if vanishing else "that exact re-evaluation did not confirm")
+                return _RegionOutcome(UNKNOWN, f"unconfirmed {context.name} model", solver=context.name,
+                                      note=f"{context.name} found a point {reason}")
+            extras += [sp.Ne(d, 0) for d in vanishing if sp.Ne(d, 0) not in extras]
+        raise AssertionError("unreachable")
+
+    def region(self, region) -> _RegionOutcome:
+        residual = sp.expand(region.residual)
+        if residual == 0:
+            return _RegionOutcome(PROVED, "sympy (identically zero)")
+        if residual.is_nonpositive:
+            return _RegionOutcome(PROVED, "sympy (sign)")
+        residual = _clear_positive_denominator(residual)
+        local = tuple(self.facts) + tuple(c for cond in region.conditions for c in conjuncts(cond))
+        blocks = split_blocks(residual, local)
+        outcome = None
+        if len(blocks) > 1 and self._blocks_proved(blocks):
+            outcome = _RegionOutcome(PROVED, "z3 (independent blocks)", len(blocks), solver="z3")
+        if outcome is None:
+            outcome = self._ask(self.z3, local, residual)
+            outcome.blocks = len(blocks)
+            if outcome.verdict == UNKNOWN and self.settings.fallback and outcome.point is None:
+                second = self._ask(self.cvc5, local, residual)
+                if second.verdict != UNKNOWN:
+                    second.method = f"{second.method} (z3: {outcome.method})"
+                    second.blocks = len(blocks)
+                    return second
+                outcome.note = "; ".join(n for n in (outcome.note, f"cvc5 fallback: {second.method}") if n)
+        if outcome.verdict == PROVED and self.settings.certify:
+            outcome = self._certify(outcome, local, residual)
+        return outcome
+
+    def _blocks_proved(self, blocks) -> bool:
+        for block in blocks:
+            expression = _clear_positive_denominator(block.expression)
+            if expression.is_nonpositive:
+                continue
+            # Regions repeat blocks (the observer block is the same under every projection switch).
+            key = (sp.srepr(expression), frozenset(sp.srepr(f) for f in block.facts))
+            if key in self.z3.proved_blocks:
+                continue
+            answer, _ = self.z3.check(block.facts, expression)
+            if answer != "unsat":
+                return False
+            self.z3.proved_blocks.add(key)
+        return True
+
+    def _certify(self, outcome, local, residual) -> _RegionOutcome:
+        second = self._ask(self.cvc5, local, residual)
+        if second.verdict == PROVED:
+            outcome.method += ", certified by cvc5"
+            return outcome
+        if second.verdict == REFUTED:
+            return _RegionOutcome(
+                UNKNOWN, "z3 and cvc5 disagree", outcome.blocks, solver="z3+cvc5",
+                note=(f"SOLVERS DISAGREE: z3 proved this region ({outcome.method}) but cvc5 found a counterexample "
+                      f"confirmed exactly, {_format_point(second.point)}: a solver or translation bug"))
+        outcome.method += f", not certified (cvc5: {second.method})"
+        outcome.note = f"cvc5 could not certify this region: {second.method}"
+        return outcome
+
+
 def prove_claim(derivation: Derivation, claim: Claim | str, settings: ProverSettings | None = None) -> Verdict:
-    """Decide one claim of a derivation; see the module notes for the method."""
+    """Decide one claim of a derivation; see the module notes for the method.
+
+    Never raises for a failure of the provers on the claim: that is the verdict ``error`` with a
+    one-line reason in ``note``. A claim id the derivation does not have raises
+    :class:`~dzsym.errors.DerivationError`.
+    """
     settings = settings or ProverSettings()
     claim = derivation.claim(claim) if isinstance(claim, str) else claim
     started = time.perf_counter()
+    state = {}
+    try:
+        return _prove(derivation, claim, settings, started, state)
+    except Exception as error:  # no crash loses a claim: report it and let the others go on
+        reason = " ".join(f"{type(error).__name__}: {error}".split())
+        return _verdict(derivation, claim, started, state, ERROR, "internal error", note=reason)
+
+
+def _verdict(derivation, claim, started, state, kind, method, regions=(), point=None, value=None, note="",
+             extras=None):
+    hypotheses = derivation.hypotheses_for(claim)
+    return Verdict(
+        derivation=derivation.name, claim_id=claim.id, statement=claim.statement, verdict=kind,
+        method=method, seconds=time.perf_counter() - started, expected=claim.expect,
+        lhs=state.get("lhs", sp.nan), bound=claim.bound, residual=state.get("residual", sp.nan),
+        hypotheses=tuple(h.name for h in hypotheses), regions=tuple(regions),
+        counterexample=None if point is None else _format_point(point),
+        residual_value=None if value is None else str(value), note=note, premises=state.get("premises"),
+        extras=dict(extras or {}),
+    )
+
+
+def _prove(derivation, claim, settings, started, state) -> Verdict:
     hypotheses = derivation.hypotheses_for(claim)
     relations = [h.relation for h in hypotheses]
     facts = _facts(derivation, claim)
     lhs = derivation.lhs(claim)
     residual = lhs - claim.bound
     symbols = residual.free_symbols.union(*(r.free_symbols for r in relations))
+    state.update(lhs=lhs, residual=residual)
+    state["premises"] = _premises(derivation, claim, symbols)
 
-    def verdict(kind, method, regions=(), point=None, value=None, note=""):
-        return Verdict(
-            derivation=derivation.name, claim_id=claim.id, statement=claim.statement, verdict=kind,
-            method=method, seconds=time.perf_counter() - started, expected=claim.expect, lhs=lhs,
-            bound=claim.bound, residual=residual, hypotheses=tuple(h.name for h in hypotheses),
-            regions=tuple(regions), counterexample=None if point is None else _format_point(point),
-            residual_value=None if value is None else str(value), note=note,
-        )
+    def verdict(*args, **kw):
+        return _verdict(derivation, claim, started, state, *args, **kw)
+
+    conflict = premise_conflict(hypotheses, symbols, settings.query_timeout)
+    if conflict is not None:
+        return verdict(VACUOUS, "z3 (the premises are unsatisfiable)",
+                       note=f"the premises contradict each other, so the claim holds vacuously: {'; '.join(conflict)}")
 
     expanded = sp.expand(residual)
     if expanded == 0 or expanded.is_nonpositive:
@@ -246,24 +478,34 @@ def prove_claim(derivation: Derivation, claim: Claim | str, settings: ProverSett
         if point is not None:
             return verdict(REFUTED, "numeric falsification (hypothesis), confirmed exactly", point=point, value=value)
 
-    context = _Z3Context(settings.query_timeout)
-    regions = split_regions(residual, feasible=_feasibility(context))
-    records, unknown = [], []
-    for region in regions:
+    prover = _ClaimProver(settings, residual, relations, facts, symbols)
+
+    def feasible(conditions):
+        answer, _ = prover.z3.check([c for cond in conditions for c in conjuncts(cond)])
+        return answer != "unsat"
+
+    try:
+        regions = split_regions(residual, feasible=feasible, max_regions=settings.max_regions)
+    except RegionExplosion as explosion:
+        return verdict(UNKNOWN, f"region split stopped at {explosion.count} regions", note=str(explosion))
+    records, unknown, notes = [], [], []
+    for index, region in enumerate(regions, 1):
         tick = time.perf_counter()
-        kind, method, blocks, point = _prove_region(context, region, facts, symbols)
-        records.append(RegionVerdict(region.label, kind, method, time.perf_counter() - tick, blocks))
-        if kind == REFUTED:
-            value = confirm_counterexample(residual, relations, point)
-            if value is not None:
-                return verdict(REFUTED, f"z3 model on region {len(records)}/{len(regions)}, confirmed exactly",
-                               records, point, value)
-            unknown.append(f"z3 found a point on region '{region.label}' that exact re-evaluation did not confirm")
-            records[-1] = RegionVerdict(region.label, UNKNOWN, "unconfirmed z3 model", records[-1].seconds, blocks)
-        elif kind == UNKNOWN:
-            unknown.append(f"region '{region.label}': {method}")
+        outcome = prover.region(region)
+        records.append(RegionVerdict(region.label, outcome.verdict, outcome.method, time.perf_counter() - tick,
+                                     outcome.blocks))
+        if outcome.note:
+            (notes if outcome.verdict != UNKNOWN else unknown).append(f"region '{region.label}': {outcome.note}")
+        if outcome.verdict == REFUTED:
+            return verdict(REFUTED, f"{outcome.method} on region {index}/{len(regions)}, confirmed exactly",
+                           records, outcome.point, outcome.value)
+        if outcome.verdict == UNKNOWN and not outcome.note:
+            unknown.append(f"region '{region.label}': {outcome.method}")
+    extras = {"certified": settings.certify and all("certified by cvc5" in r.method or r.method.startswith("sympy")
+                                                   or r.method.startswith("cvc5") for r in records)}
     if unknown:
-        return verdict(UNKNOWN, f"{len(regions)} region(s), {len(unknown)} undecided", records, note="; ".join(unknown))
+        return verdict(UNKNOWN, f"{len(regions)} region(s), {len(unknown)} undecided", records,
+                       note="; ".join(unknown + notes), extras=extras)
     methods = sorted({r.method for r in records})
     method = f"{len(regions)} region{'s' if len(regions) != 1 else ''}: " + ", ".join(
         f"{m} x{sum(1 for r in records if r.method == m)}" for m in methods)
@@ -272,9 +514,11 @@ def prove_claim(derivation: Derivation, claim: Claim | str, settings: ProverSett
         if point is not None:
             return verdict(UNKNOWN, method, records, point, value,
                            note="the falsifier found a confirmed counterexample to a proved claim: prover bug")
-    return verdict(PROVED, method, records)
+    return verdict(PROVED, method, records, note="; ".join(notes), extras=extras)
 
 
 def prove_derivation(derivation: Derivation, settings: ProverSettings | None = None) -> list:
     """Every claim of one derivation."""
     return [prove_claim(derivation, claim, settings) for claim in derivation.claims]
+
+

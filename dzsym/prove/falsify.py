@@ -15,24 +15,38 @@ from hypothesis import HealthCheck, Phase, find, settings
 from hypothesis import strategies as st
 from hypothesis.errors import NoSuchExample, Unsatisfiable
 
+from dzsym.model.semantics import numeric_functions, sign_assumptions
+
 __all__ = ["falsify"]
 
-_NUMERIC = {
-    "sat": lambda c: min(1.0, max(-1.0, c)),
-    "sign": lambda c: (c > 0) - (c < 0),
-    "Abs": abs,
-    "Heaviside": lambda c, h0=0.5: 1.0 if c > 0 else (0.0 if c < 0 else h0),
-}
+_NUMERIC = numeric_functions()
 
 
 def _box(symbol, scale):
-    if symbol.is_positive:
-        return st.floats(min_value=1e-3, max_value=scale)
-    if symbol.is_nonnegative:
-        return st.floats(min_value=0.0, max_value=scale)
-    if symbol.is_negative:
-        return st.floats(min_value=-scale, max_value=-1e-3)
-    return st.floats(min_value=-scale, max_value=scale)
+    """Draws for ``symbol`` inside every sign assumption it carries (see ``semantics.SIGN_ASSUMPTIONS``)."""
+    facts = set(sign_assumptions(symbol))
+    if "zero" in facts:
+        return st.just(0.0)
+    low, high = -scale, scale
+    if "positive" in facts:
+        low = 1e-3
+    elif "nonnegative" in facts:
+        low = 0.0
+    if "negative" in facts:
+        high = -1e-3
+    elif "nonpositive" in facts:
+        high = 0.0
+    if "integer" in facts:
+        low_i = 1 if "positive" in facts else math.ceil(low)
+        high_i = -1 if "negative" in facts else math.floor(high)
+        draws = st.integers(min_value=low_i, max_value=high_i)
+        if "nonzero" in facts:
+            draws = draws.filter(lambda v: v != 0)
+        return draws.map(float)
+    draws = st.floats(min_value=low, max_value=high)
+    if "nonzero" in facts:
+        draws = draws.filter(lambda v: v != 0)
+    return draws
 
 
 def falsify(residual, hypotheses, *, max_examples=150, scale=10.0, seed=0):
@@ -49,8 +63,8 @@ def falsify(residual, hypotheses, *, max_examples=150, scale=10.0, seed=0):
             if not all(bool(f(*values)) for f in facts_f):
                 return False
             value = residual_f(*values)
-        except (ZeroDivisionError, OverflowError, ValueError):
-            return False
+        except (ZeroDivisionError, OverflowError, ValueError, TypeError):
+            return False  # undefined there (a pole, a Piecewise without an otherwise branch)
         return math.isfinite(value) and value > 1e-9 * (1 + abs(value))
 
     try:

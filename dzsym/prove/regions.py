@@ -20,9 +20,21 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from dzsym.model.filtered_error import sat
+from dzsym.errors import SolverError, UnsupportedExpressionError
+from dzsym.model.semantics import SPLITTABLE, pieces
 
-__all__ = ["Region", "Block", "split_regions", "split_blocks", "conjuncts"]
+__all__ = ["Region", "Block", "RegionExplosion", "split_regions", "split_blocks", "conjuncts"]
+
+
+class RegionExplosion(SolverError):
+    """The case split passed its budget of regions; ``count`` says how many it had then."""
+
+    def __init__(self, count: int, limit: int):
+        self.count, self.limit = count, limit
+        super().__init__(
+            f"more than {limit} regions ({count} found or pending when the split stopped): the claim has too "
+            f"many switches; raise ProverSettings(max_regions=...) or split the claim"
+        )
 
 
 @dataclass(frozen=True)
@@ -47,29 +59,17 @@ class Block:
 
 
 def _pieces(atom):
-    if isinstance(atom, sat):
-        (c,) = atom.args
-        return [(sp.S.One, c >= 1), (sp.S.NegativeOne, c <= -1), (c, sp.And(c > -1, c < 1))]
-    if isinstance(atom, sp.sign):
-        (c,) = atom.args
-        return [(sp.S.One, c > 0), (sp.S.NegativeOne, c < 0), (sp.S.Zero, sp.Eq(c, 0))]
-    if isinstance(atom, sp.Heaviside):
-        c = atom.args[0]
-        at_zero = atom.args[1] if len(atom.args) > 1 else sp.S.Half
-        return [(sp.S.One, c > 0), (sp.S.Zero, c < 0), (at_zero, sp.Eq(c, 0))]
-    if isinstance(atom, sp.Piecewise):
-        pieces, earlier = [], []
-        for piece in atom.args:
-            condition = sp.And(piece.cond, *[sp.Not(e) for e in earlier])
-            pieces.append((piece.expr, condition))
-            earlier.append(piece.cond)
-        return pieces
-    raise TypeError(atom)
+    if isinstance(atom, sp.Piecewise) and atom.args[-1].cond != sp.true:
+        raise UnsupportedExpressionError(
+            f"Piecewise {atom} has no otherwise-branch: it is undefined somewhere, and a split into its pieces "
+            "would leave those points out; add (value, True)"
+        )
+    return pieces(atom)
 
 
 def _innermost_atom(expr):
     """A splittable atom whose arguments hold no other splittable atom (so pieces are smooth)."""
-    splittable = (sat, sp.sign, sp.Heaviside, sp.Piecewise)
+    splittable = SPLITTABLE
     candidates = [node for node in sp.preorder_traversal(expr) if isinstance(node, splittable)]
     # Switching functions of the filtered error first: their pieces make projection switches collapse.
     candidates.sort(key=lambda node: isinstance(node, sp.Piecewise))
@@ -82,11 +82,16 @@ def _innermost_atom(expr):
     return None
 
 
-def split_regions(expr, *, feasible=None, max_regions=4096) -> list:
+def split_regions(expr, *, feasible=None, max_regions=1024) -> list:
     """Split ``expr`` into :class:`Region` objects covering every point.
 
     ``feasible(conditions)`` may prune regions that are empty (it must answer ``False`` only when
     the conditions are provably contradictory, or the split stops being a cover).
+
+    Raises
+    ------
+    RegionExplosion
+        When the regions found and pending pass ``max_regions``.
     """
     regions = []
     pending = [((), sp.sympify(expr))]
@@ -95,9 +100,11 @@ def split_regions(expr, *, feasible=None, max_regions=4096) -> list:
         atom = _innermost_atom(current)
         if atom is None:
             regions.append(Region(conditions, current))
-            if len(regions) > max_regions:
-                raise RuntimeError(f"more than {max_regions} regions: the claim has too many switches")
+            if len(regions) + len(pending) > max_regions:
+                raise RegionExplosion(len(regions) + len(pending), max_regions)
             continue
+        if len(regions) + len(pending) > max_regions:
+            raise RegionExplosion(len(regions) + len(pending), max_regions)
         for value, condition in _pieces(atom):
             condition = sp.simplify_logic(condition) if isinstance(condition, sp.logic.boolalg.Boolean) \
                 and not isinstance(condition, sp.core.relational.Relational) else condition
@@ -120,6 +127,8 @@ def _on_surface(expr, condition):
         return expr
     surface = sp.expand(condition.lhs - condition.rhs)
     for symbol in sorted(surface.free_symbols, key=str):
+        if not surface.is_polynomial(symbol):
+            continue  # |x| - 1 = 0, 1/x = 1 ...: no linear elimination; the region keeps its condition
         poly = sp.Poly(surface, symbol)
         if poly.degree() == 1 and poly.coeff_monomial(symbol).is_number:
             solution = sp.solve(surface, symbol)

@@ -14,21 +14,44 @@ __all__ = ["load_derivations", "bundled_derivations", "select", "verify", "verif
 
 
 def _derivations_of(module) -> list:
+    name = module.__name__
     if hasattr(module, "derivations"):
-        found = module.derivations()
+        try:
+            found = module.derivations()
+        except DerivationError:
+            raise
+        except Exception as error:  # a user's function: report its own error, not ours
+            raise DerivationError(
+                f"module {name!r}: derivations() raised {type(error).__name__}: {error}"
+            ) from error
+        where = "derivations()"
     elif hasattr(module, "DERIVATIONS"):
-        found = module.DERIVATIONS
+        found, where = module.DERIVATIONS, "DERIVATIONS"
     elif hasattr(module, "derivation"):
-        found = [module.derivation()]
+        found, where = [module.derivation()], "derivation()"
     else:
         raise DerivationError(
-            f"module {module.__name__!r} defines no derivations: give it a function derivations() "
+            f"module {name!r} defines no derivations: give it a function derivations() "
             "returning a list of dzsym.Derivation (or a DERIVATIONS list)"
         )
+    if found is None:
+        raise DerivationError(f"module {name!r}: {where} returned None; return a list of Derivation objects "
+                              "(did the function forget its return?)")
+    if isinstance(found, Derivation):
+        raise DerivationError(f"module {name!r}: {where} returned a single Derivation ({found.name!r}); "
+                              f"return a list of them: [{found.name}]")
+    if isinstance(found, str | bytes) or not hasattr(found, "__iter__"):
+        raise DerivationError(f"module {name!r}: {where} returned {type(found).__name__} {found!r}, "
+                              "not a list of Derivation objects")
     found = list(found)
     for item in found:
         if not isinstance(item, Derivation):
-            raise DerivationError(f"module {module.__name__!r} returned {type(item).__name__}, not a Derivation")
+            raise DerivationError(f"module {name!r} returned {type(item).__name__}, not a Derivation")
+    if not found or not any(d.claims for d in found):
+        raise DerivationError(
+            f"module {name!r} has no claims ({len(found)} derivation(s), none with a claim): nothing would be "
+            "verified; give each Derivation its claims=(Claim(...), ...)"
+        )
     return found
 
 
@@ -77,7 +100,11 @@ def select(name: str | None) -> list:
 
 
 def verify(pairs, *, settings: ProverSettings | None = None, progress=None) -> list:
-    """Decide each ``(derivation, claim)``; ``progress(verdict)`` is called after each."""
+    """Decide each ``(derivation, claim)``; ``progress(verdict)`` is called after each.
+
+    Each claim is decided on its own: one that the provers fail on is the verdict ``error``
+    (see :func:`~dzsym.prove.check.prove_claim`) and the others go on.
+    """
     verdicts = []
     for derivation, claim in pairs:
         verdict = prove_claim(derivation, claim, settings)
@@ -93,9 +120,11 @@ def verify_bundled(name: str | None = None, *, settings: ProverSettings | None =
 
 
 def summary_exit_code(verdicts) -> int:
-    """0 when every claim passes, 1 when any fails (refuted, or proved where refutation was expected), 2 when
-    some are unknown and none fails."""
+    """0 when every claim passes, 1 when any fails (refuted, or proved where refutation was expected,
+    vacuous, an error), 2 when some are unknown and none fails, or when there is no claim at all."""
     statuses = {v.status for v in verdicts}
+    if not verdicts:
+        return 2
     if "FAIL" in statuses:
         return 1
     if "unknown" in statuses:

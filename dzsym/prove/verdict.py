@@ -6,9 +6,38 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
-from dzsym.derive.derivation import PROVED, REFUTED, UNKNOWN
+from dzsym.derive.derivation import ERROR, PROVED, REFUTED, UNKNOWN, VACUOUS
 
-__all__ = ["RegionVerdict", "Verdict", "PROVED", "REFUTED", "UNKNOWN"]
+__all__ = ["Premises", "RegionVerdict", "Verdict", "PROVED", "REFUTED", "UNKNOWN", "VACUOUS", "ERROR"]
+
+
+@dataclass(frozen=True)
+class Premises:
+    """What a claim was decided under: shown beside every verdict.
+
+    Parameters
+    ----------
+    lyapunov : Expr
+        The candidate ``V``.
+    rates : tuple of (Symbol, Expr)
+        The closed-loop rates, in the derivation's order.
+    hypotheses : tuple of Assumption
+        The hypotheses the claim assumes (the derivation's, less ``dropped``, plus ``added``).
+    assumptions : tuple of (str, tuple of str)
+        Each symbol's name and its sign assumptions (``("positive",)``, ``()`` for a real symbol).
+    dropped, added : tuple of Assumption
+        The claim's difference from the derivation's hypotheses (its ``without`` and ``extra``).
+    lhs_given : bool
+        The claim bounds a left side of its own rather than ``V'``.
+    """
+
+    lyapunov: sp.Expr
+    rates: tuple
+    hypotheses: tuple
+    assumptions: tuple
+    dropped: tuple = ()
+    added: tuple = ()
+    lhs_given: bool = False
 
 
 @dataclass(frozen=True)
@@ -29,6 +58,10 @@ class Verdict:
     ``counterexample`` maps symbol names to exact values (strings of rationals) and is only set
     when the point was re-evaluated exactly and confirmed: every hypothesis and sign assumption
     holds there and the residual is positive (its value is ``residual_value``).
+
+    ``verdict`` is ``proved``, ``refuted``, ``unknown``, ``vacuous`` (the premises are
+    unsatisfiable: ``note`` names the smallest conflicting set) or ``error`` (``note`` has the
+    one-line reason). ``premises`` records what was assumed (:class:`Premises`).
     """
 
     derivation: str
@@ -47,6 +80,7 @@ class Verdict:
     residual_value: str | None = None
     note: str = ""
     extras: dict = field(default_factory=dict)
+    premises: Premises | None = None
 
     @property
     def passed(self) -> bool:
@@ -57,7 +91,10 @@ class Verdict:
 
     @property
     def status(self) -> str:
-        """``pass``, ``FAIL`` (refuted or wrongly proved) or ``unknown``."""
+        """``pass``, ``FAIL`` (refuted, wrongly proved, vacuous or an error) or ``unknown``.
+
+        ``vacuous`` (contradictory premises) and ``error`` (the provers failed) are never a pass.
+        """
         if self.passed:
             return "pass"
         if self.verdict == UNKNOWN:

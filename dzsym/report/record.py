@@ -1,6 +1,9 @@
-"""Derivation records: V', the residual grouped into terms, hypotheses, verdict, time, counterexample.
+"""Derivation records: what was assumed, V', the residual grouped into terms, verdict, time, counterexample.
 
-As terminal text, Markdown with LaTeX (sympy's printer) for a paper's appendix, and JSON.
+As terminal text, Markdown with LaTeX (sympy's printer) for a paper's appendix, LaTeX, and JSON.
+Every format shows the claim's premises (:class:`~dzsym.prove.verdict.Premises`): ``V``, the
+closed-loop rates, each hypothesis as a formula with its name, the symbols' sign assumptions, and
+the hypotheses the claim drops (``without``) or adds (``extra``) relative to its derivation.
 """
 
 from __future__ import annotations
@@ -11,7 +14,18 @@ import sympy as sp
 
 from dzsym.prove.verdict import Verdict
 
-__all__ = ["grouped_residual", "record_text", "record_markdown", "record_latex", "verdicts_json", "verdict_dict"]
+__all__ = ["grouped_residual", "record_text", "record_markdown", "record_latex", "verdicts_json", "verdict_dict",
+           "premises_dict", "latex_escape"]
+
+_LATEX_SPECIALS = {
+    "\\": r"\textbackslash{}", "{": r"\{", "}": r"\}", "_": r"\_", "&": r"\&", "#": r"\#", "%": r"\%",
+    "$": r"\$", "^": r"\textasciicircum{}", "~": r"\textasciitilde{}",
+}
+
+
+def latex_escape(text: str) -> str:
+    """``text`` safe in LaTeX text mode: ``\\ { } _ & # % $ ^ ~`` escaped."""
+    return "".join(_LATEX_SPECIALS.get(ch, ch) for ch in str(text))
 
 
 def grouped_residual(verdict: Verdict) -> sp.Expr:
@@ -19,6 +33,25 @@ def grouped_residual(verdict: Verdict) -> sp.Expr:
     residual = sp.expand(verdict.residual)
     atoms = sorted(residual.atoms(sp.Abs, sp.sign, sp.Piecewise), key=sp.default_sort_key)
     return sp.collect(residual, atoms) if atoms else residual
+
+
+def _named(assumptions) -> list:
+    return [{"name": h.name, "formula": str(h.relation)} for h in assumptions]
+
+
+def premises_dict(verdict: Verdict) -> dict | None:
+    """The claim's premises as plain data (``None`` for a verdict made without them)."""
+    premises = verdict.premises
+    if premises is None:
+        return None
+    return {
+        "lyapunov": str(premises.lyapunov),
+        "rates": {str(state): str(rate) for state, rate in premises.rates},
+        "hypotheses": _named(premises.hypotheses),
+        "assumptions": {name: list(facts) for name, facts in premises.assumptions},
+        "dropped": _named(premises.dropped),
+        "added": _named(premises.added),
+    }
 
 
 def verdict_dict(verdict: Verdict) -> dict:
@@ -35,13 +68,38 @@ def verdict_dict(verdict: Verdict) -> dict:
         "residual_at_counterexample": verdict.residual_value,
         "hypotheses": list(verdict.hypotheses),
         "regions": len(verdict.regions),
+        "region_methods": [r.method for r in verdict.regions],
         "bound": str(verdict.bound),
         "note": verdict.note,
+        "premises": premises_dict(verdict),
     }
 
 
 def verdicts_json(verdicts, **extra) -> str:
     return json.dumps({"claims": [verdict_dict(v) for v in verdicts], **extra}, indent=2)
+
+
+def _facts_text(facts) -> str:
+    return ", ".join(facts) or "real"
+
+
+def _premises_text(verdict: Verdict) -> list:
+    premises = verdict.premises
+    if premises is None:
+        return []
+    lines = ["  premises:", f"    V = {premises.lyapunov}"]
+    lines += [f"    {state}' = {rate}" for state, rate in premises.rates]
+    for h in premises.hypotheses:
+        lines.append(f"    hypothesis {h.name!r}: {h.relation}")
+    if not premises.hypotheses:
+        lines.append("    hypotheses: none (sign assumptions only)")
+    lines.append("    sign assumptions: " + "; ".join(f"{name} {_facts_text(facts)}"
+                                                       for name, facts in premises.assumptions))
+    for h in premises.dropped:
+        lines.append(f"    dropped (without) {h.name!r}: {h.relation}")
+    for h in premises.added:
+        lines.append(f"    added (extra) {h.name!r}: {h.relation}")
+    return lines
 
 
 def record_text(verdict: Verdict, *, full=False) -> str:
@@ -52,6 +110,7 @@ def record_text(verdict: Verdict, *, full=False) -> str:
         f"  method: {verdict.method}",
         f"  hypotheses: {', '.join(verdict.hypotheses) or '(sign assumptions only)'}",
     ]
+    lines += _premises_text(verdict)
     if full:
         lines.append(f"  V' = {verdict.lhs}")
         lines.append(f"  bound W = {verdict.bound}")
@@ -66,21 +125,54 @@ def record_text(verdict: Verdict, *, full=False) -> str:
     return "\n".join(lines)
 
 
+def _latex_premises(verdict: Verdict, *, markdown: bool) -> list:
+    """The premises as LaTeX (``markdown``: as Markdown list items with inline math)."""
+    premises = verdict.premises
+    if premises is None:
+        return []
+    math = [rf"V = {sp.latex(premises.lyapunov)}"]
+    math += [rf"\dot{{{sp.latex(state)}}} = {sp.latex(rate)}" for state, rate in premises.rates]
+
+    def item(label, h):
+        name = h.name if markdown else latex_escape(h.name)
+        return f"{label} {name}: ${sp.latex(h.relation)}$"
+
+    items = [item("hypothesis", h) for h in premises.hypotheses] or ["hypotheses: none (sign assumptions only)"]
+    items.append("sign assumptions: " + "; ".join(
+        f"${sp.latex(sp.Symbol(name))}$ {_facts_text(facts)}" for name, facts in premises.assumptions))
+    items += [item("dropped (without)", h) for h in premises.dropped]
+    items += [item("added (extra)", h) for h in premises.added]
+    if markdown:
+        return ["Premises:", ""] + [f"- ${m}$" for m in math] + [f"- {i}" for i in items] + [""]
+    return ([r"Premises:", r"\begin{align*}", " \\\\\n".join(math), r"\end{align*}", r"\begin{itemize}"]
+            + [rf"\item {i}" for i in items] + [r"\end{itemize}"])
+
+
 def record_latex(verdict: Verdict) -> str:
-    """A LaTeX fragment for an appendix: the claim, V', the residual and the verdict."""
+    """A LaTeX fragment for an appendix: the premises, the claim, V', the residual and the verdict.
+
+    Text is escaped (:func:`latex_escape`); it needs ``amsmath`` for ``align*``.
+    """
     parts = [
-        rf"\paragraph{{Claim {verdict.claim_id} ({verdict.derivation})}} {verdict.statement}.",
+        rf"\paragraph{{Claim {latex_escape(verdict.claim_id)} ({latex_escape(verdict.derivation)})}} "
+        rf"{latex_escape(verdict.statement)}.",
+    ]
+    parts += _latex_premises(verdict, markdown=False)
+    parts += [
         r"\begin{align*}",
         rf"\dot V &= {sp.latex(verdict.lhs)} \\",
         rf"W &= {sp.latex(verdict.bound)} \\",
         rf"\dot V - W &= {sp.latex(grouped_residual(verdict))}",
         r"\end{align*}",
-        rf"Verdict: \textbf{{{verdict.verdict}}} by {verdict.method} in {verdict.seconds:.2f}\,s.",
+        rf"Verdict: \textbf{{{latex_escape(verdict.verdict)}}} by {latex_escape(verdict.method)} "
+        rf"in {verdict.seconds:.2f}\,s.",
     ]
     if verdict.counterexample:
         point = ", ".join(rf"{sp.latex(sp.Symbol(k))} = {sp.latex(sp.Rational(v))}"
                           for k, v in verdict.counterexample.items())
         parts.append(rf"Counterexample (confirmed exactly, $\dot V - W = {sp.latex(sp.Rational(verdict.residual_value))}$): ${point}$.")
+    if verdict.note:
+        parts.append(rf"Note: {latex_escape(verdict.note)}")
     return "\n".join(parts)
 
 
@@ -94,6 +186,9 @@ def record_markdown(verdict: Verdict) -> str:
         f"- method: {verdict.method}; time: {verdict.seconds:.2f} s",
         f"- hypotheses: {', '.join(verdict.hypotheses) or 'sign assumptions only'}",
         "",
+    ]
+    lines += _latex_premises(verdict, markdown=True)
+    lines += [
         f"$$\\dot V = {sp.latex(verdict.lhs)}$$",
         "",
         f"$$W = {sp.latex(verdict.bound)}$$",

@@ -41,9 +41,18 @@ def test_timeout_is_unknown_never_proved(monkeypatch):
                             signals=(d,), design=(c,), claims=(Claim("C", -c * x**2 / 2 + d**2 / (2 * c)),))
     assert prove_claim(derivation, "C").verdict == "proved"
     monkeypatch.setattr(z3.Solver, "check", lambda self, *a: z3.unknown)
-    verdict = prove_claim(derivation, "C", ProverSettings(cross_check=False))
+    verdict = prove_claim(derivation, "C", ProverSettings(cross_check=False, fallback=False))
     assert verdict.verdict == "unknown"
     assert "undecided" in verdict.method
+    # With the cvc5 fallback on, cvc5 decides it and the region says so.
+    verdict = prove_claim(derivation, "C", ProverSettings(cross_check=False))
+    assert verdict.verdict == "proved" and all(r.method.startswith("cvc5") for r in verdict.regions)
+    # Both solvers undecided: still unknown, never proved.
+    import cvc5.pythonic
+
+    monkeypatch.setattr(cvc5.pythonic.Solver, "check", lambda self, *a: cvc5.pythonic.unknown)
+    verdict = prove_claim(derivation, "C", ProverSettings(cross_check=False))
+    assert verdict.verdict == "unknown" and "cvc5" in verdict.note
 
 
 def test_sympy_decides_simple_claims_without_z3():
