@@ -10,7 +10,9 @@ ever translated silently into something else.
 
 Notes
 -----
-Semantics that differ between sympy and C and how they are kept:
+Semantics that differ between sympy and C and how they are kept (the values at the switches,
+``sign(0)``, ``Heaviside(0)`` and the ``sat`` limits, come from :mod:`dzsym.model.semantics`, the
+table the provers use too):
 
 * ``sign(0) = 0`` in both (CasADi's ``sign`` returns its argument when it is neither < 0 nor > 0,
   so ``sign(nan)`` is ``nan``).
@@ -48,6 +50,7 @@ import sympy as sp
 
 from dzsym.errors import UnsupportedExpressionError
 from dzsym.model.filtered_error import sat
+from dzsym.model.semantics import HEAVISIDE_AT_ZERO, SAT_LIMIT, SIGN_AT_ZERO
 
 __all__ = ["FUNCTION_TABLE", "CasadiTranslator", "symbol_cache", "to_casadi"]
 
@@ -73,6 +76,9 @@ FUNCTION_TABLE = {
     "ceiling": casadi.ceil,
     "erf": casadi.erf,
 }
+
+if float(casadi.sign(casadi.DM(0))) != float(SIGN_AT_ZERO):  # pragma: no cover - a CasADi change
+    raise UnsupportedExpressionError(f"casadi.sign(0) is not sign(0) = {SIGN_AT_ZERO} of dzsym.model.semantics")
 
 #: sympy relational operator -> the CasADi comparison.
 _RELATIONS = {
@@ -308,11 +314,12 @@ class CasadiTranslator:
         return casadi.atan2(self.translate(y), self.translate(x))
 
     def _print_sat(self, expr):
-        return casadi.fmin(1, casadi.fmax(-1, self.translate(expr.args[0])))
+        limit = float(SAT_LIMIT)  # the shared semantics table (dzsym.model.semantics)
+        return casadi.fmin(limit, casadi.fmax(-limit, self.translate(expr.args[0])))
 
     def _print_Heaviside(self, expr):
         x = self.translate(expr.args[0])
-        at_zero = self.translate(expr.args[1]) if len(expr.args) > 1 else casadi.SX(0.5)
+        at_zero = self.translate(expr.args[1]) if len(expr.args) > 1 else casadi.SX(float(HEAVISIDE_AT_ZERO))
         return casadi.if_else(x > 0, 1, casadi.if_else(x < 0, 0, at_zero))
 
     def _print_Min(self, expr):

@@ -113,14 +113,16 @@ class _SolverContext:
         self.proved_blocks: set = set()
 
     def solver(self, symbols=()):
+        context = self.translate.context
         if any(s.is_integer for s in symbols):
-            solver = self.backend.Solver()  # integrality leaves QF_NRA
+            solver = self.backend.Solver(ctx=context)  # integrality leaves QF_NRA
         else:
-            solver = self.backend.SolverFor("QF_NRA")
+            solver = self.backend.SolverFor("QF_NRA", ctx=context)
         if self.name == "z3":
             solver.set("timeout", self.timeout_ms)
         else:
             solver.set("tlimit-per", self.timeout_ms)
+            solver.set("nl-cov", "true")  # cylindrical algebraic coverings: complete for QF_NRA
         return solver
 
     def check(self, facts, goal_positive=None, symbols=()):
@@ -365,8 +367,10 @@ class _ClaimProver:
         local = tuple(self.facts) + tuple(c for cond in region.conditions for c in conjuncts(cond))
         blocks = split_blocks(residual, local)
         outcome = None
-        if len(blocks) > 1 and self._blocks_proved(blocks):
+        if len(blocks) > 1 and self._blocks_proved(self.z3, blocks):
             outcome = _RegionOutcome(PROVED, "z3 (independent blocks)", len(blocks), solver="z3")
+            if self.settings.certify:
+                return self._certify_blocks(outcome, blocks, local, residual)
         if outcome is None:
             outcome = self._ask(self.z3, local, residual)
             outcome.blocks = len(blocks)
@@ -381,20 +385,29 @@ class _ClaimProver:
             outcome = self._certify(outcome, local, residual)
         return outcome
 
-    def _blocks_proved(self, blocks) -> bool:
+    def _blocks_proved(self, context, blocks) -> bool:
+        """Every block ``<= 0`` by ``context``'s solver (the region is then proved: a sum of such)."""
         for block in blocks:
             expression = _clear_positive_denominator(block.expression)
             if expression.is_nonpositive:
                 continue
             # Regions repeat blocks (the observer block is the same under every projection switch).
             key = (sp.srepr(expression), frozenset(sp.srepr(f) for f in block.facts))
-            if key in self.z3.proved_blocks:
+            if key in context.proved_blocks:
                 continue
-            answer, _ = self.z3.check(block.facts, expression)
+            answer, _ = context.check(block.facts, expression)
             if answer != "unsat":
                 return False
-            self.z3.proved_blocks.add(key)
+            context.proved_blocks.add(key)
         return True
+
+    def _certify_blocks(self, outcome, blocks, local, residual) -> _RegionOutcome:
+        """cvc5 decides the same blocks (the split into blocks is sympy's, sound for either solver);
+        failing that, the whole region."""
+        if self._blocks_proved(self.cvc5, blocks):
+            outcome.method += ", certified by cvc5"
+            return outcome
+        return self._certify(outcome, local, residual)
 
     def _certify(self, outcome, local, residual) -> _RegionOutcome:
         second = self._ask(self.cvc5, local, residual)

@@ -10,7 +10,7 @@ without one reaches :meth:`SMTPrinter.emptyPrinter`, which raises
 ``Heaviside`` and ``Abs`` comes from :mod:`dzsym.model.semantics`, the table every translator shares.
 
 A subclass names the solver API in ``backend`` (a module with z3's names: ``Real``, ``RealVal``,
-``Q``, ``If``, ``And``, ``Or``, ``Not``, ``Sum``, ``Product``, ``BoolVal``, ``IsInt``): the z3
+``If``, ``And``, ``Or``, ``Not``, ``BoolVal``, ``IsInt``): the z3
 printer (:mod:`dzsym.prove.to_z3`) and the cvc5 printer (:mod:`dzsym.prove.to_cvc5`) translate the
 sympy expression each on its own; neither ever sees the other's terms.
 
@@ -21,6 +21,8 @@ symbols named ``d`` with different assumptions are two solver constants (the sec
 
 from __future__ import annotations
 
+import functools
+import operator
 from fractions import Fraction
 
 import sympy as sp
@@ -52,8 +54,10 @@ class SMTPrinter(Printer):
     #: A name for messages.
     solver_name = "SMT"
 
-    def __init__(self, settings=None):
+    def __init__(self, settings=None, *, context=None):
         super().__init__(settings)
+        #: The solver API's context (``None``: its main one); solvers for these terms must use it too.
+        self.context = context
         self.symbols: dict = {}
         self._names: set = set()
 
@@ -74,8 +78,9 @@ class SMTPrinter(Printer):
     def number(self, value):
         value = to_fraction(value)
         if value.denominator == 1:
-            return self.backend.RealVal(value.numerator)
-        return self.backend.Q(value.numerator, value.denominator)
+            return self.backend.RealVal(value.numerator, self.context)
+        # Not the API's Q: cvc5's ignores its context argument.
+        return self.backend.RealVal(f"{value.numerator}/{value.denominator}", self.context)
 
     def variable(self, symbol: sp.Symbol):
         """The solver constant of ``symbol`` (cached by name and assumptions)."""
@@ -86,7 +91,7 @@ class SMTPrinter(Printer):
                 while name in self._names:
                     name += "'"
             self._names.add(name)
-            self.symbols[symbol] = self.backend.Real(name)
+            self.symbols[symbol] = self.backend.Real(name, self.context)
         return self.symbols[symbol]
 
     def assumption_constraints(self, symbol) -> list:
@@ -109,18 +114,23 @@ class SMTPrinter(Printer):
         return self.number(expr)
 
     def _print_BooleanTrue(self, expr):
-        return self.backend.BoolVal(True)
+        return self.backend.BoolVal(True, self.context)
 
     def _print_BooleanFalse(self, expr):
-        return self.backend.BoolVal(False)
+        return self.backend.BoolVal(False, self.context)
 
     # -- arithmetic ----------------------------------------------------------------------------
+    @staticmethod
+    def _product(terms):
+        # Not the API's Product: cvc5's may build a constant in its main context, not the terms' own.
+        return functools.reduce(operator.mul, terms)
+
     def _print_Add(self, expr):
-        return self.backend.Sum([self._print(arg) for arg in expr.args])
+        return functools.reduce(operator.add, [self._print(arg) for arg in expr.args])
 
     def _power(self, base, exponent: int):
         term = self._print(base)
-        return self.backend.Product([term] * exponent) if exponent > 1 else term
+        return self._product([term] * exponent) if exponent > 1 else term
 
     def _print_Mul(self, expr):
         numerator, denominator = [], []
@@ -129,21 +139,20 @@ class SMTPrinter(Printer):
                 denominator.append(self._power(arg.base, -int(arg.exp)))
             else:
                 numerator.append(self._print(arg))
-        product = self.backend.Product(numerator) if len(numerator) > 1 else (
-            numerator[0] if numerator else self.backend.RealVal(1))
+        product = self._product(numerator) if numerator else self.number(1)
         if not denominator:
             return product
-        return product / (self.backend.Product(denominator) if len(denominator) > 1 else denominator[0])
+        return product / self._product(denominator)
 
     def _print_Pow(self, expr):
         base, exponent = expr.args
         if exponent.is_Integer:
             k = int(exponent)
             if k == 0:
-                return self.backend.RealVal(1)
+                return self.number(1)
             if k > 0:
                 return self._power(base, k)
-            return self.backend.RealVal(1) / self._power(base, -k)
+            return self.number(1) / self._power(base, -k)
         raise UnsupportedExpressionError(
             f"cannot translate the power {expr} to {self.solver_name}: only integer exponents are supported"
         )

@@ -21,3 +21,9 @@ class CVC5Printer(SMTPrinter):
     backend = cvc5
     solver_name = "cvc5"
     printmethod = "_dzsym_cvc5"
+
+    def __init__(self, settings=None, *, context=None):
+        # A context (term manager) of its own: cvc5 keeps state per term manager (the skolems that
+        # purify divisions), and a term manager shared with earlier claims was seen to make cvc5
+        # answer "incomplete" where a fresh one proves.
+        super().__init__(settings, context=context if context is not None else cvc5.Context())
