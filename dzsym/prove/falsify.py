@@ -54,8 +54,11 @@ def falsify(residual, hypotheses, *, max_examples=150, scale=10.0, seed=0):
     symbols = sorted(set(residual.free_symbols).union(*(h.free_symbols for h in hypotheses)), key=str)
     if not symbols:
         return None
-    residual_f = sp.lambdify(symbols, residual, modules=[_NUMERIC, "math"])
-    facts_f = [sp.lambdify(symbols, h, modules=[_NUMERIC, "math"]) for h in hypotheses]
+    # Positional dummies: two symbols with one name (and different assumptions) stay two arguments.
+    dummies = [sp.Dummy(f"a{i}") for i in range(len(symbols))]
+    rename = dict(zip(symbols, dummies))
+    residual_f = sp.lambdify(dummies, sp.sympify(residual).xreplace(rename), modules=[_NUMERIC, "math"])
+    facts_f = [sp.lambdify(dummies, sp.sympify(h).xreplace(rename), modules=[_NUMERIC, "math"]) for h in hypotheses]
     strategy = st.tuples(*[_box(s, scale) for s in symbols])
 
     def violates(values):

@@ -64,6 +64,19 @@ def test_finding2_two_symbols_with_one_name_are_refused_naming_both():
     assert "positive" in str(info.value) and "real" in str(info.value)
 
 
+def test_finding2_a_redeclared_symbol_is_not_called_undeclared():
+    k_pos, k_real = sp.Symbol("k", positive=True), sp.Symbol("k", real=True)
+    with pytest.raises(DerivationError, match="two different symbols named 'k'") as info:
+        _scalar(-k_real * x, -x**2, design=(k_pos,))
+    assert "undeclared" not in str(info.value)
+
+
+def test_finding2_falsifier_keeps_two_symbols_with_one_name_apart():
+    d_real, d_pos = sp.Symbol("d", real=True), sp.Symbol("d", positive=True)
+    found = falsify(-d_real - d_pos, [], max_examples=200)  # > 0 needs d_real < -d_pos
+    assert found is not None and found[d_real] < 0 < found[d_pos]
+
+
 def test_finding2_z3_constants_are_keyed_by_name_and_assumptions():
     d_real, d_pos = sp.Symbol("d", real=True), sp.Symbol("d", positive=True)
     translate = Z3Translator()
@@ -91,6 +104,16 @@ def test_finding3_contradictory_hypotheses_are_vacuous_never_proved():
     assert verdict.verdict == "vacuous"
     assert verdict.status != "pass" and not verdict.passed
     assert "big" in verdict.note and "small" in verdict.note and "harmless" not in verdict.note
+    assert verdict_dict(verdict)["status"] == "FAIL"
+
+
+def test_finding3_a_hypothesis_against_a_sign_assumption_is_vacuous():
+    k, D = sp.Symbol("k", positive=True), sp.Symbol("D", real=True)
+    derivation = _scalar(-k * x, 5 * x**2, design=(k, D),
+                         hypotheses=(Assumption("gain below", k <= D - 5), Assumption("D small", D <= 1)))
+    verdict = prove_claim(derivation, "C")
+    assert verdict.verdict == "vacuous"
+    assert "k is positive" in verdict.note and "gain below" in verdict.note and "D small" in verdict.note
 
 
 def test_finding3_a_file_with_no_claims_is_an_error(tmp_path):
