@@ -207,8 +207,13 @@ def _exact_point(point: dict) -> dict:
 
 def vanishing_denominators(exprs, point: dict) -> list:
     """The denominators of ``exprs`` that are zero at ``point``."""
+    return _vanishing(denominators(*exprs), point)
+
+
+def _vanishing(bases, point: dict) -> list:
     exact = _exact_point(point)
-    return [d for d in sorted(denominators(*exprs), key=sp.default_sort_key) if d.xreplace(exact) == 0]
+    return [d for d in sorted(bases, key=sp.default_sort_key) if d.free_symbols <= set(exact)
+            and d.xreplace(exact) == 0]
 
 
 def confirm_counterexample(residual, hypotheses, point: dict):
@@ -348,7 +353,7 @@ class _ClaimProver:
             if value is not None:
                 return _RegionOutcome(REFUTED, f"{context.name} model", point=point, value=value,
                                       solver=context.name)
-            vanishing = vanishing_denominators(self.dens | denominators(residual), point)
+            vanishing = _vanishing(self.dens | denominators(residual), point)
             if not vanishing or attempt == self.settings.retries:
                 reason = (f"on a vanishing denominator {', '.join(map(str, vanishing))} after {attempt} retries"
                           if vanishing else "that exact re-evaluation did not confirm")

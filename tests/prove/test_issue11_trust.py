@@ -256,8 +256,10 @@ def test_finding6_model_on_a_vanishing_denominator_is_retried():
     # False where 0 < y < 1/2 (s = 1: 1/y > 2); z3's first model has y = 0, where 1/y is undefined.
     derivation = Derivation(name="toy", title="t", source="t", dynamics={s: 1 / y}, lyapunov=s**2 / 2,
                             signals=(y,), claims=(Claim("C", s**2 + 1, expect=REFUTED),))
-    verdict = prove_claim(derivation, "C", ProverSettings(cross_check=False, falsify_examples=1))
+    # z3 alone (no cvc5 fallback, no falsifier head start): the retry with y != 0 must find it.
+    verdict = prove_claim(derivation, "C", ProverSettings(cross_check=False, falsify_examples=1, fallback=False))
     assert verdict.verdict == "refuted", verdict.note
+    assert verdict.method.startswith("z3 model")
     assert sp.Rational(verdict.counterexample["y"]) != 0
 
 
