@@ -153,7 +153,7 @@ class _SolverContext:
     def reason(self, solver) -> str:
         try:
             return str(solver.reason_unknown())
-        except (AttributeError, RuntimeError):  # cvc5's pythonic API may not say
+        except Exception:  # noqa: BLE001 - cvc5's pythonic API raises its own SMTException when it cannot say
             return "unknown"
 
     def model_point(self, solver, symbols) -> dict | None:
@@ -255,11 +255,12 @@ def _facts(derivation: Derivation, claim: Claim) -> tuple:
     return tuple(c for h in derivation.hypotheses_for(claim) for c in conjuncts(h.relation))
 
 
-def premise_conflict(hypotheses, symbols, timeout=20.0) -> tuple | None:
+def premise_conflict(hypotheses, symbols, timeout=20.0, undecided: list | None = None) -> tuple | None:
     """The smallest set of named premises that contradict each other, or ``None`` if they can all hold.
 
     ``hypotheses`` are :class:`~dzsym.derive.derivation.Assumption` objects; the sign assumptions of
-    ``symbols`` are premises too (named ``"x is positive"``). ``None`` also when z3 cannot decide.
+    ``symbols`` are premises too (named ``"x is positive"``). ``None`` also when z3 cannot decide;
+    then a line saying so is appended to ``undecided`` (a list), if given.
     """
     printer = Z3Printer()
     named = []
@@ -270,13 +271,19 @@ def premise_conflict(hypotheses, symbols, timeout=20.0) -> tuple | None:
         named.append((f"hypothesis {hypothesis.name!r}", printer(hypothesis.relation)))
     integer = any(s.is_integer for s in symbols)
 
-    def unsat(subset):
+    def answer(subset):
         solver = z3.Solver() if integer else z3.SolverFor("QF_NRA")
         solver.set("timeout", max(1, int(timeout * 1000)))
         solver.add(*[fact for _, fact in subset])
-        return solver.check() == z3.unsat
+        return solver.check()
 
-    if not unsat(named):
+    def unsat(subset):
+        return answer(subset) == z3.unsat
+
+    first = answer(named)
+    if first != z3.unsat:
+        if first == z3.unknown and undecided is not None:
+            undecided.append("z3 could not decide whether the premises can all hold")
         return None
     core = list(named)
     for item in list(core):  # deletion: what is left is a minimal conflicting set
@@ -474,14 +481,16 @@ def _prove(derivation, claim, settings, started, state) -> Verdict:
     def verdict(*args, **kw):
         return _verdict(derivation, claim, started, state, *args, **kw)
 
-    conflict = premise_conflict(hypotheses, symbols, settings.query_timeout)
+    premise_notes: list = []
+    conflict = premise_conflict(hypotheses, symbols, settings.query_timeout, premise_notes)
     if conflict is not None:
         return verdict(VACUOUS, "z3 (the premises are unsatisfiable)",
                        note=f"the premises contradict each other, so the claim holds vacuously: {'; '.join(conflict)}")
 
     expanded = sp.expand(residual)
     if expanded == 0 or expanded.is_nonpositive:
-        return verdict(PROVED, "sympy (sign reasoning on the whole residual)")
+        return verdict(PROVED, "sympy (sign reasoning on the whole residual)",
+                       note="; ".join(f"{n}: the proof may be vacuous" for n in premise_notes))
 
     def numeric_candidate():
         found = falsify(residual, relations, max_examples=settings.falsify_examples)
@@ -532,6 +541,7 @@ def _prove(derivation, claim, settings, started, state) -> Verdict:
         if point is not None:
             return verdict(UNKNOWN, method, records, point, value,
                            note="the falsifier found a confirmed counterexample to a proved claim: prover bug")
+    notes += [f"{n}: the proof may be vacuous" for n in premise_notes]
     return verdict(PROVED, method, records, note="; ".join(notes), extras=extras)
 
 

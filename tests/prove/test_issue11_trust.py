@@ -30,8 +30,8 @@ x = sp.Symbol("x", real=True)
 QUIET = ProverSettings(cross_check=False)
 
 
-def _scalar(rate, bound, *, expect="proved", **kw):
-    return Derivation(name="toy", title="toy", source="test", dynamics={x: rate}, lyapunov=x**2 / 2,
+def _scalar(rate, bound, *, expect="proved", name="toy", **kw):
+    return Derivation(name=name, title="toy", source="test", dynamics={x: rate}, lyapunov=x**2 / 2,
                       claims=(Claim("C", bound, expect=expect),), **kw)
 
 
@@ -299,6 +299,14 @@ def test_finding7_every_output_shows_the_premises():
         assert "cap 100%" in rendered and "nonpositive" in rendered
 
 
+def _latex_verdicts():
+    refuted = prove_claim(_scalar(-x, -2 * x**2, expect=REFUTED, name="bad_law #2"), "C", QUIET)
+    k, D = sp.symbols("k D", positive=True)
+    vacuous = prove_claim(_scalar(-k * x, 0, design=(k, D), hypotheses=(
+        Assumption("a_1 & b", k >= D + 1), Assumption("50% off", k < D))), "C", QUIET)
+    return [_premised_verdict(), refuted, vacuous]
+
+
 def _text_outside_math(latex: str) -> str:
     import re
 
@@ -307,13 +315,15 @@ def _text_outside_math(latex: str) -> str:
 
 def test_finding7_latex_is_escaped_and_parses():
     pylatexenc = pytest.importorskip("pylatexenc.latexwalker")
-    latex = record_latex(_premised_verdict())
     import re
 
-    outside = _text_outside_math(latex)
-    assert not re.search(r"(?<!\\)[_&#%^]", outside), outside
-    walker = pylatexenc.LatexWalker(latex, tolerant_parsing=False)
-    walker.get_latex_nodes()
+    for verdict in _latex_verdicts():
+        latex = record_latex(verdict)
+        outside = _text_outside_math(latex)
+        assert not re.search(r"(?<!\\)[_&#%^]", outside), outside
+        walker = pylatexenc.LatexWalker(latex, tolerant_parsing=False)
+        walker.get_latex_nodes()
+    latex = record_latex(_premised_verdict())
     assert r"a_{1} \geq 2" in latex and "nonpositive" in latex
 
 
@@ -324,7 +334,7 @@ def test_finding7_latex_compiles_when_an_engine_is_present(tmp_path):
     engine = shutil.which("pdflatex")
     if engine is None:
         pytest.skip("no pdflatex; the parser-based check above always runs")
-    body = record_latex(_premised_verdict())
+    body = "\n\n".join(record_latex(v) for v in _latex_verdicts())
     (tmp_path / "r.tex").write_text("\\documentclass{article}\\usepackage{amsmath}\\begin{document}\n"
                                     f"{body}\n\\end{{document}}\n")
     done = subprocess.run([engine, "-interaction=nonstopmode", "-halt-on-error", "r.tex"], cwd=tmp_path,
