@@ -83,8 +83,33 @@ def bundled_derivations() -> list:
     return [d for name in BUNDLED for d in load_derivations(name)]
 
 
-def select(name: str | None) -> list:
-    """``(derivation, claim)`` pairs for a module, a file, a derivation name or a claim id."""
+def select(name: str | None, *, claim: str | None = None) -> list:
+    """``(derivation, claim)`` pairs for a module, a file, a derivation name or a claim id.
+
+    Parameters
+    ----------
+    name : str or None
+        A bundled module, a path to a derivation file, a derivation name or a claim id; ``None``
+        for every bundled claim.
+    claim : str, optional, keyword-only
+        Keep only the claim with this id (``dzsym verify FILE --claim ID``).
+
+    Raises
+    ------
+    DerivationError
+        When nothing matches, listing what there is.
+    """
+    pairs = _select(name)
+    if claim is None:
+        return pairs
+    kept = [(d, c) for d, c in pairs if c.id == claim]
+    if not kept:
+        ids = ", ".join(sorted({c.id for _, c in pairs}))
+        raise DerivationError(f"claim={claim!r} is not among the claims of {name or 'the bundle'}: {ids}")
+    return kept
+
+
+def _select(name: str | None) -> list:
     if name is None:
         return [(d, c) for d in bundled_derivations() for c in d.claims]
     from derivations import BUNDLED

@@ -81,3 +81,18 @@ def test_a_disagreement_is_loud_and_makes_the_verdict_unknown(monkeypatch):
 def test_cvc5_uses_a_context_of_its_own():
     a, b = CVC5Printer(), CVC5Printer()
     assert a.context is not b.context and a.context is not cvc5.main_ctx()
+
+
+def test_select_one_claim_of_a_file_for_the_cli():
+    from pathlib import Path
+
+    from dzsym.errors import DerivationError
+    from dzsym.prove.suite import select, verify
+
+    corpus = str(Path(__file__).parent / "corpus" / "textbook.py")
+    pairs = select(corpus, claim="sos-tight")
+    assert [c.id for _, c in pairs] == ["sos-tight"]
+    (verdict,) = verify(pairs, settings=ProverSettings(certify=True))
+    assert verdict.verdict == "proved" and verdict.extras["certified"]
+    with pytest.raises(DerivationError, match="claim='nope'.*sos-tight"):
+        select(corpus, claim="nope")
