@@ -9,9 +9,12 @@ from __future__ import annotations
 from dzsym.errors import (
     CodegenError,
     DerivationError,
+    DerivationWarning,
     DzsymError,
+    DzsymWarning,
     ModelError,
     SimulationError,
+    SolverError,
     UnsupportedExpressionError,
 )
 from dzsym.model.conditions import (
@@ -53,12 +56,15 @@ __all__ = [
     "DeadZone",
     "DeadZoneBounds",
     "DerivationError",
+    "DerivationWarning",
     "DzsymError",
+    "DzsymWarning",
     "Example",
     "ModelError",
     "PlantA",
     "PlantB",
     "SimulationError",
+    "SolverError",
     "UnsupportedExpressionError",
     "bundled_examples",
     "check_hji",
