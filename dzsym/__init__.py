@@ -94,6 +94,9 @@ _HOMES = {
     "UnsupportedExpressionError": "dzsym.errors",
     "CodegenError": "dzsym.errors",
     "SimulationError": "dzsym.errors",
+    "SolverError": "dzsym.errors",
+    "DzsymWarning": "dzsym.errors",
+    "DerivationWarning": "dzsym.errors",
 }
 
 __all__ = sorted(_HOMES)

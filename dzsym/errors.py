@@ -17,6 +17,9 @@ __all__ = [
     "CompilerNotFound",
     "SimulationError",
     "ResultsError",
+    "SolverError",
+    "DzsymWarning",
+    "DerivationWarning",
 ]
 
 
@@ -50,3 +53,15 @@ class CompilerNotFound(CodegenError):
 
 class ResultsError(DzsymError, ValueError):
     """A results file that cannot be read back (missing, not JSON, or not from ``dzsym check``)."""
+
+
+class SolverError(DzsymError, RuntimeError):
+    """A prover could not finish a claim: too many regions, a solver that failed. Reported as a verdict."""
+
+
+class DzsymWarning(UserWarning):
+    """Root of every warning dzsym issues."""
+
+
+class DerivationWarning(DzsymWarning):
+    """A derivation is well-formed but suspicious: a rate for a state the Lyapunov candidate ignores."""

@@ -90,9 +90,13 @@ def is_law_file(target: str) -> bool:
 
 
 def _derivation_list(found, origin: str) -> list:
+    if found is None:
+        raise DerivationError(f"{origin}: derivations() returned None; return a list of Derivation objects "
+                              "(did the function forget its return?)")
     if isinstance(found, Derivation):
-        return [found]
-    if found is None or isinstance(found, (str, bytes)) or not hasattr(found, "__iter__"):
+        raise DerivationError(f"{origin}: derivations() returned a single Derivation ({found.name!r}); "
+                              f"return a list of them: [{found.name}]")
+    if isinstance(found, (str, bytes)) or not hasattr(found, "__iter__"):
         raise DerivationError(f"{origin}: derivations() returned {type(found).__name__}, not a list of "
                               "dzsym Derivation records")
     items = list(found)
@@ -100,6 +104,9 @@ def _derivation_list(found, origin: str) -> list:
         if not isinstance(item, Derivation):
             raise DerivationError(f"{origin}: derivations() returned a {type(item).__name__} among its items, "
                                   "not a dzsym Derivation")
+    if not any(d.claims for d in items):
+        raise DerivationError(f"{origin} has no claims ({len(items)} derivation(s), none with a claim): nothing "
+                              "would be verified; give each Derivation its claims=(Claim(...), ...)")
     return items
 
 
@@ -128,6 +135,8 @@ def _cases_of(module, origin: str) -> list:
             if hasattr(module, attribute):
                 found = getattr(module, attribute)
                 found = _call(found, origin) if callable(found) else found
+                if attribute == "derivation" and isinstance(found, Derivation):
+                    found = [found]  # derivation() declares one
                 stem = Path(origin).stem
                 return [Case(name=stem, title=stem, source=origin, derivations=_derivation_list(found, origin),
                              origin=origin)]

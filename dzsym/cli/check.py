@@ -86,6 +86,8 @@ def register(commands) -> None:
     check.add_argument("--seed", type=int, default=0, help="hypothesis seed of the draws (default: %(default)s)")
     check.add_argument("--timeout", type=float, default=20.0, metavar="SECONDS",
                        help="seconds per z3 query (default: %(default)s)")
+    check.add_argument("--certify", action="store_true",
+                       help="re-decide every region z3 proved with cvc5 (as `dzsym verify --certify`)")
     check.add_argument("--generated", metavar="DIR", default=None,
                        help="the generated folder to compare with (default: the checkout's generated/ for "
                        "bundled laws; for a law file, its C is generated and compiled instead)")
@@ -243,7 +245,8 @@ def _run_all(args) -> dict:
     try:
         with _progress() as progress:
             return run_checks(cases, experiments=experiments, skip=tuple(args.skip), draws=args.draws,
-                              seed=args.seed, settings=ProverSettings(query_timeout=args.timeout),
+                              seed=args.seed, settings=ProverSettings(query_timeout=args.timeout,
+                                                                   certify=getattr(args, "certify", False)),
                               generated=generated, progress=progress, on_section=keep)
     except KeyboardInterrupt:
         if "results" in finished:

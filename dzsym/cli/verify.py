@@ -24,6 +24,7 @@ EPILOG = """examples:
   dzsym verify my_law.py --claim MY1   one claim of a file
   dzsym verify wang2004 --weakest  also the weakest k* under which W1 holds
   dzsym verify S1-eq21 --format latex   a record for a paper's appendix
+  dzsym verify --certify           every bundled claim, z3's proofs re-decided by cvc5
 
 exit codes: 0 every claim passes (expected refutations refuted with a confirmed
 counterexample), 1 a claim is refuted (or an expected refutation is proved), 2 some
@@ -48,6 +49,9 @@ def register(commands) -> None:
     parser.add_argument("--weakest", action="store_true",
                         help="also run the law's weakest-condition studies")
     parser.add_argument("--timeout", type=float, default=20.0, help="seconds per z3 query (default 20)")
+    parser.add_argument("--certify", action="store_true",
+                        help="re-decide every region z3 proved with cvc5, the second solver (a disagreement "
+                        "makes the verdict unknown)")
     parser.set_defaults(handler=run)
 
 
@@ -77,7 +81,7 @@ def _targets(target):
 
 
 def run(args) -> int:
-    settings = ProverSettings(query_timeout=positive("--timeout", args.timeout))
+    settings = ProverSettings(query_timeout=positive("--timeout", args.timeout), certify=args.certify)
     cases, selector = _targets(args.target)
     if not any(case.claims for case in cases):
         raise DerivationError(f"{args.target} declares no claims: give a Derivation claims=(Claim(...), ...)")

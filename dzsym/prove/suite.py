@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dzsym.errors import DerivationError
 from dzsym.prove.check import ProverSettings, prove_claim
-from dzsym.status import combine_status, exit_code
+from dzsym.status import UNKNOWN, combine_status, exit_code
 
 __all__ = ["claims_of", "select_claims", "verify", "verify_case", "summary_exit_code"]
 
@@ -30,7 +30,11 @@ def select_claims(cases, selector: str | None = None) -> list:
 
 
 def verify(pairs, *, settings: ProverSettings | None = None, progress=None) -> list:
-    """Decide each ``(derivation, claim)``; ``progress(verdict)`` is called after each."""
+    """Decide each ``(derivation, claim)``; ``progress(verdict)`` is called after each.
+
+    Each claim is decided on its own: one that the provers fail on is the verdict ``error``
+    (see :func:`~dzsym.prove.check.prove_claim`) and the others go on.
+    """
     verdicts = []
     for derivation, claim in pairs:
         verdict = prove_claim(derivation, claim, settings)
@@ -41,8 +45,11 @@ def verify(pairs, *, settings: ProverSettings | None = None, progress=None) -> l
 
 
 def summary_exit_code(verdicts) -> int:
-    """0 when every claim passes, 1 when any fails (refuted, or proved where refutation was expected), 2 when
-    some are unknown and none fails (:data:`dzsym.status.EXIT_CODES`)."""
+    """0 when every claim passes, 1 when any fails (refuted, or proved where refutation was expected,
+    vacuous, an error), 2 when some are unknown and none fails, or when there is no claim at all
+    (:data:`dzsym.status.EXIT_CODES`)."""
+    if not verdicts:
+        return exit_code(UNKNOWN)
     return exit_code(combine_status(v.status for v in verdicts))
 
 

@@ -73,7 +73,7 @@ def test_bad_options_are_one_line_and_exit_64(argv, match, capsys):
 
 
 @pytest.mark.parametrize("body, match", [
-    ("def derivations():\n    return None\n", "returned NoneType"),
+    ("def derivations():\n    return None\n", "returned None"),
     ("def derivations():\n    raise ValueError('my bug')\n", "ValueError: my bug"),
     ("import sys\nsys.exit(3)\n", "called sys.exit(3)"),
     ("x = (\n", "SyntaxError"),
@@ -244,3 +244,14 @@ def test_version_and_the_exit_code_table(capsys):
     help_text = capsys.readouterr().out
     for code in ("0 ", "1 ", "2 ", "64 ", "70 ", "130 "):
         assert f"\n  {code}" in help_text
+
+
+@pytest.mark.parametrize("bound, match", [("x <= 0", "is a relation"), ("None", "is None"),
+                                          ("'-x**2 +'", "sympy expression"), ("sp.Matrix([x])", "not a scalar")])
+def test_a_claim_that_is_not_a_bound_is_one_line(bound, match, tmp_path, capsys):
+    path = tmp_path / "law.py"
+    path.write_text("import sympy as sp\nfrom dzsym import Claim, Derivation\nx = sp.Symbol('x', real=True)\n"
+                    "def derivations():\n"
+                    f"    return [Derivation(name='d', title='d', source='d', dynamics={{x: -x}}, lyapunov=x**2,\n"
+                    f"                       claims=(Claim('X', {bound}),))]\n")
+    _one_line_error(capsys, 64, ["verify", str(path)], match=match)

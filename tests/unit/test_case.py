@@ -109,7 +109,7 @@ def test_loader_errors(tmp_path):
     with pytest.raises(DerivationError, match="declares no law"):
         load_cases(str(tmp_path / "empty.py"))
     (tmp_path / "none.py").write_text("def derivations():\n    return None\n")
-    with pytest.raises(DerivationError, match="returned NoneType"):
+    with pytest.raises(DerivationError, match="returned None"):
         load_cases(str(tmp_path / "none.py"))
 
 
