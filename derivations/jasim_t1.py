@@ -222,8 +222,9 @@ PRESETS = {
 
 
 def physical_lyapunov(slope, z_tilde, s_eps_expr) -> sp.Expr:
-    theta = [EXAMPLE.true_values[t] for t in PLANT.parameters]
-    psi = [th / slope for th in theta]
+    """The proof's V along the loop: ``Phi = 1/m``, ``Psi = Theta/m`` in the loop's own parameters (so a run
+    with another ``Theta`` has its own V), ``w`` the plant's input gain."""
+    psi = [theta / slope for theta in PLANT.parameters]
     return lyapunov(s_eps_expr, 1 / slope, psi, z_tilde).subs(w, PLANT.input_gain)
 
 
@@ -284,6 +285,7 @@ CASE = Case(
     presets=PRESETS,
     preset="consistent",
     design_conditions=design_conditions,
+    hypothesis_values=EXAMPLE.bounds.named_values(),
     law=LAW,
     rebuild=rebuild,
 )

@@ -94,8 +94,9 @@ def closed_loop(the_law: AdaptiveLaw = LAW):
     b_r, b_l, _, _ = DEAD_ZONE_SYMBOLS
     # The smallest admissible beta for the true dead zone: |Phi d(v)| = |d/m| <= max(b_r, -b_l).
     true_beta = sp.Max(b_r, -b_l)
-    return t1.closed_loop(the_law=the_law, design_values=DESIGN_VALUES, extra_sets=BETA_SET,
+    loop = t1.closed_loop(the_law=the_law, design_values=DESIGN_VALUES, extra_sets=BETA_SET,
                           extra_lyapunov=(true_beta - beta_hat) ** 2 / (2 * gamma_beta))
+    return replace(loop, realization={**loop.realization, beta: true_beta})
 
 
 def design_conditions() -> list:
@@ -125,6 +126,7 @@ CASE = Case(
     presets=t1.PRESETS,
     preset="consistent",
     design_conditions=design_conditions,
+    hypothesis_values=t1.EXAMPLE.bounds.named_values(),
     law=LAW,
     rebuild=rebuild,
     benchmark=Benchmark("theorem 2 on the LuGre link", Path(__file__).with_name("reference") / "jasim_t2_rk4.c", speedup_target=100.0),

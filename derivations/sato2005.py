@@ -136,6 +136,7 @@ CASE = Case(
     horizons=EXAMPLE.horizons,
     presets=initial_estimate_presets(LAW, EXAMPLE),
     design_conditions=design_conditions,
+    hypothesis_values={str(k): v for k, v in CLAIM_VALUES.items()},
     law=LAW,
     rebuild=rebuild,
     benchmark=Benchmark("law S on paper 001's plant", Path(__file__).with_name("reference") / "sato2005_rk4.c", speedup_target=10.0),

@@ -139,6 +139,7 @@ CASE = Case(
     presets=initial_estimate_presets(LAW, EXAMPLE),
     studies=tuple(weakest_studies()),
     design_conditions=design_conditions,
+    hypothesis_values=EXAMPLE.bounds.named_values(),
     law=LAW,
     rebuild=rebuild,
 )

@@ -11,7 +11,8 @@ and the simulated loop alike. The catalogue (:func:`mutants`):
 - ``drop``: each additive term of an update law, one at a time;
 - ``unproject``: each projection removed (the rate without its switch, the set dropped);
 - ``zero``: each design value of the loop set to 0 (a value the declaration forbids is refused by
-  the input checks: the mutant is killed at the ``inputs`` stage).
+  the input checks, and one that breaks a claim's hypothesis at the design values is reported by
+  :meth:`~dzsym.derive.case.Case.design_check`: either kills the mutant at the ``inputs`` stage).
 
 Each mutant is first compared with the law: a mutant whose loop has the same right-hand side (equal
 expressions, or equal values at random points) is *equivalent* and is not scored. The others go
@@ -316,6 +317,9 @@ def _inputs(mutant: Mutant) -> tuple:
         mutant.case.loop.parameter_vector(mutant.defaults)
     except ModelError as error:
         return "killed", f"refused before any run: {error}"
+    broken = [row for row in mutant.case.design_check(mutant.defaults) if not row.holds]
+    if broken:
+        return "killed", f"the design values break a hypothesis: {broken[0]}"
     return "survived", "accepted"
 
 

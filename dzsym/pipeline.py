@@ -137,12 +137,17 @@ def check_verify(cases, *, settings=None, progress=None) -> dict:
     """Decide every claim of ``cases`` (``dzsym verify``); ``claims`` holds one :func:`verdict_entry` each.
 
     ``agreement`` holds, per case with a loop, the check that the derivation it proves is the
-    loop it simulates (:func:`dzsym.derive.case.check_agreement`).
+    loop it simulates (:func:`dzsym.derive.case.check_agreement`); ``design`` each hypothesis of the
+    claims at the loop's design values (:meth:`dzsym.derive.case.Case.design_check`): a design value
+    that breaks one fails the section.
     """
     started = time.perf_counter()
     pairs = claims_of(cases)
     entries = []
     agreement = [_agreement_entry(a) for case in cases for a in case.agreement()]
+    design = [{"case": case.name, "hypothesis": row.name, "derivation": row.derivation, "relation": row.relation,
+               "status": "pass" if row.holds else "FAIL", "values": row.values, "text": str(row)}
+              for case in cases for row in case.design_check()]
 
     def done(verdict):
         entries.append(verdict_entry(verdict))
@@ -151,8 +156,8 @@ def check_verify(cases, *, settings=None, progress=None) -> dict:
 
     _tick(progress, "verify", 0, len(pairs), "deciding the claims")
     verify(pairs, settings=settings, progress=done)
-    statuses = [e["status"] for e in entries] + [a["status"] for a in agreement]
-    return _section(combine_status(statuses), started, claims=entries, agreement=agreement)
+    statuses = [e["status"] for e in entries] + [a["status"] for a in agreement] + [d["status"] for d in design]
+    return _section(combine_status(statuses), started, claims=entries, agreement=agreement, design=design)
 
 
 def check_weakest(cases, *, settings=None, progress=None) -> dict:

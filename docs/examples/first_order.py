@@ -107,6 +107,7 @@ CASE = Case(
     properties=("bounded", "in_sets", "lyapunov"),
     design_conditions=lambda: [check_robust_gain(DESIGN_VALUES[k_star], EXAMPLE.bounds),
                                check_plant_linear_part(EXAMPLE)],
+    hypothesis_values=EXAMPLE.bounds.named_values(),
     law=LAW,
     rebuild=rebuild,
 )

@@ -167,6 +167,9 @@ def _problems(results) -> list:
     for agreement in sections["verify"].get("agreement", []):
         if agreement["status"] != "pass":
             lines.append(agreement["text"])
+    for row in sections["verify"].get("design", []):
+        if row["status"] != "pass":
+            lines.append(f"{row['case']}: hypothesis {row['text']}")
     for claim in sections["verify"].get("claims", []):
         if claim["status"] != "pass":
             lines.append(f"claim {claim['id']}: {claim['verdict']} (expected {claim['expected']})")

@@ -6,6 +6,7 @@ import argparse
 import json
 import math
 import os
+import sys
 from pathlib import Path
 
 from dzsym.errors import ModelError
@@ -116,6 +117,9 @@ def run(args) -> int:
         writable("--plot", args.plot)
     parameters = {**chosen.parameters, **pairs(args.set, "set")}
     initial = {**chosen.initial_state, **pairs(args.init, "init")}
+    broken = [row for row in case.design_check(parameters, preset=args.preset) if not row.holds]
+    for row in broken:  # the run is still made: what happens outside the proof is worth seeing
+        print(f"note: hypothesis {row}: the claims do not cover this run", file=sys.stderr)
     run_ = simulate(loop, t_final=t_final, dt=dt, parameters=parameters, initial_state=initial or None,
                     compiled=not args.in_memory, memory_limit=None if args.force else MEMORY_LIMIT)
     results = check_run(case, run_)

@@ -28,7 +28,7 @@ from dzsym.errors import DerivationError, ModelError
 from dzsym.model.deadzone import DeadZoneBounds
 from dzsym.model.examples import Horizons
 
-__all__ = ["Benchmark", "Case", "Preset", "Study", "Agreement", "check_agreement", "PROPERTY_NAMES"]
+__all__ = ["Benchmark", "Case", "DesignCheck", "Preset", "Study", "Agreement", "check_agreement", "PROPERTY_NAMES"]
 
 #: The claimed properties a case may name (see :mod:`dzsym.testing.properties`).
 PROPERTY_NAMES = ("bounded", "in_sets", "lyapunov", "dissipation", "omega_eps", "omega_eps_approach")
@@ -118,6 +118,11 @@ class Case:
         case's design values (``dzsym list``).
     benchmark : Benchmark, optional
         What ``dzsym bench`` compares the generated code with.
+    hypothesis_values : dict
+        ``{symbol name: number}`` for the symbols of the claims' hypotheses that are neither loop
+        parameters nor realized by the loop (the known bounds ``m_min``, ``m_max``, ``rho``, claim-only
+        design values such as ``gamma_inf``): with them every hypothesis that involves only numbers
+        at the design values is checked by :meth:`design_check`.
     law : AdaptiveLaw, optional
         The law the derivations and the loop were built from (class A or B builders).
     rebuild : callable, optional
@@ -145,6 +150,7 @@ class Case:
     studies: tuple = ()
     design_conditions: object = None
     benchmark: Benchmark | None = None
+    hypothesis_values: dict = field(default_factory=dict)
     law: object = None
     rebuild: object = None
     origin: str = ""
@@ -215,6 +221,38 @@ class Case:
             return []
         return [check_agreement(d, self.loop, **options) for d in self.realized]
 
+    def design_check(self, parameters: dict | None = None, *, preset: str | None = None) -> list:
+        """Each hypothesis of the realized derivations evaluated at the loop's design values.
+
+        The loop's defaults (with ``preset``, the case's own by default, and ``parameters`` over
+        them, by name), its
+        realization (``m`` is the true slope, ``Phi = 1/m`` ...) and :attr:`hypothesis_values` are
+        substituted; a hypothesis left with no free symbol is ``holds`` or ``violated``, one that still
+        depends on a state or signal (``|d| <= rho``) is not a condition on the design values and is
+        left out. Returns :class:`DesignCheck` rows.
+        """
+        if self.loop is None:
+            return []
+        loop = self.loop
+        values = dict(zip(loop.parameters, loop.parameter_vector({**self.preset_values(preset).parameters,
+                                                                   **(parameters or {})})))
+        by_name = {str(k): v for k, v in values.items()}
+        by_name.update(self.hypothesis_values)
+        rows, seen = [], set()
+        for derivation in self.realized:
+            for hypothesis in derivation.hypotheses:
+                if hypothesis.name in seen:
+                    continue
+                seen.add(hypothesis.name)
+                relation = sp.sympify(hypothesis.relation).xreplace(loop.realization)
+                numbers = {s: by_name[str(s)] for s in relation.free_symbols if str(s) in by_name}
+                decided = relation.xreplace({s: sp.nsimplify(v, rational=True) for s, v in numbers.items()})
+                if decided.free_symbols or decided not in (sp.true, sp.false):
+                    continue
+                rows.append(DesignCheck(hypothesis.name, derivation.name, str(hypothesis.relation),
+                                        bool(decided == sp.true), {str(k): float(v) for k, v in numbers.items()}))
+        return rows
+
     def require_loop(self, stage: str) -> ClosedLoop:
         """The closed loop, or a clear error saying the case has none for ``stage``."""
         if self.loop is None:
@@ -233,6 +271,22 @@ class Case:
         if name not in self.presets:
             raise ModelError(f"case {self.name!r} has no preset {name!r}; it has {sorted(self.presets) or 'none'}")
         return self.presets[name]
+
+
+@dataclass(frozen=True)
+class DesignCheck:
+    """One hypothesis of a claim at the design values: ``holds`` or not, with the numbers it was read at."""
+
+    name: str
+    derivation: str
+    relation: str
+    holds: bool
+    values: dict
+
+    def __str__(self):
+        verdict = "holds" if self.holds else "BROKEN"
+        numbers = ", ".join(f"{k} = {v:.4g}" for k, v in sorted(self.values.items()))
+        return f"{self.name!r} ({self.relation}) {verdict} at the design values ({numbers})"
 
 
 @dataclass(frozen=True)
@@ -272,9 +326,10 @@ def check_agreement(derivation: Derivation, loop: ClosedLoop, *, points: int = 1
     ----------
     derivation : Derivation
     loop : ClosedLoop
-        With ``loop.realization``: every symbol of the derivation's rates (states, signals,
-        unknowns, design parameters) as an expression of the loop's time, states and parameters.
-        A symbol missing from it must be a loop parameter or state of the same name.
+        With ``loop.realization``: every symbol of the derivation's rates and of its Lyapunov
+        candidate (states, signals, unknowns, design parameters) as an expression of the loop's
+        time, states and parameters. A symbol missing from it must be a loop parameter or state of
+        the same name. The loop's ``V`` output (when it has one) must be the derivation's ``V``.
     points : int
         Random points (time, states, parameters near their defaults).
     tolerance : float
@@ -294,6 +349,9 @@ def check_agreement(derivation: Derivation, loop: ClosedLoop, *, points: int = 1
     realization = dict(loop.realization)
     loop_symbols = {str(s): s for s in (*loop.states, *loop.parameters)}
     used = set().union(*(sp.sympify(r).free_symbols for r in derivation.dynamics.values())) | set(derivation.states)
+    lyapunov = loop.outputs.get("V")
+    if lyapunov is not None:  # the simulated V must be the proof's V, not a second copy
+        used |= sp.sympify(derivation.lyapunov).free_symbols
     for symbol in used:
         if symbol not in realization:
             match = loop_symbols.get(str(symbol))
@@ -318,5 +376,12 @@ def check_agreement(derivation: Derivation, loop: ClosedLoop, *, points: int = 1
                 gap = math.inf
             if gap > worst[0] or not worst[1]:
                 worst = (gap, str(state), {str(k): float(v) for k, v in point.items()})
+        if lyapunov is not None:
+            simulated = complex(sp.sympify(lyapunov).xreplace(point).evalf(30))
+            proved = complex(sp.sympify(derivation.lyapunov).xreplace(realization).xreplace(point).evalf(30))
+            gap = abs(proved - simulated) / max(1.0, abs(simulated))
+            gap = gap if math.isfinite(gap) else math.inf
+            if gap > worst[0]:
+                worst = (gap, "V (the simulated candidate)", {str(k): float(v) for k, v in point.items()})
     gap, state, point = worst
     return Agreement(bool(gap <= tolerance), float(gap), derivation.name, state, point, points, tolerance)

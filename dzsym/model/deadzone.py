@@ -181,6 +181,10 @@ class DeadZoneBounds:
         """How much larger the papers' ``rho/m_min`` is than the tight ``max(b_r_max, -b_l_min)``."""
         return sp.simplify(self.paper_gain_bound / self.tight_bound)
 
+    def named_values(self) -> dict:
+        """``{"m_min", "m_max", "rho"}``: the known bounds as numbers, by the symbol names claims use for them."""
+        return {"m_min": float(self.m[0]), "m_max": float(self.m[1]), "rho": float(self.rho)}
+
     def contains(self, dead_zone: DeadZone) -> bool:
         """Whether a numeric dead zone with equal slopes lies inside these bounds."""
         checks = [

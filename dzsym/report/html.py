@@ -167,11 +167,19 @@ def _agreement(section) -> str:
     rows = [[_td(a["derivation"]), _td(_number(a["worst"]), raw=True, num=True), _td(a["state"]),
              _td(str(a["points"]), raw=True, num=True), _td(_pill(a["status"]), raw=True)]
             for a in section.get("agreement", [])]
-    if not rows:
-        return ""
-    return ('<p class="note">Each proved derivation against the closed loop that is generated and simulated: '
-            "its rates and the loop's error dynamics at random points (largest relative gap).</p>"
-            + _table(["derivation", "largest gap", "in the rate of", "points", "status"], rows))
+    design = [[_td(d["case"]), _td(d["hypothesis"]), _td(d["relation"]),
+               _td(", ".join(f"{k} = {v:.4g}" for k, v in sorted(d["values"].items()))), _td(_pill(d["status"]), raw=True)]
+              for d in section.get("design", [])]
+    out = ""
+    if rows:
+        out += ('<p class="note">Each proved derivation against the closed loop that is generated and simulated: '
+                "its rates, and its V, against the loop's at random points (largest relative gap).</p>"
+                + _table(["derivation", "largest gap", "in", "points", "status"], rows))
+    if design:
+        out += ('<p class="note">The claims\' hypotheses at the loop\'s design values (those that depend on no '
+                "state or signal): a design value that breaks one is outside what was proved.</p>"
+                + _table(["law", "hypothesis", "relation", "values", "status"], design))
+    return out
 
 
 def _verify(section) -> str:

@@ -38,6 +38,8 @@ def _verify(section, lines):
                       f"{c['seconds']:.2f} s"] for c in section["claims"]])
     for agreement in section.get("agreement", []):
         lines += [f"- {agreement['text']}: **{agreement['status']}**"]
+    for row in section.get("design", []):
+        lines += [f"- {row['case']}: hypothesis {row['text']}: **{row['status']}**"]
     lines += ["", "## Derivations", ""]
     for c in section["claims"]:
         lines += [f"### {c['id']} ({c['derivation']}): {c['verdict']}", "", c["statement"], "",

@@ -144,3 +144,46 @@ def test_the_public_face_is_sorted_and_the_old_name_gone():
     assert dzsym.__all__ == sorted(dzsym.__all__)
     with pytest.raises(AttributeError, match="no attribute 'Hypothesis'"):
         dzsym.Hypothesis  # noqa: B018 - renamed to Assumption
+
+
+def test_agreement_refutes_a_simulated_v_assembled_apart_from_the_proofs(cases):
+    """The loop's V output must be the derivation's V: here it keeps a number where the proof has a parameter."""
+    case = cases["jasim_t1"]
+    sigma_1 = next(p for p in case.loop.parameters if str(p) == "sigma_1")
+    frozen = case.loop.outputs["V"].xreplace({sigma_1: case.loop.defaults[sigma_1]})
+    wrong = replace(case.loop, outputs={**case.loop.outputs, "V": frozen})
+    agreement = check_agreement(case.realized[0], wrong)
+    assert not agreement.holds and agreement.state.startswith("V")
+
+
+def test_agreement_refutes_a_feedforward_with_lambda_for_lambda_v(cases):
+    """Paper 001's u_fd = x_d^(n) - Lambda_v^T x_tilde; with Lambda in the loop the proof's s' is not the loop's."""
+    import sympy as sp
+
+    from dzsym.model.filtered_error import lambda_vector
+
+    case = cases["sato2005"]
+    loop = case.loop
+    u_fd = next(k for k in loop.realization if str(k) == "u_fd")
+    lam = next(p for p in loop.parameters if str(p) == "lambda")
+    right = loop.realization[u_fd]
+    x_tilde = [loop.outputs[f"x_tilde_{k + 1}"] for k in range(2)]
+    x_d = loop.outputs["x_d"]
+    wrong_ff = sp.diff(x_d, loop.time, 2) - sum(c * e for c, e in zip(lambda_vector(2, lam), x_tilde))
+    edited = replace(loop, rhs=tuple(r.xreplace({right: wrong_ff}) for r in loop.rhs),
+                     realization={**loop.realization, u_fd: wrong_ff})
+    assert edited.rhs != loop.rhs
+    assert not check_agreement(case.realized[0], edited).holds
+
+
+def test_design_values_are_checked_against_the_claims_hypotheses(cases):
+    rows = {row.name: row for row in cases["wang2004"].design_check()}
+    assert rows["robust gain"].holds and rows["slope bounds"].holds
+    broken = {row.name: row for row in cases["wang2004"].design_check({"k_star": 0.5})}["robust gain"]
+    assert not broken.holds and broken.values["k_star"] == 0.5 and "BROKEN" in str(broken)
+    # Hypotheses on states or signals (|d| <= rho) are not conditions on the design values.
+    assert "disturbance bound" not in rows
+    # Under the paper's projection sets the true |Psi| is outside them (docs/FINDINGS.md, finding 4).
+    paper = {row.name: row for row in cases["jasim_t1"].design_check(preset="paper")}
+    consistent = {row.name: row for row in cases["jasim_t1"].design_check()}
+    assert not paper["Psi_1 projection"].holds and consistent["Psi_1 projection"].holds

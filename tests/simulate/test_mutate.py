@@ -1,0 +1,62 @@
+"""dzsym mutate on the tour's law: every edit that changes the loop is killed, and each stage is scored."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from dzsym.cli import main
+from dzsym.load import load_case
+from dzsym.mutate import mutants, run_mutants
+
+pytestmark = [pytest.mark.solver, pytest.mark.simulation]
+
+FIRST_ORDER = str(Path(__file__).resolve().parents[2] / "docs" / "examples" / "first_order.py")
+
+
+@pytest.fixture(scope="module")
+def report():
+    return run_mutants(load_case(FIRST_ORDER))
+
+
+def test_the_catalogue_edits_the_law_once_for_proof_and_loop():
+    case = load_case(FIRST_ORDER)
+    found = {m.id: m for m in mutants(case)}
+    operators = {m.operator for m in found.values()}
+    assert {"flip", "scale", "swap", "zero"} <= operators
+    flip = next(m for m in found.values() if m.description == "rate of thetahat with the wrong sign")
+    thetahat = next(s for s in case.loop.states if str(s) == "thetahat")
+    index = case.loop.states.index(thetahat)
+    assert flip.case.loop.rhs[index] == -case.loop.rhs[index]            # the simulated loop
+    assert flip.case.derivations[0].dynamics[thetahat] == -case.derivations[0].dynamics[thetahat]  # the proof
+    assert flip.case.agreement()[0].holds
+
+
+def test_every_non_equivalent_mutant_is_killed_and_the_equivalents_say_why(report):
+    assert report.scored and not [o.id for o in report.scored if not o.killed and not o.description.startswith(
+        ("k_d times 2", "k_star times 2"))]  # a larger gain keeps every claim true: not a mistake the tests miss
+    assert all(o.equivalent.startswith("the loop's right-hand side is unchanged") for o in report.outcomes
+               if o.equivalent)
+    assert report.score("proof") > 0.6 and 0 < report.score("properties") < 1
+
+
+def test_a_flipped_update_is_killed_by_the_proof_with_a_counterexample(report):
+    flip = next(o for o in report.outcomes if o.description == "rate of phihat with the wrong sign")
+    assert flip.stages["proof"] == "killed" and "confirmed counterexample" in flip.details["proof"]
+
+
+def test_the_cli_prints_the_scores_and_writes_json(tmp_path, capsys):
+    out = tmp_path / "mutants.json"
+    code = main(["mutate", FIRST_ORDER, "--operator", "flip", "--write", str(out)])
+    printed = capsys.readouterr().out
+    assert code == 0 and "killed by: inputs" in printed
+    data = json.loads(out.read_text())
+    assert data["case"] == "first_order" and data["score"]["any"] == 1.0 and not data["survivors"]
+
+
+def test_a_case_without_a_law_cannot_be_mutated(capsys):
+    direct = str(Path(FIRST_ORDER).with_name("direct_law.py"))
+    assert main(["mutate", direct]) == 64
+    assert "declares no law to mutate" in capsys.readouterr().err
