@@ -81,7 +81,7 @@ _HOMES = {
     "load_cases": "dzsym.load",
     "verify": ("dzsym.prove.suite", "verify_case"),
     "generate": "dzsym.codegen.emit",
-    "simulate": "dzsym.simulate.integrate",
+    "simulate": ("dzsym", "simulate"),  # the package dzsym.simulate, callable as its simulate()
     "to_iosystem": "dzsym.simulate.python_control",
     "check_case": "dzsym.testing.properties",
     "case_draws": "dzsym.testing.strategies",
@@ -107,7 +107,10 @@ def __getattr__(name):
     if home is None:
         raise AttributeError(f"module 'dzsym' has no attribute {name!r}")
     module, attribute = home if isinstance(home, tuple) else (home, name)
-    value = getattr(importlib.import_module(module), attribute)
+    if (module, attribute) == ("dzsym", "simulate"):
+        value = importlib.import_module("dzsym.simulate")
+    else:
+        value = getattr(importlib.import_module(module), attribute)
     globals()[name] = value  # later lookups skip this function
     return value
 

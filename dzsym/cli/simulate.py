@@ -10,9 +10,9 @@ import sys
 from pathlib import Path
 
 from dzsym.errors import ModelError
-from dzsym.experiments.common import figure
 from dzsym.load import load_case
 from dzsym.simulate.integrate import MEMORY_LIMIT, simulate
+from dzsym.simulate.plots import plot_run
 from dzsym.status import EXIT_FAILED, EXIT_OK
 from dzsym.testing.properties import OMEGA_MIN_T_FINAL, check_run
 
@@ -93,12 +93,7 @@ def pairs(items, what) -> dict:
 
 
 def _plot(run, path) -> None:
-    keys = [key for key in ("x_tilde_1", "s", "v", "V") if key in run]
-    fig, axes = figure(len(keys), 1, figsize=(7, 2 * len(keys)), sharex=True, squeeze=False)
-    for ax, key in zip(axes.flat, keys):
-        ax.plot(run.t, run[key], lw=0.7)
-        ax.set_ylabel(key)
-    axes.flat[-1].set_xlabel("t [s]")
+    fig = plot_run(run)
     fig.savefig(path, dpi=110, bbox_inches="tight")
 
 

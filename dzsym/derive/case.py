@@ -24,6 +24,7 @@ import sympy as sp
 
 from dzsym.derive.closed_loop import ClosedLoop
 from dzsym.derive.derivation import PROVED, Derivation
+from dzsym.derive.notebook import case_html
 from dzsym.errors import DerivationError, ModelError
 from dzsym.model.deadzone import DeadZoneBounds
 from dzsym.model.examples import Horizons
@@ -201,6 +202,9 @@ class Case:
             raise DerivationError(f"case {self.name!r} claims properties but has no dead-zone bounds or horizons")
 
     # -- what each stage asks of a case ------------------------------------------------------
+    def _repr_html_(self) -> str:
+        return case_html(self)
+
     @property
     def claims(self) -> list:
         """``(derivation, claim)`` for every claim of every derivation."""

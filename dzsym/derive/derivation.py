@@ -16,6 +16,7 @@ from dataclasses import dataclass, replace
 import sympy as sp
 from mpmath import libmp
 
+from dzsym.derive.notebook import derivation_latex
 from dzsym.errors import DerivationError, DerivationWarning
 from dzsym.model.filtered_error import sat
 from dzsym.model.semantics import sign_assumptions, unsupported_assumptions
@@ -302,6 +303,9 @@ class Derivation:
             raise DerivationError(f"derivation {self.name!r} has duplicate claim ids {ids}")
 
     # -- the chain rule --------------------------------------------------------------------
+    def _repr_latex_(self) -> str:
+        return derivation_latex(self)
+
     def lyapunov_rate(self) -> sp.Expr:
         """``V' = sum_i dV/dx_i x_i'`` along the closed loop."""
         return sum(sp.diff(self.lyapunov, state) * rate for state, rate in self.dynamics.items())

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from dzsym.derive.derivation import ERROR, PROVED, REFUTED, UNKNOWN, VACUOUS
+from dzsym.derive.notebook import verdict_html
 
 __all__ = ["Premises", "RegionVerdict", "Verdict", "PROVED", "REFUTED", "UNKNOWN", "VACUOUS", "ERROR"]
 
@@ -81,6 +82,9 @@ class Verdict:
     note: str = ""
     extras: dict = field(default_factory=dict)
     premises: Premises | None = None
+
+    def _repr_html_(self) -> str:
+        return verdict_html(self)
 
     @property
     def passed(self) -> bool:

@@ -27,6 +27,7 @@ import numpy as np
 from dzsym.codegen.evaluate import evaluate
 from dzsym.codegen.functions import compiled_loop_functions, loop_functions
 from dzsym.errors import ModelError, SimulationError
+from dzsym.simulate.plots import run_png
 
 __all__ = ["Trajectory", "simulate", "functions_for", "DEFAULT_LIMIT", "MEMORY_LIMIT", "METHODS"]
 
@@ -113,6 +114,9 @@ class Trajectory:
     def envelope(self, name: str, t_start: float = 0.0, t_end: float | None = None) -> float:
         """``max |signal|`` over ``[t_start, t_end]``."""
         return float(np.max(np.abs(self.window(t_start, t_end)[name])))
+
+    def _repr_png_(self) -> bytes:
+        return run_png(self)
 
 
 def functions_for(loop, *, compiled: bool = True, directory=None):
