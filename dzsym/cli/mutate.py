@@ -51,7 +51,7 @@ def format_report(report) -> str:
              f"  {'mutant':<12} {'inputs':<9} {'proof':<9} {'properties':<11} {'sweep':<9} edit"]
     for o in report.outcomes:
         if o.equivalent:
-            lines.append(f"  {o.id:<12} {'equivalent: ' + o.equivalent:<40} {o.description}")
+            lines.append(f"  {o.id:<12} equivalent ({o.equivalent}): {o.description}")
             continue
         lines.append(f"  {o.id:<12} {o.stages['inputs']:<9} {o.stages['proof']:<9} {o.stages['properties']:<11} "
                      f"{o.stages['sweep']:<9} {o.description}")

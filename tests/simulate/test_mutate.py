@@ -35,10 +35,12 @@ def test_the_catalogue_edits_the_law_once_for_proof_and_loop():
 
 
 def test_every_non_equivalent_mutant_is_killed_and_the_equivalents_say_why(report):
-    assert report.scored and not [o.id for o in report.scored if not o.killed and not o.description.startswith(
-        ("k_d times 2", "k_star times 2"))]  # a larger gain keeps every claim true: not a mistake the tests miss
-    assert all(o.equivalent.startswith("the loop's right-hand side is unchanged") for o in report.outcomes
-               if o.equivalent)
+    assert report.scored and not report.survivors
+    reasons = {o.description: o.equivalent for o in report.outcomes if o.equivalent}
+    # A larger gain keeps every claim true (proved for the edited law): a correct law, not a missed mistake.
+    assert reasons["k_d times 2 in the command"].startswith("every claim is proved for the edited law")
+    assert all(r.startswith(("the loop's right-hand side is unchanged", "every claim is proved")) for r in
+               reasons.values())
     assert report.score("proof") > 0.6 and 0 < report.score("properties") < 1
 
 
