@@ -133,7 +133,7 @@ def _agreement_entry(agreement) -> dict:
             "tolerance": agreement.tolerance, "text": str(agreement)}
 
 
-def check_verify(cases, *, settings=None, progress=None) -> dict:
+def check_verify(cases, *, settings=None, progress=None, jobs: int = 1) -> dict:
     """Decide every claim of ``cases`` (``dzsym verify``); ``claims`` holds one :func:`verdict_entry` each.
 
     ``agreement`` holds, per case with a loop, the check that the derivation it proves is the
@@ -155,7 +155,7 @@ def check_verify(cases, *, settings=None, progress=None) -> dict:
               f"{verdict.claim_id}: {verdict.verdict} ({verdict.status}, {verdict.seconds:.1f} s)")
 
     _tick(progress, "verify", 0, len(pairs), "deciding the claims")
-    verify(pairs, settings=settings, progress=done)
+    verify(pairs, settings=settings, progress=done, jobs=jobs)
     statuses = [e["status"] for e in entries] + [a["status"] for a in agreement] + [d["status"] for d in design]
     return _section(combine_status(statuses), started, claims=entries, agreement=agreement, design=design)
 
@@ -387,7 +387,7 @@ def _assemble(sections: dict, seconds: float, *, partial: bool = False) -> dict:
 
 
 def run_checks(cases, *, experiments=(), skip=(), draws: int = 2, seed: int = 0, settings=None,
-               generated=None, progress=None, on_section=None) -> dict:
+               generated=None, progress=None, on_section=None, jobs: int = 1) -> dict:
     """Run every section of ``dzsym check`` for ``cases`` and return the results dictionary.
 
     Parameters
@@ -406,6 +406,8 @@ def run_checks(cases, *, experiments=(), skip=(), draws: int = 2, seed: int = 0,
         The committed generated folder to compare with (see :func:`check_generated`).
     progress : callable, optional
         ``progress(section, done, total, message)``, called as the work advances.
+    jobs : int
+        Processes the claims are decided in (:func:`dzsym.prove.suite.verify`).
     on_section : callable, optional
         ``on_section(results)`` after each section, with the results so far (``"partial": True``,
         the sections not run yet ``skipped``): what an interrupted run keeps.
@@ -421,7 +423,7 @@ def run_checks(cases, *, experiments=(), skip=(), draws: int = 2, seed: int = 0,
         raise ModelError(f"cannot skip {unknown}: the sections are {', '.join(SECTIONS)}")
     started = time.perf_counter()
     runners = {
-        "verify": lambda: check_verify(cases, settings=settings, progress=progress),
+        "verify": lambda: check_verify(cases, settings=settings, progress=progress, jobs=jobs),
         "weakest": lambda: check_weakest(cases, settings=settings, progress=progress),
         "generated": lambda: check_generated(cases, generated, progress=progress),
         "experiments": lambda: check_experiments(experiments, progress=progress),

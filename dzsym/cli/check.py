@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -250,7 +251,8 @@ def _run_all(args) -> dict:
             return run_checks(cases, experiments=experiments, skip=tuple(args.skip), draws=args.draws,
                               seed=args.seed, settings=ProverSettings(query_timeout=args.timeout,
                                                                    certify=getattr(args, "certify", False)),
-                              generated=generated, progress=progress, on_section=keep)
+                              generated=generated, progress=progress, on_section=keep,
+                              jobs=os.cpu_count() or 1)
     except KeyboardInterrupt:
         if "results" in finished:
             write_report(finished["results"], out)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 
@@ -49,6 +50,8 @@ def register(commands) -> None:
     parser.add_argument("--weakest", action="store_true",
                         help="also run the law's weakest-condition studies")
     parser.add_argument("--timeout", type=float, default=20.0, help="seconds per z3 query (default 20)")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, metavar="N",
+                        help="decide the claims in N processes (default: one per core)")
     parser.add_argument("--certify", action="store_true",
                         help="re-decide every region z3 proved with cvc5, the second solver (a disagreement "
                         "makes the verdict unknown)")
@@ -98,7 +101,9 @@ def run(args) -> int:
     if args.format == "summary":
         print(f"  {'claim':<28} {'derivation':<28} {'verdict':<8} {'':<17} {'status':<8} {'time':>8}",
               file=progress_stream)
-    verdicts = verify(pairs, settings=settings, progress=progress)
+    if args.jobs < 1:
+        raise DerivationError(f"--jobs {args.jobs} must be >= 1")
+    verdicts = verify(pairs, settings=settings, progress=progress, jobs=args.jobs)
     total = time.perf_counter() - started
     weakest = []
     if args.weakest:

@@ -107,3 +107,15 @@ def test_unsupported_function():
 def test_cli_runs_as_a_program():
     result = subprocess.run([sys.executable, "-m", "dzsym.cli", "verify", "--help"], capture_output=True, text=True)
     assert result.returncode == 0 and "examples:" in result.stdout
+
+
+@pytest.mark.solver
+def test_claims_decided_in_two_processes_give_the_same_verdicts_in_order():
+    from dzsym.load import load_case
+    from dzsym.prove.suite import claims_of, verify
+
+    pairs = claims_of([load_case("sato2005")])
+    serial = verify(pairs)
+    parallel = verify(pairs, jobs=2)
+    assert [(v.claim_id, v.verdict, v.counterexample) for v in parallel] == \
+        [(v.claim_id, v.verdict, v.counterexample) for v in serial]
