@@ -49,7 +49,7 @@ from dzsym.sweep.local import run_sweep
 from dzsym.testing.properties import check_case
 from dzsym.testing.strategies import case_draws
 
-__all__ = ["Mutant", "MutantOutcome", "MutationReport", "STAGES", "mutants", "run_mutants"]
+__all__ = ["Mutant", "MutantOutcome", "MutationReport", "STAGES", "held_to_sets", "mutants", "run_mutants"]
 
 #: The stages, in the order they run on a mutant (a later stage runs only on survivors of ``--all``).
 STAGES = ("inputs", "proof", "properties", "sweep")
@@ -258,7 +258,7 @@ def _proof(original, mutant: Mutant, settings) -> tuple:
     return ("unknown", f"{', '.join(unknown)} undecided") if unknown else ("survived", "every claim still proved")
 
 
-def _with_original_sets(original, run, parameters):
+def held_to_sets(original, run, parameters):
     """The run held to the law's projection sets (not the mutant's)."""
     bounds = projection_bounds(original.loop, original.loop.parameter_vector(parameters))
     sets = {str(original.loop.states[i]): b for i, b in bounds.items()}
@@ -289,7 +289,7 @@ def _properties(original, mutant: Mutant, draws: int) -> tuple:
                            initial_state=draw.initial_state, compiled=False)
         except SimulationError as error:
             return "killed", f"a run blew up: {error}"
-        run = _with_original_sets(original, run, parameters)
+        run = held_to_sets(original, run, parameters)
         failed = [str(r) for r in check_case(original, run, properties=wanted).values() if not r.holds]
         if failed:
             return "killed", failed[0]

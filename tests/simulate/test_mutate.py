@@ -62,3 +62,20 @@ def test_a_case_without_a_law_cannot_be_mutated(capsys):
     direct = str(Path(FIRST_ORDER).with_name("direct_law.py"))
     assert main(["mutate", direct]) == 64
     assert "declares no law to mutate" in capsys.readouterr().err
+
+
+def test_a_removed_projection_is_held_to_the_laws_set_not_its_own():
+    """Theorem 1 without Phihat's projection: the estimate leaves the law's set, whatever the mutant declares."""
+    from dzsym.mutate import held_to_sets
+    from dzsym.simulate.integrate import simulate
+    from dzsym.testing.properties import check_in_sets
+
+    law = load_case("jasim_t1")
+    unprojected = next(m for m in mutants(law) if m.description == "the projection of Phihat removed")
+    parameters = {"Phi_max": 0.3}
+    run = simulate(unprojected.case.loop, t_final=0.5, dt=1e-4, compiled=False, parameters=parameters,
+                   initial_state={"Phihat": 0.2})
+    assert run["Phihat"].max() > 0.3
+    assert check_in_sets(run).holds  # against its own (fewer) sets, the mutant looks fine
+    held = check_in_sets(held_to_sets(law, run, parameters))
+    assert not held.holds and held.signal == "Phihat"

@@ -255,3 +255,21 @@ def test_a_claim_that_is_not_a_bound_is_one_line(bound, match, tmp_path, capsys)
                     f"    return [Derivation(name='d', title='d', source='d', dynamics={{x: -x}}, lyapunov=x**2,\n"
                     f"                       claims=(Claim('X', {bound}),))]\n")
     _one_line_error(capsys, 64, ["verify", str(path)], match=match)
+
+
+def test_sweep_json_stays_valid_json_when_a_draw_blows_up(monkeypatch, capsys):
+    from dzsym.errors import SimulationError
+
+    real, calls = sweep_local.simulate, []
+
+    def second_blows_up(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise SimulationError("closed loop 'first_order': signal 'x' is NaN at t = 0.1 s")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(sweep_local, "simulate", second_blows_up)
+    assert main(["sweep", FIRST_ORDER, "--samples", "3", "--t-final", "0.2", "--json"]) == 1
+    captured = capsys.readouterr()
+    summary = json.loads(captured.out)  # the blow-up line went to stderr
+    assert summary["blow_ups"] == 1 and "is NaN" in captured.err
