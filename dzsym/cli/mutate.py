@@ -14,7 +14,7 @@ from dzsym.mutate import STAGES, run_mutants
 from dzsym.prove.check import ProverSettings
 from dzsym.status import EXIT_FAILED, EXIT_OK
 
-__all__ = ["register", "run", "format_report"]
+__all__ = ["register", "run", "format_report", "format_markdown"]
 
 
 def register(commands) -> None:
@@ -36,6 +36,7 @@ def register(commands) -> None:
     parser.add_argument("--timeout", type=float, default=20.0, help="seconds per z3 query (default 20)")
     parser.add_argument("--first-kill", action="store_true", help="stop at the first stage that kills a mutant")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
+    parser.add_argument("--markdown", action="store_true", help="print the report as a Markdown table")
     parser.add_argument("--write", metavar="JSON", help="also write the report as JSON to this file")
     parser.set_defaults(handler=run)
 
@@ -63,6 +64,23 @@ def format_report(report) -> str:
     return "\n".join(lines)
 
 
+def format_markdown(report) -> str:
+    """The report as a Markdown section: one row a mutant (stages and edit), then the scores and survivors."""
+    lines = [f"### {report.case}", "",
+             f"{len(report.outcomes)} mutants, {len(report.outcomes) - len(report.scored)} equivalent, "
+             f"{len(report.survivors)} surviving; killed by inputs {_percent(report.score('inputs'))}, proof "
+             f"{_percent(report.score('proof'))}, properties {_percent(report.score('properties'))}, sweep "
+             f"{_percent(report.score('sweep'))}, any stage {_percent(report.score())} ({report.seconds:.0f} s).", "",
+             "| mutant | edit | inputs | proof | properties | sweep | survived |", "|---|---|---|---|---|---|---|"]
+    for o in report.outcomes:
+        if o.equivalent:
+            lines.append(f"| {o.id} | {o.description} | equivalent: {o.equivalent} | | | | |")
+        else:
+            lines.append(f"| {o.id} | {o.description} | {o.stages['inputs']} | {o.stages['proof']} | "
+                         f"{o.stages['properties']} | {o.stages['sweep']} | {'yes' if not o.killed else ''} |")
+    return "\n".join(lines)
+
+
 def run(args) -> int:
     if args.draws < 1 or args.samples < 1:
         raise ModelError(f"--draws {args.draws} and --samples {args.samples} must be >= 1")
@@ -80,5 +98,10 @@ def run(args) -> int:
     data = report.as_dict()
     if args.write:
         atomic_write_text(args.write, json.dumps(data, indent=1))
-    print(json.dumps(data, indent=1) if args.json else format_report(report))
+    if args.json:
+        print(json.dumps(data, indent=1))
+    elif args.markdown:
+        print(format_markdown(report))
+    else:
+        print(format_report(report))
     return EXIT_OK if not report.survivors else EXIT_FAILED
