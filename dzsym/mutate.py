@@ -17,7 +17,9 @@ and the simulated loop alike. The catalogue (:func:`mutants`):
 Each mutant is first compared with the law: a mutant whose loop has the same right-hand side (equal
 expressions, or equal values at random points) is *equivalent* and is not scored; so is a mutant
 that survives every stage while the proof stage *proves* every claim for it (a stronger gain): it is
-a correct law as far as the claims go, and no test of them can tell it apart. The others go
+a correct law as far as the claims go, and no test of them can tell it apart. A removed projection
+is never equivalent that way: the pointwise claims hold without it, but the estimates' staying in
+their sets, which boundedness along a run rests on, does not. The others go
 through the stages; a stage kills a mutant when
 
 - ``proof``: a claim the law proves is refuted, with a confirmed counterexample (an ``unknown`` does
@@ -346,9 +348,11 @@ def _run_one(original, mutant: Mutant, *, draws, samples, settings, every_stage)
             stages[stage], details[stage] = "skipped", "refused at the inputs"
             continue
         stages[stage], details[stage] = runners[stage]()
-    if stages.get("proof") == "survived" and not any(v == "killed" for v in stages.values()):
+    keeps_sets = isinstance(mutant.case, DzsymError) or mutant.case.loop.projection == original.loop.projection
+    if stages.get("proof") == "survived" and keeps_sets and not any(v == "killed" for v in stages.values()):
         # Every claim is proved for the edited law: it is a correct law (a stronger gain, say), and no
-        # test of these claims can tell it from the original; it is not scored.
+        # test of these claims can tell it from the original; it is not scored. A removed projection is
+        # not such a law: the pointwise claims do not need it, the bounded estimates along a run do.
         equivalent = "every claim is proved for the edited law: the claims cannot tell it from the law"
     return MutantOutcome(mutant.id, mutant.operator, mutant.description, equivalent, stages, details,
                          time.perf_counter() - started)
