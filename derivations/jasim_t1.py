@@ -18,7 +18,7 @@ from __future__ import annotations
 import sympy as sp
 
 from dzsym.derive.assumptions import matrix_inequality
-from dzsym.derive.case import Case, Preset
+from dzsym.derive.case import Case, Dissipation, Preset
 from dzsym.derive.class_b import (
     class_b_closed_loop,
     class_b_signals,
@@ -271,7 +271,9 @@ CASE = Case(
     bounds=EXAMPLE.bounds,
     state_box=EXAMPLE.state_box,
     tied_states=EXAMPLE.tied_states,
-    properties=("bounded", "in_sets", "lyapunov", "omega_eps"),
+    properties=("bounded", "in_sets", "lyapunov", "dissipation", "energy"),
+    dissipation=Dissipation(rates=(("k_d", "s_eps"),),
+                            claim="T1: V' <= -k_d s_eps^2 - Z_tilde^T D Q_z Z_tilde/2 <= -k_d s_eps^2"),
     horizons=EXAMPLE.horizons,
     presets=PRESETS,
     preset="consistent",

@@ -17,7 +17,7 @@ from pathlib import Path
 import sympy as sp
 
 from derivations import jasim_t1 as t1
-from dzsym.derive.case import Benchmark, Case
+from dzsym.derive.case import Benchmark, Case, Dissipation
 from dzsym.derive.class_a import DEAD_ZONE_SYMBOLS
 from dzsym.derive.class_b import class_b_signals
 from dzsym.derive.closed_loop import AdaptiveLaw
@@ -113,7 +113,9 @@ CASE = Case(
     bounds=t1.EXAMPLE.bounds,
     state_box=t1.EXAMPLE.state_box,
     tied_states=t1.EXAMPLE.tied_states,
-    properties=("bounded", "in_sets", "lyapunov", "omega_eps"),
+    properties=("bounded", "in_sets", "lyapunov", "dissipation", "energy"),
+    dissipation=Dissipation(rates=(("k_d", "s_eps"),),
+                            claim="T2: V' <= -k_d s_eps^2 - Z_tilde^T D Q_z Z_tilde/2 <= -k_d s_eps^2"),
     horizons=t1.EXAMPLE.horizons,
     presets=t1.PRESETS,
     preset="consistent",

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import sympy as sp
 
-from dzsym.derive.case import Benchmark, Case
+from dzsym.derive.case import Benchmark, Case, Dissipation
 from dzsym.derive.class_a import (
     adaptive_lyapunov,
     class_a_closed_loop,
@@ -125,7 +125,9 @@ CASE = Case(
     loop=closed_loop(),
     bounds=EXAMPLE.bounds,
     state_box=EXAMPLE.state_box,
-    properties=("bounded", "in_sets", "dissipation"),
+    properties=("bounded", "in_sets", "dissipation", "energy"),
+    dissipation=Dissipation(rates=(("h", "s"), ("delta", "v_h")), supply=("gamma_inf", "d_over_m"),
+                            claim="S1: V' <= -h s^2 - delta v_h^2 + gamma_inf^2 (d/m)^2"),
     property_values={str(k): v for k, v in CLAIM_VALUES.items()},
     horizons=EXAMPLE.horizons,
     presets=initial_estimate_presets(LAW, EXAMPLE),

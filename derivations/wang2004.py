@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from dzsym.derive.case import Case, Study
+from dzsym.derive.case import Case, Dissipation, Study
 from dzsym.derive.class_a import (
     adaptive_lyapunov,
     class_a_closed_loop,
@@ -127,7 +127,8 @@ CASE = Case(
     loop=closed_loop(),
     bounds=EXAMPLE.bounds,
     state_box=EXAMPLE.state_box,
-    properties=("bounded", "in_sets", "lyapunov", "omega_eps"),
+    properties=("bounded", "in_sets", "lyapunov", "dissipation", "energy"),
+    dissipation=Dissipation(rates=(("k_d", "s_eps"),), claim="W1: V' <= -k_d s_eps^2"),
     horizons=EXAMPLE.horizons,
     presets=initial_estimate_presets(LAW, EXAMPLE),
     studies=tuple(weakest_studies()),

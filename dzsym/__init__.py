@@ -25,6 +25,7 @@ _HOMES = {
     # the declaration of a law
     "Case": "dzsym.derive.case",
     "Preset": "dzsym.derive.case",
+    "Dissipation": "dzsym.derive.case",
     "Study": "dzsym.derive.case",
     "Benchmark": "dzsym.derive.case",
     "check_agreement": "dzsym.derive.case",

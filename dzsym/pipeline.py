@@ -16,7 +16,9 @@ HTML); figures as base64-encoded PNG.
 
 The horizons are short (each case's ``horizons.check``, each experiment's ``check_t_final``) to
 keep the whole run under a minute or two: their numbers are not the papers' (see
-docs/EXPERIMENTS.md for those), and ``omega_eps`` (reached only asymptotically) is not checked on them.
+docs/EXPERIMENTS.md for those). Each property draw is run at ``dt`` and ``dt/2``
+(:func:`dzsym.testing.properties.check_draw`): a failure within 4x its numerical-error estimate is
+``unknown`` (inconclusive), never ``pass``.
 """
 
 from __future__ import annotations
@@ -48,10 +50,9 @@ from dzsym.experiments.common import figure
 from dzsym.prove.record import grouped_residual, verdict_dict
 from dzsym.prove.suite import claims_of, verify
 from dzsym.prove.weakest import run_weakest_studies
-from dzsym.simulate.integrate import simulate
 from dzsym.status import STATUSES, combine_status
 from dzsym.status import exit_code as status_exit_code
-from dzsym.testing.properties import check_case
+from dzsym.testing.properties import HOLDS, INCONCLUSIVE, check_draw
 from dzsym.testing.strategies import case_draws
 
 __all__ = [
@@ -304,20 +305,23 @@ def check_properties(cases, *, draws: int = 2, seed: int = 0, progress=None) -> 
     _tick(progress, "properties", 0, total, "simulating random draws")
     for case in tested:
         name, t_final, dt = case.name, case.horizons.check, case.horizons.dt
-        wanted = [p for p in case.properties if p != "omega_eps"]
+        wanted = list(case.properties)
         rows, traces[name] = [], []
         for draw in _draws(case, draws, seed):
             row = {"parameters": draw.parameters, "initial_state": draw.initial_state, "results": {}, "error": ""}
             try:
-                run = simulate(case.loop, t_final=t_final, dt=dt, parameters=draw.parameters,
-                               initial_state=draw.initial_state, compiled=False)
+                found = check_draw(case, parameters=draw.parameters, initial_state=draw.initial_state,
+                                   t_final=t_final, dt=dt, properties=wanted, compiled=False)
             except SimulationError as error:
                 row.update(status="FAIL", error=str(error))
             else:
-                results = check_case(case, run, properties=wanted)
-                row["results"] = {k: {"holds": r.holds, "measured": r.measured, "allowed": r.allowed,
-                                      "signal": r.signal, "detail": r.detail} for k, r in results.items()}
-                row["status"] = "pass" if all(r.holds for r in results.values()) else "FAIL"
+                run, results = found.run, found.results
+                row["results"] = {k: {"holds": r.holds, "outcome": r.outcome, "measured": r.measured,
+                                      "allowed": r.allowed, "margin": r.margin, "error": r.error,
+                                      "tolerance": r.tolerance, "source": r.source, "signal": r.signal,
+                                      "detail": r.detail} for k, r in results.items()}
+                outcome = found.outcome
+                row["status"] = "pass" if outcome == HOLDS else "unknown" if outcome == INCONCLUSIVE else "FAIL"
                 if "V" in run:
                     traces[name].append((run.t, np.maximum(run["V"], 1e-12)))
             rows.append(row)
@@ -325,8 +329,8 @@ def check_properties(cases, *, draws: int = 2, seed: int = 0, progress=None) -> 
             _tick(progress, "properties", done, total, f"{name} draw {len(rows)}: {row['status']}")
         laws.append({"name": name, "t_final": t_final, "dt": dt, "properties": wanted, "draws": rows,
                      "status": combine_status(r["status"] for r in rows),
-                     "note": "omega_eps is reached only asymptotically: not checked on this horizon"
-                     if "omega_eps" in case.properties else ""})
+                     "note": "each draw run at dt and dt/2: margin (allowed - measured) and its numerical-error "
+                     "estimate; a failure within 4x that estimate is inconclusive"})
     figures = {"properties_V": figure_png(_property_figure({k: v for k, v in traces.items() if v}))} \
         if any(traces.values()) else {}
     return _section(combine_status(law["status"] for law in laws), started, draws=draws, seed=seed,

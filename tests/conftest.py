@@ -3,6 +3,8 @@
 Tiers are markers (see pyproject.toml): the default run is complete and quick; ``--thorough``
 adds the ``slow`` sweeps and switches hypothesis to its ``thorough`` profile.
 Profiles: ``dev`` (default), ``ci`` (set by CI=true), ``thorough``; ``DZSYM_PROFILE`` overrides.
+``dev`` and ``ci`` are derandomized with no example database (reproducible on every machine);
+``thorough`` explores at random.
 """
 
 from __future__ import annotations
@@ -12,11 +14,16 @@ import os
 import pytest
 from hypothesis import HealthCheck, settings
 
-settings.register_profile("dev", max_examples=30, deadline=None)
+# dev (the README's test command) and ci are derandomized and keep no example database, so the
+# default run draws the same examples on every machine and never replays a failure found elsewhere;
+# random exploration (with the database, so a failure it finds is replayed) is the thorough profile's,
+# and ``dzsym sweep``'s.
+settings.register_profile("dev", max_examples=30, deadline=None, derandomize=True, database=None,
+                          suppress_health_check=[HealthCheck.too_slow])
 settings.register_profile(
-    "ci", max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+    "ci", max_examples=40, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow]
 )
-settings.register_profile("thorough", max_examples=400, deadline=None)
+settings.register_profile("thorough", max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 def pytest_addoption(parser):

@@ -21,6 +21,7 @@ from dzsym import (
     DeadZone,
     DeadZoneBounds,
     Derivation,
+    Dissipation,
     Example,
     Horizons,
     PlantA,
@@ -93,7 +94,8 @@ CASE = Case(
     loop=class_a_closed_loop(LAW, EXAMPLE, SIGNALS, lam=lam, eps=eps, lyapunov_terms=lyapunov, slope=m,
                              design_values=DESIGN_VALUES, initial_estimates={thetahat: 0.0, phihat: 0.5}),
     bounds=EXAMPLE.bounds, state_box=EXAMPLE.state_box, horizons=EXAMPLE.horizons,
-    properties=("bounded", "in_sets", "lyapunov"),
+    properties=("bounded", "in_sets", "lyapunov", "dissipation", "energy"),
+    dissipation=Dissipation(rates=(("k_d", "s_eps"),), claim="F1: V' <= -k_d s_eps^2"),
     design_conditions=lambda: [check_robust_gain(DESIGN_VALUES[k_star], EXAMPLE.bounds),
                                check_plant_linear_part(EXAMPLE)],
 )

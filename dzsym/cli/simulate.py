@@ -8,9 +8,8 @@ import json
 from dzsym.errors import ModelError
 from dzsym.experiments.common import figure
 from dzsym.load import load_case
-from dzsym.simulate.integrate import simulate
-from dzsym.status import EXIT_FAILED, EXIT_OK
-from dzsym.testing.properties import OMEGA_MIN_T_FINAL, check_run
+from dzsym.status import EXIT_FAILED, EXIT_OK, EXIT_UNKNOWN
+from dzsym.testing.properties import CHECKS, HOLDS, INCONCLUSIVE, check_draw
 
 __all__ = ["register", "run", "pairs", "add_preset"]
 
@@ -26,14 +25,16 @@ def register(commands) -> None:
     parser = commands.add_parser(
         "simulate", help="simulate a law's closed loop and check its claimed properties",
         description="Simulate one law's closed loop (a bundled NAME or a law FILE) with changed parameters,\n"
-        "print the envelopes and the claimed properties, optionally plot or print JSON. omega_eps is\n"
-        f"checked on runs of at least {OMEGA_MIN_T_FINAL:g} s.",
+        "print the envelopes and the claimed properties (run at dt and dt/2: each with its margin and\n"
+        "numerical-error estimate) and the time to enter 2x Omega_eps, optionally plot or print JSON.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="examples:\n  dzsym simulate sato2005 --set b_r=0.6 --set b_l=-0.7 --t-final 5\n"
         "  dzsym simulate wang2004 --set epsilon=0.01 --plot w.png\n"
         "  dzsym simulate jasim_t1 --preset paper --json\n"
+        "  dzsym simulate jasim_t1 --preset paper --set Phi_max=0.3 --init Phihat=0.2 --property dissipation_windows\n"
         "  dzsym simulate my_law.py --plot my_law.png\n\n"
-        "exit codes: 0 every claimed property holds, 1 a property is violated or the run blew up, 64 bad input.",
+        "exit codes: 0 every claimed property holds, 1 a property is violated or the run blew up, 2 a property\n"
+        "fails within the numerical error (inconclusive), 64 bad input.",
     )
     parser.add_argument("target", metavar="NAME|FILE")
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
@@ -43,6 +44,9 @@ def register(commands) -> None:
     parser.add_argument("--t-final", type=float, default=None, help="simulated seconds (default: the law's)")
     parser.add_argument("--dt", type=float, default=None, help="RK4 step (default: the law's)")
     add_preset(parser)
+    parser.add_argument("--property", action="append", default=[], metavar="NAME", dest="extra_properties",
+                        help="check this property too (repeatable), e.g. dissipation_windows, the windowed form "
+                        "V(t2) + int_t1^t2 k_d s_eps^2 <= V(t1) that no bundled law claims")
     parser.add_argument("--plot", metavar="PNG", help="save x_tilde_1, s, v and V to this PNG")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     parser.add_argument("--in-memory", action="store_true", help="do not compile to C")
@@ -75,7 +79,7 @@ def _plot(run, path) -> None:
 
 def run(args) -> int:
     case = load_case(args.target)
-    loop = case.require_loop("simulated")
+    case.require_loop("simulated")
     chosen = case.preset_values(args.preset)
     horizons = case.horizons
     t_final = args.t_final or (horizons.t_final if horizons else None)
@@ -84,23 +88,32 @@ def run(args) -> int:
         raise ModelError(f"case {case.name!r} declares no horizons: pass --t-final and --dt")
     parameters = {**chosen.parameters, **pairs(args.set, "set")}
     initial = {**chosen.initial_state, **pairs(args.init, "init")}
-    run_ = simulate(loop, t_final=t_final, dt=dt, parameters=parameters, initial_state=initial or None,
-                    compiled=not args.in_memory)
-    results = check_run(case, run_)
+    unknown = sorted(set(args.extra_properties) - set(CHECKS))
+    if unknown:
+        raise ModelError(f"--property {unknown}: unknown; known: {', '.join(CHECKS)}")
+    wanted = [*case.properties, *(p for p in args.extra_properties if p not in case.properties)]
+    check = check_draw(case, parameters=parameters, initial_state=initial or None, t_final=t_final, dt=dt,
+                       properties=wanted, compiled=not args.in_memory)
+    run_, results = check.run, check.results
     summary = {"name": case.name, "t_final": t_final, "dt": dt, "preset": args.preset or case.preset,
                "envelope_x_tilde_1_last_half": run_.envelope("x_tilde_1", t_final / 2) if "x_tilde_1" in run_
                else None,
                "final": {k: float(v[-1]) for k, v in run_.signals.items()},
-               "properties": {k: {"holds": r.holds, "measured": r.measured, "allowed": r.allowed, "detail": r.detail}
-                              for k, r in results.items()}}
+               "properties": {k: r.as_dict() for k, r in results.items()},
+               "measured": {k: m.value for k, m in check.measurements.items()},
+               "steps": list(check.steps), "simulations": check.simulations}
     if args.plot:
         _plot(run_, args.plot)
     if args.json:
-        print(json.dumps(summary, indent=2))
+        print(json.dumps(summary, indent=2, default=str))
     else:
         envelope = summary["envelope_x_tilde_1_last_half"]
         shown = "" if envelope is None else f"; max|x_tilde_1| over the last half = {envelope:.4g}"
         print(f"{case.name}: t_final={t_final:g} s, dt={dt:g}{shown}")
         for result in results.values():
             print(f"  {result}")
-    return EXIT_OK if all(r.holds for r in results.values()) else EXIT_FAILED
+        for measurement in check.measurements.values():
+            print(f"  measured {measurement}")
+    if check.outcome == HOLDS:
+        return EXIT_OK
+    return EXIT_UNKNOWN if check.outcome == INCONCLUSIVE else EXIT_FAILED

@@ -1,37 +1,49 @@
-"""``dzsym sweep``: random dead zones and initial states of a law, the worst case of each claimed property."""
+"""``dzsym sweep``: draws of a law's dead zone and initial state (random or aimed), the worst case of each property."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 
 from dzsym.cli.simulate import add_preset
 from dzsym.load import load_case
-from dzsym.status import EXIT_FAILED, EXIT_OK
+from dzsym.status import EXIT_FAILED, EXIT_OK, EXIT_UNKNOWN
 from dzsym.sweep.local import run_sweep
+from dzsym.sweep.search import SEARCHES
+from dzsym.testing.properties import HOLDS, INCONCLUSIVE
 
 __all__ = ["register", "run"]
 
 
 def register(commands) -> None:
     parser = commands.add_parser(
-        "sweep", help="random dead zones inside the law's bounds: worst case of each claimed property",
-        description="Run N random draws of a law (b_r, b_l, m inside its known dead-zone bounds, initial\n"
-        "states in its box, estimates in their sets) and report the worst case of each claimed property,\n"
-        "with the command that replays it.",
+        "sweep", help="dead zones inside the law's bounds, random or aimed: worst case of each claimed property",
+        description="Run N draws of a law (b_r, b_l, m inside its known dead-zone bounds, initial states in\n"
+        "its box, estimates in their sets), random or aimed at the smallest margin (--search targeted),\n"
+        "and report the worst case of each claimed property, rechecked at dt and dt/2 with its margin and\n"
+        "numerical-error estimate, with the command that replays it.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="examples:\n  dzsym sweep jasim_t1 --samples 20\n  dzsym sweep wang2004 --samples 5 --t-final 1 --seed 3\n"
-        "  dzsym sweep my_law.py --samples 50\n\n"
-        "exit codes: 0 every property held on every draw, 1 a draw violated one or blew up, 64 bad input.",
+        "  dzsym sweep sato2005 --samples 30 --search targeted\n  dzsym sweep my_law.py --samples 50\n\n"
+        "exit codes: 0 every property held on every draw, 1 a draw violated one or blew up, 2 a failure\n"
+        "within the numerical error (inconclusive) and nothing violated, 64 bad input.",
     )
     parser.add_argument("target", metavar="NAME|FILE")
-    parser.add_argument("--samples", type=int, default=10, help="number of random draws")
+    parser.add_argument("--samples", type=int, default=10, help="number of draws (simulations of the search)")
     parser.add_argument("--t-final", type=float, default=None, help="simulated seconds per draw")
     parser.add_argument("--seed", type=int, default=0, help="seed of the random draws (reproducible)")
+    parser.add_argument("--search", choices=SEARCHES, default="random",
+                        help="random: uniform draws; targeted: Nelder-Mead on the smallest margin, from the "
+                        "dead-zone corners and random draws")
     add_preset(parser)
     parser.add_argument("--json", action="store_true", help="print the worst cases as JSON")
     parser.set_defaults(handler=run)
+
+
+def _json_number(x):
+    return x if isinstance(x, float) and math.isfinite(x) else (None if isinstance(x, float) else x)
 
 
 def run(args) -> int:
@@ -43,20 +55,30 @@ def run(args) -> int:
             print(f"  draw {index}: {outcome}", file=stream)
 
     result = run_sweep(case, samples=args.samples, seed=args.seed, t_final=args.t_final, preset=args.preset,
-                       progress=progress)
+                       search_method=args.search, progress=progress)
+    again = (f"dzsym sweep {args.target} --samples {result.samples} --seed {result.seed} --search {result.search}"
+             + (f" --t-final {args.t_final:g}" if args.t_final else "") + (f" --preset '{args.preset}'" if args.preset else ""))
     if args.json:
         print(json.dumps({
-            "name": case.name, "samples": result.samples, "seed": result.seed, "t_final": result.t_final,
-            "blow_ups": len(result.blow_ups),
-            "worst": {k: {"holds": w.result.holds, "measured": w.result.measured, "allowed": w.result.allowed,
+            "name": case.name, "samples": result.samples, "seed": result.seed, "search": result.search,
+            "t_final": result.t_final, "simulations": result.simulations, "outcome": result.outcome,
+            "blow_ups": len(result.blow_ups), "sweep": again,
+            "worst": {k: {**{f: _json_number(v) for f, v in w.result.as_dict().items()},
                           "draw": w.draw.index, "parameters": w.draw.parameters,
                           "initial_state": w.draw.initial_state, "replay": w.draw.replay(args.target, result.t_final)}
                       for k, w in result.worst.items()},
         }, indent=2))
     else:
-        print(f"{case.name}: {result.samples} draws (seed {result.seed}), t_final={result.t_final:g} s, "
-              f"{len(result.blow_ups)} blow-ups; worst case of each property:")
+        print(f"{case.name}: {result.samples} draws ({result.search} search, seed {result.seed}), "
+              f"t_final={result.t_final:g} s, {result.simulations} simulations, {len(result.blow_ups)} blow-ups; "
+              "worst case of each property (rechecked at dt and dt/2):")
         for worst in result.worst.values():
             print(f"  {worst.result}\n      draw {worst.draw.index}; replay: "
                   f"{worst.draw.replay(args.target, result.t_final)}")
-    return EXIT_OK if result.holds else EXIT_FAILED
+        for draw, error in result.blow_ups:
+            print(f"  blow-up at draw {draw.index}: {error}\n      replay: {draw.replay(args.target, result.t_final)}")
+        if result.outcome != HOLDS:
+            print(f"  {result.outcome}: seed {result.seed}; rerun the sweep: {again}")
+    if result.outcome == HOLDS:
+        return EXIT_OK
+    return EXIT_UNKNOWN if result.outcome == INCONCLUSIVE else EXIT_FAILED

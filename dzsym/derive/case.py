@@ -28,10 +28,60 @@ from dzsym.errors import DerivationError, ModelError
 from dzsym.model.deadzone import DeadZoneBounds
 from dzsym.model.examples import Horizons
 
-__all__ = ["Benchmark", "Case", "Preset", "Study", "Agreement", "check_agreement", "PROPERTY_NAMES"]
+__all__ = ["Benchmark", "Case", "Dissipation", "Preset", "Study", "Agreement", "check_agreement", "PROPERTY_NAMES"]
 
-#: The claimed properties a case may name (see :mod:`dzsym.testing.properties`).
-PROPERTY_NAMES = ("bounded", "in_sets", "lyapunov", "dissipation", "omega_eps", "omega_eps_approach")
+#: The claimed properties a case may name (see :mod:`dzsym.testing.properties`): each follows from
+#: the case's proved rate inequality (:class:`Dissipation`) and the form of ``V``.
+PROPERTY_NAMES = ("bounded", "in_sets", "lyapunov", "dissipation", "energy", "dissipation_windows")
+
+
+@dataclass(frozen=True)
+class Dissipation:
+    """The proved rate inequality along the loop, in the loop's own names, for the property checks.
+
+    ``V' <= -sum_i rate_i signal_i^2 + gain^2 supply^2``: the claim (W1, T1, T2 with their
+    ``-Z_tilde^T D Q_z Z_tilde/2 <= 0`` dropped, or Sato's S1) read as numbers along a run. The
+    property checks integrate it (``V(t) + int_0^t sum rate_i signal_i^2 <= V(0) + gain^2 int_0^t
+    supply^2``) and derive from it the level sets, the energy bound and ``V(t) <= V(0)``.
+
+    Parameters
+    ----------
+    rates : tuple of (str, str)
+        ``(rate, signal)`` pairs: ``rate`` a loop parameter or a name in the case's
+        ``property_values`` (``"k_d"``, ``"h"``, ``"delta"``), ``signal`` a loop output (``"s_eps"``).
+    supply : (str, str), optional
+        ``(gain, signal)`` of a supply term ``gain^2 signal^2`` (Sato's ``gamma_inf^2 (d/m)^2``);
+        without one, ``V`` is nonincreasing.
+    claim : str
+        The claim and its statement, named in every property result's ``source``
+        (``"W1: V' <= -k_d s_eps^2"``).
+
+    Examples
+    --------
+    >>> Dissipation(rates=(("k_d", "s_eps"),), claim="W1: V' <= -k_d s_eps^2")  # doctest: +SKIP
+    """
+
+    rates: tuple
+    claim: str
+    supply: tuple | None = None
+
+    def __post_init__(self):
+        rates = tuple(tuple(pair) for pair in self.rates)
+        if not rates or any(len(pair) != 2 or not all(isinstance(x, str) for x in pair) for pair in rates):
+            raise DerivationError(f"dissipation rates={self.rates!r} must be (rate name, signal name) pairs, "
+                                  "e.g. (('k_d', 's_eps'),)")
+        object.__setattr__(self, "rates", rates)
+        if self.supply is not None:
+            supply = tuple(self.supply)
+            if len(supply) != 2 or not all(isinstance(x, str) for x in supply):
+                raise DerivationError(f"dissipation supply={self.supply!r} must be (gain name, signal name)")
+            object.__setattr__(self, "supply", supply)
+
+    @property
+    def names(self) -> tuple:
+        """``(rate and gain names, signal names)`` the inequality uses."""
+        pairs = self.rates + ((self.supply,) if self.supply else ())
+        return tuple(p[0] for p in pairs), tuple(p[1] for p in pairs)
 
 
 @dataclass(frozen=True)
@@ -107,6 +157,11 @@ class Case:
     property_values : dict
         Design values the property checks need that the loop does not carry (``gamma_inf``, ``h``
         of Sato's dissipation inequality), by name.
+    dissipation : Dissipation, optional
+        The proved rate inequality in the loop's names (``V' <= -k_d s_eps^2``): the source of the
+        ``lyapunov``, ``dissipation``, ``bounded`` (level sets of ``V``) and ``energy`` checks. The
+        terms of ``V`` are read from the loop's ``V`` output, a sum of nonnegative terms
+        (:func:`dzsym.testing.properties.lyapunov_terms`).
     horizons : Horizons, optional
     presets : dict
         ``{name: Preset}``: variants of the defaults (``"paper"`` projection sets, the papers' cases).
@@ -133,6 +188,7 @@ class Case:
     estimate_box: tuple = (0.35, 0.85)
     properties: tuple = ()
     property_values: dict = field(default_factory=dict)
+    dissipation: Dissipation | None = None
     horizons: Horizons | None = None
     presets: dict = field(default_factory=dict)
     preset: str | None = None
@@ -185,6 +241,26 @@ class Case:
                                       "parameters nor states of the loop")
         if self.properties and (self.bounds is None or self.horizons is None):
             raise DerivationError(f"case {self.name!r} claims properties but has no dead-zone bounds or horizons")
+        needs = sorted(set(self.properties) - {"in_sets"})
+        if needs and self.dissipation is None:
+            raise DerivationError(f"case {self.name!r} claims {needs}, which follow from its rate inequality: "
+                                  "declare dissipation=dzsym.Dissipation(rates=(('k_d', 's_eps'),), claim=...)")
+        if self.dissipation is not None:
+            if not isinstance(self.dissipation, Dissipation):
+                raise DerivationError(f"case {self.name!r}: dissipation is a {type(self.dissipation).__name__}, "
+                                      "not a dzsym Dissipation")
+            rates, signals = self.dissipation.names
+            known = parameters | set(self.property_values)
+            missing = sorted(set(rates) - known) + sorted(set(signals) - set(self.loop.outputs))
+            if missing:
+                raise DerivationError(f"case {self.name!r}: dissipation names {missing}, which are neither loop "
+                                      "parameters, property_values nor loop outputs")
+            if "lyapunov" in self.properties and self.dissipation.supply is not None:
+                raise DerivationError(f"case {self.name!r} claims 'lyapunov' (V nonincreasing) but its rate "
+                                      "inequality has a supply term: claim 'dissipation' instead")
+            if "V" not in self.loop.outputs:
+                raise DerivationError(f"case {self.name!r} declares a dissipation inequality but its loop has "
+                                      "no 'V' output")
 
     # -- what each stage asks of a case ------------------------------------------------------
     @property

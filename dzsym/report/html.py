@@ -237,7 +237,8 @@ def _experiments(section) -> str:
 def _properties(section) -> str:
     intro = (f'<p class="note">{section["draws"]} random draws per law (dead zone inside the example\'s bounds, '
              f'initial states in a box, estimates in their sets; hypothesis seed {section["seed"]}), checked '
-             "against the stated tolerances of <code>dzsym.testing.properties</code>.</p>")
+             "as <code>dzsym.testing.properties</code> derives them from each law's claim, with a tolerance of 4x "
+             "each run's numerical-error estimate (the draw rerun at dt/2).</p>")
     parts = [intro]
     for law in section["laws"]:
         parts.append(f'<h3>{escape(law["name"])} <span class="note">({law["t_final"]:g} s, dt = {law["dt"]:g})</span> '
@@ -249,7 +250,8 @@ def _properties(section) -> str:
             values = {**draw["parameters"], **draw["initial_state"]}
             shown = ", ".join(f"{k}={v:.3g}" for k, v in values.items())
             checks = "; ".join(
-                f'{k}: {"holds" if r["holds"] else "VIOLATED"} ({r["measured"]:.3g} &le; {r["allowed"]:.3g})'
+                f'{k}: {r.get("outcome", "holds" if r["holds"] else "violated")} (margin {r.get("margin", float("nan")):.3g}, '
+                f'error {r.get("error", float("nan")):.2g})'
                 for k, r in draw["results"].items()) or escape(draw.get("error", ""))
             rows.append([_td(str(index), num=True), _td(f'<span class="mono">{escape(shown)}</span>', raw=True),
                          _td(checks, raw=True), _td(_pill(draw["status"]), raw=True)])

@@ -90,7 +90,8 @@ def _properties(section, lines, folder):
         rows = []
         for index, draw in enumerate(law["draws"], 1):
             values = ", ".join(f"{k}={v:.3g}" for k, v in {**draw["parameters"], **draw["initial_state"]}.items())
-            checks = "; ".join(f"{k}: {'holds' if r['holds'] else 'VIOLATED'} ({r['measured']:.3g} <= {r['allowed']:.3g})"
+            checks = "; ".join(f"{k}: {r.get('outcome', 'holds' if r['holds'] else 'violated')} "
+                               f"(margin {r.get('margin', float('nan')):.3g}, error {r.get('error', float('nan')):.2g})"
                                for k, r in draw["results"].items()) or draw.get("error", "")
             rows.append([index, values, checks, draw["status"]])
         lines += _table(["draw", "parameters and initial state", "properties", "status"], rows)

@@ -1,4 +1,11 @@
-"""A sweep in this process: random draws of a case's dead zone and initial state, the worst case of each property.
+"""A sweep in this process: draws of a case's dead zone and initial state, the worst case of each property.
+
+The draws come from :func:`dzsym.sweep.search.search`: uniform random draws, or a search aimed at
+the smallest margin (``targeted``). Each draw is one run at the case's ``dt``; then the worst draw of
+each property, and every draw where a property failed, is rechecked at ``dt`` and ``dt/2``
+(:func:`~dzsym.testing.properties.check_draw`), so every reported result carries its margin, its
+numerical-error estimate and an outcome that tells a violation from numerical error. A draw where
+every property holds on the single run holds: a margin ``>= 0`` is a pass whatever the error.
 
 Draws are reproducible from the seed: draw ``i`` of seed ``S`` is the same on every machine
 (``numpy.random.default_rng(S)``, drawn in order), and every worst case carries its parameters and
@@ -12,30 +19,22 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dzsym.errors import ModelError, SimulationError
-from dzsym.simulate.integrate import projection_bounds, simulate
-from dzsym.testing.properties import check_run
+from dzsym.sweep.search import Draw, DrawSpace, search
+from dzsym.testing.properties import (
+    HOLDS,
+    INCONCLUSIVE,
+    VIOLATED,
+    check_draw,
+    combine_outcomes,
+    relative_margin,
+)
 
 __all__ = ["Draw", "Worst", "SweepResult", "random_draw", "run_sweep"]
 
 
 @dataclass(frozen=True)
-class Draw:
-    """One draw: its index, parameter overrides and initial-state overrides, by name."""
-
-    index: int
-    parameters: dict
-    initial_state: dict
-
-    def replay(self, case_target: str, t_final: float) -> str:
-        """The ``dzsym simulate`` command line that reruns this draw."""
-        sets = " ".join(f"--set {k}={v!r}" for k, v in self.parameters.items())
-        inits = " ".join(f"--init {k}={v!r}" for k, v in self.initial_state.items())
-        return f"dzsym simulate {case_target} {sets} {inits} --t-final {t_final:g}".replace("  ", " ")
-
-
-@dataclass(frozen=True)
 class Worst:
-    """The worst draw of one property: its margin ``measured - allowed`` (positive: violated)."""
+    """The worst draw of one property, rechecked at ``dt`` and ``dt/2``: its result and the draw."""
 
     margin: float
     result: object
@@ -52,35 +51,33 @@ class SweepResult:
     t_final: float
     worst: dict = field(default_factory=dict)
     blow_ups: tuple = ()
+    search: str = "random"
+    simulations: int = 0
+    failures: tuple = ()  # (draw, {name: PropertyResult}) of every draw rechecked as violated or inconclusive
+
+    @property
+    def outcome(self) -> str:
+        """``violated`` (a violation or a blow-up), ``inconclusive`` or ``holds``."""
+        if self.blow_ups:
+            return VIOLATED
+        outcomes = [w.result.outcome for w in self.worst.values()]
+        outcomes += [r.outcome for _, results in self.failures for r in results.values()]
+        return combine_outcomes(outcomes)
 
     @property
     def holds(self) -> bool:
-        return not self.blow_ups and all(w.result.holds for w in self.worst.values())
+        return self.outcome == HOLDS
 
 
 def random_draw(case, rng: np.random.Generator, index: int, *, preset: str | None = None) -> Draw:
     """A dead zone in the case's bounds (equal slopes), states in its box, estimates in their sets."""
-    loop = case.require_loop("swept")
-    chosen = case.preset_values(preset)
-    bounds = case.bounds
-    m = rng.uniform(*map(float, bounds.m))
-    params = {**chosen.parameters, "b_r": rng.uniform(*map(float, bounds.b_r)),
-              "b_l": rng.uniform(*map(float, bounds.b_l)), "m_r": m, "m_l": m}
-    names = [str(s) for s in loop.states]
-    init = dict(chosen.initial_state)
-    init.update({k: rng.uniform(lo, hi) for k, (lo, hi) in case.state_box.items() if k in names})
-    for copy, original in case.tied_states.items():
-        if original in init:
-            init[copy] = init[original]
-    sets = {str(loop.states[i]): b for i, b in projection_bounds(loop, loop.parameter_vector(params)).items()}
-    for estimate in loop.laws["adaptation"]:
-        init[estimate] = rng.uniform(*sets.get(estimate, case.estimate_box))
-    return Draw(index, params, init)
+    space = DrawSpace(case, preset=preset)
+    return space.to_draw(space.random(rng), index)
 
 
 def run_sweep(case, *, samples: int, seed: int = 0, t_final: float | None = None, preset: str | None = None,
-              progress=None) -> SweepResult:
-    """``samples`` random draws of ``case``, each simulated and checked against its claimed properties.
+              search_method: str = "random", progress=None) -> SweepResult:
+    """``samples`` draws of ``case`` (random or targeted), each simulated and checked; the worst rechecked.
 
     Parameters
     ----------
@@ -90,6 +87,7 @@ def run_sweep(case, *, samples: int, seed: int = 0, t_final: float | None = None
         Simulated seconds per draw (the case's ``horizons.t_final`` by default).
     preset : str, optional
         The case's preset the draws start from (its own ``preset`` by default).
+    search_method : {"random", "targeted"}
     progress : callable, optional
         ``progress(index, draw, results_or_error)`` after each draw.
     """
@@ -97,25 +95,48 @@ def run_sweep(case, *, samples: int, seed: int = 0, t_final: float | None = None
         raise ModelError(f"samples={samples!r} must be an integer >= 1")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ModelError(f"seed={seed!r} must be an integer >= 0")
-    loop = case.require_loop("swept")
+    case.require_loop("swept")
     t_final = case.horizons.t_final if t_final is None else t_final
-    rng = np.random.default_rng(seed)
-    worst, blow_ups = {}, []
-    for index in range(samples):
-        draw = random_draw(case, rng, index, preset=preset)
-        try:
-            run = simulate(loop, t_final=t_final, dt=case.horizons.dt, parameters=draw.parameters,
-                           initial_state=draw.initial_state)
-        except SimulationError as error:
-            blow_ups.append((draw, str(error)))
-            if progress is not None:
-                progress(index, draw, error)
-            continue
-        results = check_run(case, run)
-        for key, result in results.items():
-            margin = result.measured - result.allowed
-            if key not in worst or margin > worst[key].margin:
-                worst[key] = Worst(margin, result, draw)
+
+    def report(evaluation):
         if progress is not None:
-            progress(index, draw, results)
-    return SweepResult(case.name, samples, seed, t_final, worst, tuple(blow_ups))
+            outcome = SimulationError(evaluation.error) if evaluation.error else evaluation.results
+            progress(evaluation.draw.index, evaluation.draw, outcome)
+
+    found = search(case, budget=samples, seed=seed, method=search_method, t_final=t_final, preset=preset,
+                   progress=report)
+    blow_ups = tuple((e.draw, e.error) for e in found.evaluations if e.error)
+    # The worst single-run draw of each property, and every draw where one failed, rechecked with a pair.
+    chosen = {}
+    for evaluation in found.evaluations:
+        for key, result in evaluation.results.items():
+            best = chosen.get(key)
+            if best is None or relative_margin(result) < relative_margin(best.results[key]):
+                chosen[key] = evaluation
+    failing = [e for e in found.evaluations if e.results and any(not r.holds for r in e.results.values())]
+    rechecked, simulations = {}, found.simulations
+    for evaluation in [*chosen.values(), *failing]:
+        index = evaluation.draw.index
+        if index in rechecked:
+            continue
+        try:
+            check = check_draw(case, parameters=evaluation.draw.parameters,
+                               initial_state=evaluation.draw.initial_state, t_final=t_final)
+        except SimulationError as error:  # pragma: no cover - the single run did not blow up
+            blow_ups += ((evaluation.draw, str(error)),)
+            continue
+        simulations += check.simulations
+        rechecked[index] = check.results
+    worst = {}
+    for key, evaluation in chosen.items():
+        results = rechecked.get(evaluation.draw.index)
+        if results and key in results:
+            worst[key] = Worst(results[key].margin, results[key], evaluation.draw)
+    failures = tuple((e.draw, rechecked[e.draw.index]) for e in failing if e.draw.index in rechecked
+                     and any(r.outcome in (VIOLATED, INCONCLUSIVE) for r in rechecked[e.draw.index].values()))
+    # A failing draw can be worse than the single-run worst: keep the worst rechecked margin per property.
+    for draw, results in failures:
+        for key, result in results.items():
+            if key not in worst or relative_margin(result) < relative_margin(worst[key].result):
+                worst[key] = Worst(result.margin, result, draw)
+    return SweepResult(case.name, samples, seed, t_final, worst, blow_ups, search_method, simulations, failures)

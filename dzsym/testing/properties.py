@@ -1,314 +1,591 @@
-"""Checks of the papers' boundedness claims on a simulated :class:`~dzsym.simulate.integrate.Trajectory`.
+"""Property checks that follow from a case's proved claim, with tolerances from each run's numerics.
 
-Each check returns a :class:`PropertyResult` (it never raises on a violation), so a property test
-can assert ``result.holds`` and a sweep can report the worst margin. The tolerances are stated in
-each result: they are the numerical side of a proved claim, not slack to make a test pass.
+A case declares its proved rate inequality (:class:`~dzsym.derive.case.Dissipation`,
+``V' <= -k_d s_eps^2`` for W1, T1 and T2, Sato's S1 for law S). Every property below is a
+consequence of it and of the form of ``V`` (a sum of nonnegative terms), checked along a run as
+numbers; every :class:`PropertyResult` names the proof step it comes from (``source``), its margin
+(how far the run is from violating it) and the run's estimated numerical error.
 
 Notes
 -----
-- **bounded**: every state and output stays below a bound (claims W, S, T1, T2: all signals bounded).
-- **in_sets**: every projected estimate stays in its set (paper 000 eqs. 12-13; exact, tolerance 0).
-- **lyapunov**: ``V(t)`` nonincreasing up to ``atol + rtol max(V(0), 1)`` (W1: ``V' <= -k_d s_eps^2``;
-  T1, T2: ``V' <= -k_d s_eps^2 - Z_tilde^T D Q_z Z_tilde/2``). The measured rise is
-  ``max_i (V_i - min_{j <= i} V_j)``.
-- **dissipation**: Sato's S2, ``int_0^t (h s^2 + delta v_h^2) <= gamma_inf^2 int_0^t (d/m)^2 + V(0) - V(t)``,
-  integrals by the trapezoid rule on the samples; the margin is the largest excess of the left side.
-- **omega_eps**: after ``t_after``, ``|x_tilde^(i)| <= (1 + tolerance) 2^i lambda^(i-n+1) eps``.
+Write ``D(t) = int_0^t sum_i rate_i signal_i^2`` (dissipated) and ``S(t) = gain^2 int_0^t supply^2``
+(supplied; zero except for law S). The claim integrated from 0 to t gives
+
+- **dissipation**: ``V(t) + D(t) <= V(0) + S(t)`` for every sample ``t > 0`` (W1/T1/T2 integrated;
+  Sato's S2 for law S);
+- **lyapunov**: ``V(t) <= V(0)`` (``D >= 0``; only without a supply);
+- **bounded** (level sets): every term of ``V`` is ``>= 0``, so each term is ``<= V(0) + S(t)``:
+  ``s_eps^2/(2 b m) <= V(0)`` gives ``|s_eps| <= sqrt(2 b m V(0))``, and so on for every estimate
+  and observer error (:func:`lyapunov_terms` reads the terms from the loop's ``V`` output). A NaN or
+  infinite term violates it;
+- **energy**: ``D(T) <= V(0) + S(T)``, i.e. ``int_0^T s_eps^2 <= V(0)/k_d``: the finite-horizon
+  consequence of ``s_eps -> 0`` (Barbalat) and so of ``x_tilde -> Omega_eps``;
+- **in_sets**: every projected estimate inside its set (projection is exact: the RK4 step clips).
+- **dissipation_windows**: the same over every window, ``V(t2) + int_t1^t2 ... <= V(t1)`` (so ``V``
+  nonincreasing). It follows from the claim too, but it is attained with equality wherever the
+  dissipated signal is zero (``s_eps = 0`` in the boundary layer: ``V`` constant), so a fixed-step
+  run can refute it, never confirm it: along correct laws its margin is a small negative number
+  within the numerical error (``inconclusive``). No bundled case claims it; the teeth tests use it
+  to catch a mutant whose ``V`` rises and falls back (a projection set excluding the truth).
+
+The time to enter ``2 Omega_eps`` is measured (:func:`omega_eps_entry`), not checked: the proofs
+give no rate of convergence, so no horizon can be claimed.
+
+Each check compares two signals sample by sample, ``f(t) <= g(t)``; ``measured`` and ``allowed``
+are ``f`` and ``g`` at the worst sample and ``margin = min_t (g - f)`` (negative: the run violates the
+inequality). Samples at ``t = 0``, where the integrated inequality is the identity ``V(0) <= V(0)``,
+are left out. ``allowed`` includes a rounding floor, :data:`ROUNDING_ULPS` ulps of the scale per
+sample (the trapezoid sums accumulate one rounding per sample; ``V`` is a sum of a few rounded terms).
+
+**Numerical error.** The same draw is run at ``dt`` and ``dt/2`` (:func:`check_draw`); the error
+estimate is ``max_t |(g - f)_dt - (g - f)_dt/2|`` over the coarse samples, which bounds the change
+of the margin between the two steps (``|min a - min b| <= max |a - b|``). Richardson: for a method
+of order ``p`` the coarse run's error is ``2^p/(2^p - 1)`` times that difference, at most 2 for any
+``p >= 1`` (RK4 is only first or second order across the sat/sgn/dead-zone/projection switches);
+:data:`SAFETY_FACTOR` = 4 doubles that again because one pair of steps is not yet in the
+asymptotic regime. The margin of a single step's extreme is not used as its own error estimate: the
+switches are crossed at phases that change with the step, so the worst sample jumps (we measured
+law W's largest rise of ``V`` as 1.2e-6, 3.3e-5 and 2.8e-6 at dt, dt/2, dt/4 on one draw).
+
+Outcomes: ``holds`` when ``margin >= 0``; ``inconclusive`` when it fails by less than the tolerance
+(``-tolerance <= margin < 0``: the run cannot tell a violation from its own numerical error; never a
+pass, :func:`check_draw` reruns it finer); ``violated`` when it fails by more.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field, replace
 
 import numpy as np
+import sympy as sp
 
-from dzsym.errors import ModelError
+from dzsym.errors import ModelError, SimulationError
 from dzsym.model.filtered_error import omega_eps_bounds
+from dzsym.simulate.integrate import simulate
 
 __all__ = [
     "PropertyResult",
-    "check_bounded",
-    "check_in_sets",
-    "check_lyapunov_nonincreasing",
-    "check_dissipation",
-    "check_omega_eps",
-    "check_omega_eps_approach",
-    "check_claims",
+    "Measurement",
+    "LyapunovTerm",
+    "HOLDS",
+    "VIOLATED",
+    "INCONCLUSIVE",
+    "OUTCOMES",
+    "CHECKS",
+    "SAFETY_FACTOR",
+    "ROUNDING_ULPS",
+    "lyapunov_terms",
     "check_case",
+    "check_draw",
     "check_run",
-    "OMEGA_MIN_T_FINAL",
-    "DEFAULT_TOLERANCES",
+    "combine_outcomes",
+    "omega_eps_entry",
+    "relative_margin",
 ]
 
-#: The stated tolerances (see the module notes); override per call.
-DEFAULT_TOLERANCES = {
-    "bound": 1e4,
-    "lyapunov_rtol": 1e-6,
-    "lyapunov_atol": 1e-8,
-    "dissipation_rtol": 1e-4,
-    "dissipation_atol": 1e-8,
-    "omega_eps_tolerance": 0.5,
-    "omega_eps_shrink": 0.05,
-}
+HOLDS, INCONCLUSIVE, VIOLATED = "holds", "inconclusive", "violated"
+#: Every check :func:`check_draw` knows: a case's claimed ones (PROPERTY_NAMES of dzsym.derive.case)
+#: and ``dissipation_windows``, the windowed form, which no bundled case claims (see the notes).
+CHECKS = ("bounded", "in_sets", "lyapunov", "dissipation", "energy", "dissipation_windows")
+#: The three outcomes, best first.
+OUTCOMES = (HOLDS, INCONCLUSIVE, VIOLATED)
+#: Tolerance = SAFETY_FACTOR x the estimated numerical error (see the module notes for the reason).
+SAFETY_FACTOR = 4.0
+#: Rounding floor of ``allowed``: this many ulps of the scale, per sample of the run.
+ROUNDING_ULPS = 4.0
 
 
 @dataclass(frozen=True)
 class PropertyResult:
-    """The outcome of one property check.
+    """The outcome of one property check along one run (or a pair of runs at ``dt`` and ``dt/2``).
 
     Parameters
     ----------
     name : str
-        ``bounded``, ``in_sets``, ``lyapunov``, ``dissipation`` or ``omega_eps``.
-    holds : bool
-    measured : float
-        The worst value measured (largest signal, largest excursion, largest rise, largest excess).
-    allowed : float
-        What ``measured`` is compared with (``holds`` iff ``measured <= allowed``).
+        ``bounded``, ``in_sets``, ``lyapunov``, ``dissipation`` or ``energy``.
+    outcome : str
+        ``holds``, ``inconclusive`` or ``violated`` (:data:`OUTCOMES`).
+    measured, allowed : float
+        The two sides of the inequality ``measured <= allowed`` at the worst sample.
+    margin : float
+        ``min_t (allowed - measured)``: negative when the run violates the inequality.
+    error : float
+        The estimated numerical error of the margin (NaN: not estimated, a single run).
+    tolerance : float
+        ``SAFETY_FACTOR * error``: a failure within it is ``inconclusive``.
+    source : str
+        The proof step the property comes from (``"W1: V' <= -k_d s_eps^2, integrated from 0 to t"``).
+    scale : float
+        The natural size of the inequality (``V(0)`` plus any supply): ``margin / scale`` compares
+        draws (:func:`relative_margin`).
     time : float
-        The time of the worst sample (NaN when not meaningful).
+        The time of the worst sample.
     signal : str
-        The signal where the worst value was found.
+        The signal (or term of ``V``) where the worst sample was found.
     detail : str
+    dt : float
+        The step of the run ``measured`` comes from.
     """
 
     name: str
-    holds: bool
+    outcome: str
     measured: float
     allowed: float
+    margin: float
+    error: float = float("nan")
+    tolerance: float = float("nan")
+    source: str = ""
+    scale: float = 1.0
     time: float = float("nan")
     signal: str = ""
     detail: str = ""
+    dt: float = float("nan")
+
+    @property
+    def holds(self) -> bool:
+        """Whether the outcome is ``holds`` (``inconclusive`` is not a pass)."""
+        return self.outcome == HOLDS
 
     def __str__(self):
-        verdict = "holds" if self.holds else "VIOLATED"
-        where = f" ({self.signal} at t = {self.time:.4g} s)" if self.signal else ""
-        return f"{self.name}: {verdict}, measured {self.measured:.4g} vs allowed {self.allowed:.4g}{where}. {self.detail}"
+        where = f" ({self.signal} at t = {self.time:.4g} s)" if self.signal and math.isfinite(self.time) else ""
+        numerics = (f"; numerical error {self.error:.3g}, tolerance {self.tolerance:.3g} ({SAFETY_FACTOR:g}x)"
+                    if math.isfinite(self.error) else "; numerical error not estimated (one run)")
+        return (f"{self.name}: {self.outcome.upper() if self.outcome != HOLDS else HOLDS}, margin "
+                f"{self.margin:.4g}{numerics}; measured {self.measured:.6g} vs allowed {self.allowed:.6g}{where}"
+                f" [from {self.source}]. {self.detail}").rstrip()
+
+    def as_dict(self) -> dict:
+        """The result as JSON-ready data."""
+        return {"outcome": self.outcome, "holds": self.holds, "measured": self.measured, "allowed": self.allowed,
+                "margin": self.margin, "error": self.error, "tolerance": self.tolerance, "source": self.source,
+                "scale": self.scale, "time": self.time, "signal": self.signal, "detail": self.detail, "dt": self.dt}
 
 
-def _result(name, measured, allowed, time, signal, detail):
-    return PropertyResult(name, bool(measured <= allowed), float(measured), float(allowed), float(time), signal, detail)
+@dataclass(frozen=True)
+class Measurement:
+    """A measured figure of a run that the proofs bound by no number (not a pass or fail)."""
+
+    name: str
+    value: float
+    detail: str = ""
+
+    def __str__(self):
+        return f"{self.name}: {self.value:.4g}. {self.detail}"
 
 
-def check_bounded(run, *, bound: float | dict = DEFAULT_TOLERANCES["bound"]) -> PropertyResult:
-    """Every state and output stays finite with ``|signal| <= bound`` (a number or ``{name: bound}``).
+def relative_margin(result: PropertyResult) -> float:
+    """``margin / scale``: comparable across draws and properties (the targeted search minimises it)."""
+    if not math.isfinite(result.margin):
+        return -math.inf if math.isnan(result.margin) or result.margin < 0 else math.inf
+    return result.margin / max(result.scale, 1e-300)
 
-    The worst signal is the one with the largest ratio ``max|signal| / bound``.
+
+def combine_outcomes(outcomes) -> str:
+    """The worst of several outcomes (``violated`` > ``inconclusive`` > ``holds``)."""
+    worst = HOLDS
+    for outcome in outcomes:
+        if OUTCOMES.index(outcome) > OUTCOMES.index(worst):
+            worst = outcome
+    return worst
+
+
+# -- the terms of V ---------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class LyapunovTerm:
+    """One nonnegative term of ``V``: ``coefficient * base^2`` (or another nonnegative expression).
+
+    ``label`` names it after the loop output it squares (``s_eps``, ``Ztilde_1``) or the states it
+    involves (``thetahat_1, thetahat_2, thetahat_3``).
     """
-    worst = (-np.inf, "", np.nan, 0.0, 1.0)
-    for name in run.names:
-        values = np.asarray(run[name])
-        limit = bound.get(name, DEFAULT_TOLERANCES["bound"]) if isinstance(bound, dict) else float(bound)
-        magnitude = np.where(np.isfinite(values), np.abs(values), np.inf)
-        i = int(np.argmax(magnitude))
-        ratio = magnitude[i] / limit
-        if ratio > worst[0]:
-            worst = (ratio, name, run.t[i], magnitude[i], limit)
-    ratio, name, time, magnitude, limit = worst
-    return _result("bounded", magnitude / limit, 1.0, time, name,
-                   f"max |{name}| = {magnitude:.4g} against the bound {limit:.4g} (measured as a fraction of it)")
+
+    label: str
+    expression: sp.Expr
+    base: sp.Expr | None = None
+    coefficient: sp.Expr | None = None
 
 
-def check_in_sets(run) -> PropertyResult:
-    """Every projected estimate stays inside its set (no tolerance: projection is exact).
+def _split_sum(expr) -> list:
+    """The summands of ``expr``, splitting ``c * (a + b)`` with ``c`` free of states into ``c a + c b``."""
+    expr = sp.sympify(expr)
+    if expr.is_Add:
+        return [t for arg in expr.args for t in _split_sum(arg)]
+    if expr.is_Mul:
+        sums = [f for f in expr.args if f.is_Add]
+        if len(sums) == 1:
+            rest = sp.Mul(*[f for f in expr.args if f is not sums[0]])
+            return [t for arg in sums[0].args for t in _split_sum(rest * arg)]
+    return [expr]
 
-    The sets are those the run recorded in ``run.metadata["projection"]``.
+
+def _square(term):
+    """``(coefficient, base)`` when ``term = coefficient * base^2`` with one squared factor, else None."""
+    factors = sp.Mul.make_args(term)
+    squares = [f for f in factors if f.is_Pow and f.exp == 2]
+    if len(squares) != 1:
+        return None
+    coefficient = sp.Mul(*[f for f in factors if f is not squares[0]])
+    return coefficient, squares[0].base
+
+
+def lyapunov_terms(loop) -> tuple:
+    """The nonnegative terms of the loop's ``V`` output, each a :class:`LyapunovTerm`.
+
+    ``V`` is split as a sum (a common factor distributes over its parenthesised sum, so
+    ``|thetahat - theta|^2/(2 gamma)`` gives one term per estimate). A term is kept when it is
+    ``c * base^2`` with ``c`` of known positive sign at positive parameters (sympy decides it from
+    the symbols' assumptions, or at the loop's defaults); anything else makes this raise, since the
+    level-set bounds need every term ``>= 0``.
+
+    Raises
+    ------
+    ModelError
+        If the loop has no ``V`` output or a term of it is not a positive multiple of a square.
     """
-    sets = dict(run.metadata.get("projection", {}))
-    if not sets:
-        return PropertyResult("in_sets", True, 0.0, 0.0, detail="the law has no projected estimates")
-    worst = (-np.inf, "", np.nan)
-    for name, (lower, upper) in sets.items():
-        values = np.asarray(run[name])
-        excursion = np.maximum(lower - values, values - upper)
-        excursion = np.where(np.isfinite(excursion), excursion, np.inf)
-        i = int(np.argmax(excursion))
-        if excursion[i] > worst[0]:
-            worst = (excursion[i], name, run.t[i])
-    excursion, name, time = worst
-    return _result("in_sets", excursion, 0.0, time, name,
-                   f"largest step outside [lower, upper] is {excursion:.3g} "
-                   f"(negative: the closest approach to an edge); sets {sets}")
+    if "V" not in loop.outputs:
+        raise ModelError(f"closed loop {loop.name!r} has no 'V' output to read the level sets from")
+    states = set(loop.states)
+    named = {}
+    for name, expr in loop.outputs.items():
+        if name != "V":
+            named.setdefault(sp.sympify(expr), name)
+    terms = []
+    for term in _split_sum(loop.outputs["V"]):
+        square = _square(term)
+        coefficient, base = square if square else (None, None)
+        positive = coefficient is not None and (coefficient.is_positive or (
+            coefficient.free_symbols <= set(loop.parameters)
+            and float(coefficient.xreplace(loop.defaults)) > 0))
+        if not positive:
+            raise ModelError(f"closed loop {loop.name!r}: the term {term} of V is not a positive multiple of a "
+                             "square, so the level sets V(t) <= V(0) do not bound it; write V as a sum of "
+                             "c * (...)^2 with c > 0")
+        label = named.get(base) or named.get(-base)
+        if label is None:
+            involved = sorted((str(s) for s in base.free_symbols & states), key=[str(s) for s in loop.states].index)
+            label = ", ".join(involved) or str(base)
+        terms.append(LyapunovTerm(label, term, base, coefficient))
+    return tuple(terms)
 
 
-def check_lyapunov_nonincreasing(run, *, rtol: float = DEFAULT_TOLERANCES["lyapunov_rtol"],
-                                 atol: float = DEFAULT_TOLERANCES["lyapunov_atol"], t_start: float = 0.0
-                                 ) -> PropertyResult:
-    """``V(t)`` is nonincreasing up to ``atol + rtol max(V(t_start), 1)``.
+_NUMERIC = [{"sat": lambda c: np.clip(c, -1.0, 1.0), "Heaviside": lambda c, h0=0.5: np.heaviside(c, h0)}, "numpy"]
+_TERM_CACHE: dict = {}
 
-    The measured rise is ``max_i (V_i - min_{j <= i} V_j)`` over the samples with ``t >= t_start``.
-    """
-    part = run.window(t_start) if t_start > run.t[0] else run
-    V = np.asarray(part["V"], dtype=float)
-    if not np.all(np.isfinite(V)):
-        i = int(np.argmax(~np.isfinite(V)))
-        return PropertyResult("lyapunov", False, np.inf, 0.0, part.t[i], "V", "V is not finite")
-    rise = V - np.minimum.accumulate(V)
-    i = int(np.argmax(rise))
-    allowed = atol + rtol * max(abs(V[0]), 1.0)
-    return _result("lyapunov", rise[i], allowed, part.t[i], "V",
-                   f"largest rise of V above an earlier value: {rise[i]:.3g} (V(0) = {V[0]:.6g}; "
-                   f"tolerance atol={atol:g} + rtol={rtol:g} * max(V(0), 1))")
+
+def _term_values(loop, run) -> dict:
+    """``{label: values}`` of the terms of ``V`` along ``run`` (numpy, from the run's states and parameters)."""
+    key = id(loop)
+    hit = _TERM_CACHE.get(key)
+    if hit is None or hit[0] is not loop:
+        terms = lyapunov_terms(loop)
+        symbols = (loop.time, *loop.states, *loop.parameters)
+        functions = [(t.label, sp.lambdify(symbols, t.expression, modules=_NUMERIC)) for t in terms]
+        hit = (loop, functions)
+        _TERM_CACHE[key] = hit
+    arguments = [run.t, *(np.asarray(run[str(s)]) for s in loop.states),
+                 *(np.full_like(run.t, run.parameters[str(p)]) for p in loop.parameters)]
+    values = {}
+    for label, function in hit[1]:
+        value = np.broadcast_to(np.asarray(function(*arguments), dtype=float), run.t.shape)
+        values[label] = values.get(label, 0.0) + value if label in values else value
+    return values
+
+
+# -- the checks, as profiles f(t) <= g(t) ---------------------------------------------------------
+@dataclass(frozen=True)
+class _Profile:
+    """``f(t) <= g(t)`` at the samples ``t`` of one run, per named signal: the shape of every check."""
+
+    name: str
+    t: np.ndarray
+    sides: dict  # {signal: (f, g)}
+    source: str
+    scale: float
+    detail: str = ""
+    exact: bool = False
+    from_first: int = 1  # the first sample checked (0: include t = 0)
+
+    def slack(self) -> dict:
+        """``{signal: g - f}`` from ``from_first`` on (NaN or infinity counts as -inf: violated)."""
+        out = {}
+        for label, (f, g) in self.sides.items():
+            gap = np.asarray(g, dtype=float) - np.asarray(f, dtype=float)
+            gap = np.broadcast_to(gap, self.t.shape)[self.from_first:]
+            out[label] = np.where(np.isfinite(gap), gap, -np.inf)
+        return out
+
+    def worst(self):
+        """``(margin, signal, index, measured, allowed)`` at the worst sample."""
+        best = (np.inf, "", 0, np.nan, np.nan)
+        for label, gap in self.slack().items():
+            if not gap.size:
+                continue
+            i = int(np.argmin(gap))
+            if gap[i] < best[0] or not best[1]:
+                f, g = self.sides[label]
+                k = i + self.from_first
+                best = (float(gap[i]), label, k, float(np.broadcast_to(f, self.t.shape)[k]),
+                        float(np.broadcast_to(g, self.t.shape)[k]))
+        return best if best[1] else (np.inf, "", 0, 0.0, 0.0)
 
 
 def _cumulative_trapezoid(t, y):
-    out = np.zeros_like(y, dtype=float)
+    out = np.zeros_like(np.asarray(y, dtype=float))
     out[1:] = np.cumsum(0.5 * (y[1:] + y[:-1]) * np.diff(t))
     return out
 
 
-def check_dissipation(run, *, gamma_inf: float, h: float, delta: float | None = None,
-                      rtol: float = DEFAULT_TOLERANCES["dissipation_rtol"],
-                      atol: float = DEFAULT_TOLERANCES["dissipation_atol"]) -> PropertyResult:
-    """Sato's integrated dissipation inequality S2 along the run.
+def _value(case, run, name) -> float:
+    if name in run.parameters:
+        return float(run.parameters[name])
+    if name in case.property_values:
+        return float(case.property_values[name])
+    raise ModelError(f"case {case.name!r}: {name!r} is neither a parameter of the run nor in property_values")
 
-    ``int_0^t (h s^2 + delta v_h^2) <= gamma_inf^2 int_0^t (d/m)^2 + V(0) - V(t)`` for every sample
-    time, up to ``atol + rtol (V(0) + gamma_inf^2 int_0^T (d/m)^2)``. ``delta`` defaults to the
-    run's parameter ``delta``.
-    """
-    for label, value in (("gamma_inf", gamma_inf), ("h", h)):
-        if not value > 0:
-            raise ModelError(f"{label}={value!r} must be > 0")
-    delta = float(run.parameters["delta"]) if delta is None else float(delta)
+
+def _integrals(case, run):
+    """``(D(t), S(t), rates text)``: dissipated and supplied integrals of the case's rate inequality."""
+    law = case.dissipation
     t = run.t
-    s, v_h, d = (np.asarray(run[k], dtype=float) for k in ("s", "v_h", "d_over_m"))
-    V = np.asarray(run["V"], dtype=float)
-    lhs = _cumulative_trapezoid(t, h * s**2 + delta * v_h**2)
-    supply = gamma_inf**2 * _cumulative_trapezoid(t, d**2)
-    excess = lhs - (supply + V[0] - V)
-    excess = np.where(np.isfinite(excess), excess, np.inf)
-    i = int(np.argmax(excess))
-    scale = abs(V[0]) + abs(supply[-1])
-    allowed = atol + rtol * scale
-    return _result("dissipation", excess[i], allowed, t[i], "s",
-                   f"largest excess of int(h s^2 + delta v_h^2) over gamma_inf^2 int (d/m)^2 + V(0) - V(t): "
-                   f"{excess[i]:.3g} (gamma_inf={gamma_inf:g}, h={h:g}, delta={delta:g}; tolerance "
-                   f"atol={atol:g} + rtol={rtol:g} * {scale:.4g})")
+    dissipated = np.zeros_like(t)
+    for rate, signal in law.rates:
+        dissipated = dissipated + _value(case, run, rate) * np.asarray(run[signal], dtype=float) ** 2
+    supplied = np.zeros_like(t)
+    if law.supply:
+        gain, signal = law.supply
+        supplied = _value(case, run, gain) ** 2 * np.asarray(run[signal], dtype=float) ** 2
+    text = " + ".join(f"{rate} {signal}^2" for rate, signal in law.rates)
+    return _cumulative_trapezoid(t, dissipated), _cumulative_trapezoid(t, supplied), text
 
 
-def check_omega_eps(run, *, t_after: float, tolerance: float = DEFAULT_TOLERANCES["omega_eps_tolerance"],
-                    lam: float | None = None, eps: float | None = None) -> PropertyResult:
-    """After ``t_after``, ``x_tilde`` stays in ``Omega_eps`` enlarged by the factor ``1 + tolerance``.
+def _rounding(scale, samples) -> float:
+    return ROUNDING_ULPS * np.finfo(float).eps * max(scale, 1.0) * (samples + 16)
 
-    ``lam`` and ``eps`` default to the run's parameters ``lambda`` and ``epsilon``. The measured
-    value is ``max_i max_t |x_tilde_i| / (2^i lambda^(i-n+1) eps)``.
+
+def _profiles(case, run, properties) -> dict:
+    """``{property: _Profile}`` for ``properties`` along ``run``."""
+    law = case.dissipation
+    claim = law.claim if law is not None else ""
+    t = run.t
+    out = {}
+    V = np.asarray(run["V"], dtype=float) if "V" in run else None
+    if law is not None:
+        D, S, text = _integrals(case, run)
+        V0 = float(V[0])
+        scale = abs(V0) + abs(float(S[-1]))
+        floor = _rounding(scale, t.size)
+        supply = f" + {law.supply[0]}^2 int {law.supply[1]}^2" if law.supply else ""
+    for name in properties:
+        if name == "in_sets":
+            sets = dict(run.metadata.get("projection", {}))
+            sides = {}
+            for estimate, (lower, upper) in sets.items():
+                values = np.asarray(run[estimate], dtype=float)
+                sides[f"{estimate} <= {upper:g}"] = (values, np.full_like(t, upper))
+                sides[f"{lower:g} <= {estimate}"] = (np.full_like(t, lower), values)
+            out[name] = _Profile(name, t, sides, "the projection of the update laws (paper 000 eqs. 12-13): "
+                                 "estimates start inside their sets and stop at an edge", 1.0,
+                                 f"sets {sets}" if sets else "the law has no projected estimates", exact=True,
+                                 from_first=0)
+            continue
+        if law is None:
+            raise ModelError(f"case {case.name!r} claims {name!r} but declares no dissipation inequality")
+        if name == "lyapunov":
+            out[name] = _Profile(name, t, {"V": (V, V0 + floor)}, f"{claim}, so V' <= 0 and V(t) <= V(0)",
+                                 scale, f"V(0) = {V0:.6g}")
+        elif name == "dissipation":
+            out[name] = _Profile(name, t, {"V + int(" + text + ")": (V + D, V0 + S + floor)},
+                                 f"{claim}, integrated from 0 to t: V(t) + int({text}) <= V(0){supply}",
+                                 scale, f"V(0) = {V0:.6g}, int over the run {D[-1]:.6g}"
+                                 + (f", supply {S[-1]:.6g}" if law.supply else ""))
+        elif name == "dissipation_windows":
+            W = V + D - S
+            earlier = np.concatenate([[np.inf], np.minimum.accumulate(W)[:-1]])
+            out[name] = _Profile(name, t, {"V + int(" + text + ")": (W, earlier + floor)},
+                                 f"{claim}, integrated over every window [t1, t2]: V(t2) + int_t1^t2({text}) "
+                                 f"<= V(t1){' + supply' if law.supply else ''}", scale,
+                                 f"V(0) = {V0:.6g}; attained with equality where {law.rates[0][1]} = 0, so a "
+                                 "fixed-step run can refute it but not confirm it")
+        elif name == "energy":
+            out[name] = _Profile(name, t[-1:], {f"int_0^T({text})": (D[-1:], V0 + S[-1:] + floor)},
+                                 f"{claim}, integrated over the run: int_0^T({text}) <= V(0){supply} "
+                                 "(the finite-horizon form of s_eps -> 0)", scale,
+                                 f"T = {t[-1]:g} s, V(0) = {V0:.6g}", from_first=0)
+        elif name == "bounded":
+            terms = _term_values(case.loop, run)
+            out[name] = _Profile(name, t, {label: (value, V0 + S + floor) for label, value in terms.items()},
+                                 f"{claim}, so V(t) <= V(0){supply}, and every term of V is >= 0: each term "
+                                 "<= V(0) (level sets)", scale,
+                                 f"V(0) = {V0:.6g}; {len(terms)} terms of V: {', '.join(terms)}")
+        else:
+            raise ModelError(f"unknown property {name!r}; known: {', '.join(CHECKS)}")
+    return out
+
+
+def _single(profile: _Profile, dt: float) -> PropertyResult:
+    margin, signal, index, measured, allowed = profile.worst()
+    outcome = HOLDS if margin >= 0 else VIOLATED
+    error = 0.0 if profile.exact else float("nan")
+    return PropertyResult(profile.name, outcome, measured, allowed, margin, error, 0.0 if profile.exact else error,
+                          profile.source, profile.scale, float(profile.t[index]) if profile.t.size else np.nan,
+                          signal, profile.detail, dt)
+
+
+def _decide(margin, tolerance) -> str:
+    if margin >= 0:
+        return HOLDS
+    if math.isfinite(tolerance) and -margin <= tolerance:
+        return INCONCLUSIVE
+    return VIOLATED
+
+
+def _paired(coarse: _Profile, fine: _Profile, dt: float) -> PropertyResult:
+    """The coarse run's result with the error estimated from the fine run (samples every other step)."""
+    result = _single(coarse, dt)
+    if coarse.exact:
+        return result
+    slack_c, slack_f = coarse.slack(), fine.slack()
+    error = 0.0
+    for label, gap in slack_c.items():
+        other = slack_f[label]
+        if coarse.t.size == 1:
+            matched = other[-1:]
+        else:
+            matched = other[1::2] if other.size == 2 * gap.size else other[: gap.size]
+        if matched.shape != gap.shape:
+            raise ModelError("the fine run's samples do not line up with the coarse run's")
+        with np.errstate(invalid="ignore"):
+            difference = np.abs(gap - matched)
+        difference = np.where(np.isfinite(difference), difference, np.inf)
+        error = max(error, float(np.max(difference)) if difference.size else 0.0)
+    tolerance = SAFETY_FACTOR * error
+    return replace(result, outcome=_decide(result.margin, tolerance), error=error, tolerance=tolerance)
+
+
+# -- entry points -------------------------------------------------------------------------------
+def check_run(case, run, *, properties=None) -> dict:
+    """The case's claimed properties (or ``properties``) on one run, without a numerical-error estimate.
+
+    Every failure is ``violated`` here (one run has no error estimate): use :func:`check_draw` to
+    rerun at ``dt/2`` and tell numerical error from a violation.
     """
-    lam = float(run.parameters["lambda"]) if lam is None else float(lam)
-    eps = float(run.parameters["epsilon"]) if eps is None else float(eps)
-    names = sorted((k for k in run.names if k.startswith("x_tilde_")), key=lambda k: int(k.rsplit("_", 1)[1]))
-    if not names:
-        raise ModelError(f"trajectory {run.name!r} has no x_tilde_k signals to compare with Omega_eps")
-    if t_after >= run.t[-1]:
-        raise ModelError(f"t_after={t_after!r} must be before the end of the run (t = {run.t[-1]!r})")
-    part = run.window(t_after)
-    bounds = [float(b) for b in omega_eps_bounds(len(names), lam, eps)]
-    worst = (-np.inf, "", np.nan)
-    for name, half_width in zip(names, bounds):
-        ratio = np.abs(np.asarray(part[name])) / half_width
-        ratio = np.where(np.isfinite(ratio), ratio, np.inf)
-        i = int(np.argmax(ratio))
-        if ratio[i] > worst[0]:
-            worst = (ratio[i], name, part.t[i])
-    ratio, name, time = worst
-    return _result("omega_eps", ratio, 1.0 + tolerance, time, name,
-                   f"max |x_tilde_i| / (2^i lambda^(i-n+1) eps) after t = {t_after:g} s, half-widths "
-                   f"{[f'{b:.3g}' for b in bounds]} (lambda={lam:g}, eps={eps:g}, tolerance {tolerance:g})")
+    wanted = case.properties if properties is None else properties
+    return {name: _single(profile, run.dt) for name, profile in _profiles(case, run, wanted).items()}
 
 
-def check_omega_eps_approach(run, *, t_after: float,
-                             tolerance: float = DEFAULT_TOLERANCES["omega_eps_tolerance"],
-                             shrink: float = DEFAULT_TOLERANCES["omega_eps_shrink"]) -> PropertyResult:
-    """The finite-horizon consequence of ``x_tilde -> Omega_eps``: inside the enlarged set, or getting there.
-
-    The papers claim convergence as ``t -> infinity`` (Barbalat's lemma), with no rate, and the
-    convergence can be slow (theorem 2's ``beta_hat`` adapts from 0). So the window after ``t_after``
-    is cut in two halves: the property holds when the second half's worst ratio to ``Omega_eps`` is
-    within ``1 + tolerance``, or at least ``shrink`` (relative) below the first half's.
-    """
-    middle = (t_after + float(run.t[-1])) / 2.0
-    first = check_omega_eps(run.window(float(run.t[0]), middle), t_after=t_after, tolerance=tolerance)
-    second = check_omega_eps(run, t_after=middle, tolerance=tolerance)
-    allowed = max(1.0 + tolerance, (1.0 - shrink) * first.measured)
-    return _result("omega_eps_approach", second.measured, allowed, second.time, second.signal,
-                   f"worst ratio to Omega_eps {first.measured:.3g} over [{t_after:g}, {middle:g}] s and "
-                   f"{second.measured:.3g} after; inside 1 + {tolerance:g} or {shrink:.0%} smaller passes")
+def check_case(case, run, *, properties=None, **_ignored) -> dict:
+    """Alias of :func:`check_run` (``{name: PropertyResult}``), kept for callers of the earlier API."""
+    return check_run(case, run, properties=properties)
 
 
-def check_claims(run, *, properties, t_after: float | None = None, gamma_inf: float | None = None,
-                 h: float | None = None, tolerances=None) -> dict:
-    """The properties ``properties`` along ``run``, as ``{name: PropertyResult}``.
+@dataclass(frozen=True)
+class DrawCheck:
+    """What :func:`check_draw` found: the results, the runs' steps, the simulations it took and the figures."""
+
+    results: dict
+    steps: tuple
+    simulations: int
+    measurements: dict = field(default_factory=dict)
+    run: object = None
+
+    @property
+    def outcome(self) -> str:
+        return combine_outcomes(r.outcome for r in self.results.values())
+
+
+__all__.append("DrawCheck")
+
+
+def check_draw(case, *, parameters=None, initial_state=None, t_final=None, dt=None, properties=None,
+               refinements: int = 1, compiled: bool = True, pair: bool = True) -> DrawCheck:
+    """Simulate one draw at ``dt`` and ``dt/2`` and check the case's properties with numerical tolerances.
 
     Parameters
     ----------
-    run : Trajectory
-    properties : sequence of str
-        Which properties to check (a case's claimed ones: :func:`check_case`).
-    t_after : float, optional
-        The end of the transient for ``omega_eps`` (default: the last third of the run).
-    gamma_inf, h : float, optional
-        Sato's design values, needed by ``dissipation``.
-    tolerances : dict, optional
-        Overrides of :data:`DEFAULT_TOLERANCES`.
-    """
-    tol = {**DEFAULT_TOLERANCES, **(tolerances or {})}
-    unknown = set(tol) - set(DEFAULT_TOLERANCES)
-    if unknown:
-        raise ModelError(f"tolerances names {sorted(unknown)}; known: {sorted(DEFAULT_TOLERANCES)}")
-    t_after = run.t[0] + 2.0 * (run.t[-1] - run.t[0]) / 3.0 if t_after is None else t_after
-
-    def dissipation():
-        if gamma_inf is None or h is None:
-            raise ModelError("the dissipation property needs gamma_inf and h: declare them in the case's "
-                             "property_values")
-        return check_dissipation(run, gamma_inf=gamma_inf, h=h, rtol=tol["dissipation_rtol"],
-                                 atol=tol["dissipation_atol"])
-
-    checks = {
-        "bounded": lambda: check_bounded(run, bound=tol["bound"]),
-        "in_sets": lambda: check_in_sets(run),
-        "lyapunov": lambda: check_lyapunov_nonincreasing(run, rtol=tol["lyapunov_rtol"], atol=tol["lyapunov_atol"]),
-        "dissipation": dissipation,
-        "omega_eps": lambda: check_omega_eps(run, t_after=t_after, tolerance=tol["omega_eps_tolerance"]),
-        "omega_eps_approach": lambda: check_omega_eps_approach(run, t_after=t_after,
-                                                               tolerance=tol["omega_eps_tolerance"],
-                                                               shrink=tol["omega_eps_shrink"]),
-    }
-    bad = [p for p in properties if p not in checks]
-    if bad:
-        raise ModelError(f"unknown properties {bad}; known: {sorted(checks)}")
-    return {p: checks[p]() for p in properties}
-
-
-def check_case(case, run, *, properties=None, t_after: float | None = None, tolerances=None) -> dict:
-    """The properties ``case`` claims (or ``properties``) along ``run``, with the case's design values.
-
-    Parameters
-    ----------
-    case : dzsym.derive.case.Case
-    run : Trajectory
-        A run of ``case.loop``.
+    case : Case
+    parameters, initial_state : dict, optional
+        The draw (overrides of the loop's defaults, by name).
+    t_final, dt : float, optional
+        The case's ``horizons.t_final`` and ``horizons.dt`` by default.
     properties : sequence of str, optional
-        A subset (or a variant such as ``omega_eps_approach``); the case's ``properties`` by default.
+        The case's claimed properties by default.
+    refinements : int
+        While a property is ``inconclusive``, halve both steps again, at most this many times (the
+        result then comes from the finer pair).
+    compiled : bool
+        Compiled C (fast once built) or CasADi's virtual machine (no compiler).
+    pair : bool
+        Run the ``dt/2`` comparison (``False``: one run, no error estimate, every failure ``violated``;
+        the targeted search's cheap evaluations).
+
+    Raises
+    ------
+    SimulationError
+        When the coarse run blows up (the caller reports it as a blow-up).
     """
-    values = case.property_values
-    return check_claims(run, properties=case.properties if properties is None else properties, t_after=t_after,
-                        gamma_inf=values.get("gamma_inf"), h=values.get("h"), tolerances=tolerances)
+    horizons = case.horizons
+    t_final = horizons.t_final if t_final is None else t_final
+    dt = horizons.dt if dt is None else dt
+    wanted = tuple(case.properties if properties is None else properties)
+    loop = case.require_loop("checked")
+
+    def run_at(step, decimation):
+        return simulate(loop, t_final=t_final, dt=step, parameters=parameters, initial_state=initial_state,
+                        decimation=decimation, compiled=compiled)
+
+    coarse = run_at(dt, 1)
+    simulations = 1
+    measurements = _measurements(case, coarse)
+    coarse_profiles = _profiles(case, coarse, wanted)
+    if not pair:
+        results = {k: _single(p, dt) for k, p in coarse_profiles.items()}
+        return DrawCheck(results, (dt,), simulations, measurements, coarse)
+    step = dt
+    for level in range(refinements + 1):
+        try:
+            fine = run_at(step / 2, 1)
+        except SimulationError as error:
+            # No error estimate: a failure cannot be told from numerical error, so it is inconclusive.
+            results = {}
+            for key, profile in coarse_profiles.items():
+                single = _single(profile, step)
+                results[key] = replace(single, outcome=HOLDS if single.holds else INCONCLUSIVE,
+                                       detail=f"{single.detail}; the run at dt/2 failed: {error}")
+            return DrawCheck(results, (step,), simulations + 1, measurements, coarse)
+        simulations += 1
+        fine_profiles = _profiles(case, fine, wanted)
+        results = {k: _paired(coarse_profiles[k], fine_profiles[k], step) for k in wanted}
+        if level == refinements or not any(r.outcome == INCONCLUSIVE for r in results.values()):
+            return DrawCheck(results, (step, step / 2), simulations, measurements, coarse)
+        coarse, coarse_profiles, step = fine, fine_profiles, step / 2
+    raise AssertionError("unreachable")  # pragma: no cover
 
 
-#: ``omega_eps`` is reached only asymptotically: a run is checked against it on its last
-#: :data:`OMEGA_WINDOW` seconds when it lasts at least :data:`OMEGA_MIN_T_FINAL` seconds (the
-#: property tests' setting), and not at all on shorter runs.
-OMEGA_MIN_T_FINAL = 10.0
-OMEGA_WINDOW = 2.0
+def _measurements(case, run) -> dict:
+    if not any(k.startswith("x_tilde_") for k in run.names) or not {"epsilon", "lambda"} <= set(run.parameters):
+        return {}
+    return {"omega_eps_entry": omega_eps_entry(run)}
 
 
-def check_run(case, run) -> dict:
-    """The case's claimed properties on one finished run of ``dzsym simulate`` or ``dzsym sweep``.
+def omega_eps_entry(run, *, factor: float = 2.0) -> Measurement:
+    """The time after which ``x_tilde`` stays inside ``Omega_eps`` enlarged ``factor`` times (a figure).
 
-    ``omega_eps`` is checked on the last :data:`OMEGA_WINDOW` seconds, inside ``Omega_eps``
-    enlarged 2x, and only for runs of at least :data:`OMEGA_MIN_T_FINAL` seconds.
+    ``Omega_eps = { |x_tilde_i| <= 2^i lambda^(i-n+1) eps }`` (THEORY.md). The claims give no rate of
+    convergence, so this is reported, never checked; ``inf`` when the run ends outside.
     """
-    duration = float(run.t[-1] - run.t[0])
-    wanted = [p for p in case.properties if p != "omega_eps" or duration >= OMEGA_MIN_T_FINAL]
-    return check_case(case, run, properties=wanted, t_after=float(run.t[-1]) - OMEGA_WINDOW,
-                      tolerances={"omega_eps_tolerance": 1.0})
+    lam, eps = float(run.parameters["lambda"]), float(run.parameters["epsilon"])
+    names = sorted((k for k in run.names if k.startswith("x_tilde_")), key=lambda k: int(k.rsplit("_", 1)[1]))
+    bounds = [float(b) for b in omega_eps_bounds(len(names), lam, eps)]
+    outside = np.zeros(run.t.shape, dtype=bool)
+    for name, half_width in zip(names, bounds):
+        values = np.asarray(run[name], dtype=float)
+        outside |= ~(np.abs(values) <= factor * half_width)
+    if outside[-1]:
+        value = math.inf
+    elif not outside.any():
+        value = float(run.t[0])
+    else:
+        value = float(run.t[int(np.flatnonzero(outside)[-1]) + 1])
+    return Measurement("omega_eps_entry", value,
+                       f"time after which x_tilde stays inside {factor:g} x Omega_eps (half-widths "
+                       f"{[f'{b:.3g}' for b in bounds]}) until t = {run.t[-1]:g} s; measured, not claimed")

@@ -1,28 +1,32 @@
-"""Property tests of the papers' boundedness claims along simulated closed loops.
+"""Property tests of the claims along simulated closed loops, with tolerances from each run's numerics.
 
-For laws W and S on paper 001's plant and theorems 1 and 2 on the LuGre link (``sets="consistent"``),
-over dead zones drawn inside the example's bounds, initial states in a box and initial estimates
-inside their sets: every signal bounded, every estimate inside its set, ``V`` nonincreasing (W, T1,
-T2) or Sato's dissipation inequality S2 (law S), and, after a transient, ``x_tilde`` in an enlarged
-``Omega_eps``. Tolerances are the stated ones of :mod:`dzsym.testing.properties`.
+For laws W and S on paper 001's plant and theorems 1 and 2 on the LuGre link (``consistent`` sets),
+over dead zones inside the example's bounds, initial states in its box and estimates in their sets:
+every property the case claims (:mod:`dzsym.testing.properties`: ``V(t) <= V(0)``, the integrated
+rate inequality, the level sets of ``V``, ``int s_eps^2 <= V(0)/k_d``, estimates in their sets),
+each run at ``dt`` and ``dt/2`` so a failure is told apart from numerical error. ``inconclusive``
+(a failure within 4x the estimated error, after one finer rerun) fails the test too: it is never a pass.
 
-Steps: law W and S need ``dt = 2.5e-5`` through the violent first 0.1 s from paper 001's ``x(0)``
-(``x_2`` peaks near 40 and the regressor ``(x_2^2 + 2 x_1) sin x_2`` makes the loop stiff): at
-``dt = 1e-4`` RK4's error at the dead-zone kinks shows as a rise of ``V`` of ~1e-5 relative.
+The default profile is derandomized; the dead-zone corners are pinned with ``@example`` (``b_r``,
+``b_l`` and ``m`` at their bounds, opposite corners, equal slopes) with one draw of unequal slopes
+``m_r = m_min``, ``m_l = m_max``: the papers' decomposition ``u = m v + d(v)`` assumes one slope, so
+the claims do not cover it, but the properties (with ``V`` built on ``m_r``) held there when measured
+(docs/FINDINGS.md), and a change shows here. ``target()`` steers hypothesis
+towards the smallest relative margin of each property (in the thorough profile's random search).
 """
 
 from __future__ import annotations
 
 import functools
 
+import numpy as np
 import pytest
-import sympy as sp
-from hypothesis import given, note, settings
+from hypothesis import example, given, note, settings, target
 
 from dzsym.load import load_case
-from dzsym.simulate.integrate import simulate
-from dzsym.testing.properties import check_case
-from dzsym.testing.strategies import case_draws
+from dzsym.sweep.search import DrawSpace
+from dzsym.testing.properties import HOLDS, check_draw, relative_margin
+from dzsym.testing.strategies import LoopDraw, case_draws
 
 pytestmark = [pytest.mark.property, pytest.mark.simulation]
 
@@ -34,104 +38,104 @@ def case(name):
     return load_case(name)
 
 
-def draws(name):
-    return case_draws(case(name))
+def corner(name, b_r, b_l, m, *, m_l=None) -> LoopDraw:
+    """A dead-zone corner of the law's bounds (0: lower, 1: upper), states and estimates at their box centres."""
+    space = DrawSpace(case(name))
+    u = np.full(space.size, 0.5)
+    u[:3] = (b_r, b_l, m)
+    draw = space.to_draw(u)
+    parameters = dict(draw.parameters)
+    if m_l is not None:
+        low, high = map(float, case(name).bounds.m)
+        parameters["m_l"] = low + m_l * (high - low)
+    return LoopDraw(parameters, draw.initial_state)
 
 
-def run_and_check(name, draw, *, t_final=None, t_after=None, properties=None, tolerances=None, dt=None):
+def corners(name) -> list:
+    """Four corners with equal slopes (all bounds low, all high, and the two with b_r and b_l at opposite
+    ends; m at m_min and m_max), and one with unequal slopes (m_r = m_min, m_l = m_max)."""
+    return [corner(name, 0, 0, 0), corner(name, 1, 1, 1), corner(name, 1, 0, 0), corner(name, 0, 1, 1),
+            corner(name, 1, 1, 0, m_l=1)]
+
+
+def check(name, draw, *, t_final=None, inside_hypothesis=True):
     law = case(name)
-    note(f"{name}: {draw.describe()}")
-    run = simulate(law.loop, t_final=t_final or law.horizons.check, dt=dt or law.horizons.dt, compiled=False,
-                   parameters=draw.parameters, initial_state=draw.initial_state)
-    results = check_case(law, run, t_after=t_after, properties=properties, tolerances=tolerances)
-    for result in results.values():
-        note(str(result))
-    failed = [str(r) for r in results.values() if not r.holds]
+    if inside_hypothesis:
+        note(f"{name}: {draw.describe()}")
+    found = check_draw(law, parameters=draw.parameters, initial_state=draw.initial_state,
+                       t_final=t_final or law.horizons.check, compiled=False)
+    for key, result in found.results.items():
+        if inside_hypothesis:
+            note(str(result))
+            if np.isfinite(result.margin):
+                target(relative_margin(result), label=f"relative margin of {key}")
+    return found
+
+
+def assert_all_hold(name, found, draw):
+    failed = [str(r) for r in found.results.values() if r.outcome != HOLDS]
     assert not failed, f"{name} with {draw.describe()}: " + "; ".join(failed)
-    return results
 
 
-def short_claims(name):
-    """The claimed properties a short run can show (omega_eps is reached only asymptotically)."""
-    return [p for p in case(name).properties if p != "omega_eps"]
+def with_corners(name):
+    def decorate(test):
+        for draw in reversed(corners(name)):
+            test = example(draw=draw)(test)
+        return test
+    return decorate
 
 
-def reference_period(name) -> float:
-    """The period of the law's reference x_d (the error's envelope follows its phase)."""
-    loop = case(name).loop
-    return float(sp.periodicity(loop.outputs["x_d"], loop.time))
+@settings(max_examples=3)
+@with_corners("wang2004")
+@given(draw=case_draws(case("wang2004")))
+def test_law_w_claims(draw):
+    assert_all_hold("wang2004", check("wang2004", draw), draw)
 
 
-@settings(max_examples=6)
-@given(draw=draws("wang2004"))
-def test_law_w_bounded_and_v_nonincreasing(draw):
-    run_and_check("wang2004", draw, properties=short_claims("wang2004"))
+@settings(max_examples=3)
+@with_corners("sato2005")
+@given(draw=case_draws(case("sato2005")))
+def test_law_s_claims(draw):
+    assert_all_hold("sato2005", check("sato2005", draw), draw)
 
 
-@settings(max_examples=6)
-@given(draw=draws("sato2005"))
-def test_law_s_bounded_and_dissipative(draw):
-    run_and_check("sato2005", draw, properties=short_claims("sato2005"))
+@settings(max_examples=3)
+@with_corners("jasim_t1")
+@given(draw=case_draws(case("jasim_t1")))
+def test_theorem_1_claims(draw):
+    assert_all_hold("jasim_t1", check("jasim_t1", draw), draw)
 
 
-@settings(max_examples=6)
-@given(draw=draws("jasim_t1"))
-def test_theorem_1_bounded_in_sets_and_v_nonincreasing(draw):
-    run_and_check("jasim_t1", draw, properties=short_claims("jasim_t1"))
+@settings(max_examples=3)
+@with_corners("jasim_t2")
+@given(draw=case_draws(case("jasim_t2")))
+def test_theorem_2_claims(draw):
+    assert_all_hold("jasim_t2", check("jasim_t2", draw), draw)
 
 
-@settings(max_examples=6)
-@given(draw=draws("jasim_t2"))
-def test_theorem_2_bounded_in_sets_and_v_nonincreasing(draw):
-    run_and_check("jasim_t2", draw, properties=short_claims("jasim_t2"))
-
-
-#: x_tilde enters Omega_eps only asymptotically (s_eps -> 0 by Barbalat's lemma, no rate), and slowly:
-#: law W with the drawn dead zone b_r = 0.5, b_l = -0.5, m = 0.875 from x_1(0) = 3 was at 2.4x Omega_eps
-#: over t in [10, 12] s, 1.7x after 20 s and 1.3x after 40 s; theorem 2 with b_r = 0.5, b_l = -0.625,
-#: m = 1 at 3.7x, 2.7x, 2.4x, 2.2x over successive periods of its reference after t = 10 s, while
-#: beta_hat creeps from 0 towards beta = 0.625 (gamma_beta = 1). So the default check is the
-#: finite-horizon consequence of the claim: over two periods of the reference after t = 10 s, inside
-#: Omega_eps enlarged 2x (tolerance 1), or 5% closer over the second period than over the first
-#: (check_omega_eps_approach; windows of whole periods, since the error's envelope follows the
-#: reference's phase). It needs no V accuracy: dt = 1e-4.
-OMEGA_SHORT = {"t_after": 10.0, "tolerance": 1.0, "dt": 1e-4}
-OMEGA_LONG = {"t_after": 10.0, "tolerance": 1.0}
-
-
-@pytest.mark.parametrize("name", ["wang2004", "jasim_t1", "jasim_t2"])
-def test_error_enters_enlarged_omega_eps(name):
-    @settings(max_examples=3)
-    @given(draw=draws(name))
-    def check(draw):
-        t_final = round(OMEGA_SHORT["t_after"] + 2 * reference_period(name), 4)
-        run_and_check(name, draw, t_final=t_final, t_after=OMEGA_SHORT["t_after"],
-                      properties=["omega_eps_approach"],
-                      tolerances={"omega_eps_tolerance": OMEGA_SHORT["tolerance"]},
-                      dt=OMEGA_SHORT["dt"])
-
-    check()
+@pytest.mark.parametrize("name", NAMES)
+def test_every_result_names_its_proof_step_margin_and_error(name):
+    found = check(name, corner(name, 1, 0, 1), inside_hypothesis=False)
+    assert set(found.results) == set(case(name).properties)
+    claim = case(name).dissipation.claim.split(":")[0]
+    for key, result in found.results.items():
+        assert result.source, key
+        assert key == "in_sets" or result.source.startswith(claim), (key, result.source)
+        assert np.isfinite(result.error) and result.tolerance == pytest.approx(4 * result.error), (key, result)
+        assert result.margin == pytest.approx(result.allowed - result.measured, abs=1e-9 * max(1.0, result.scale)) \
+            or not np.isfinite(result.margin)
+    assert found.steps == (case(name).horizons.dt, case(name).horizons.dt / 2)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", NAMES)
-def test_all_claims_over_a_long_horizon(name):
-    """Every claimed property over four periods of the reference after t = 10 s, 20 draws each."""
-    claimed = [p if p != "omega_eps" else "omega_eps_approach" for p in case(name).properties]
-    period = reference_period(name)
+def test_all_claims_over_the_full_horizon(name):
+    """Every claimed property over the law's full horizon (``horizons.t_final``), 20 draws each."""
+    law = case(name)
 
     @settings(max_examples=20)
-    @given(draw=draws(name))
-    def check(draw):
-        tolerances = {"omega_eps_tolerance": OMEGA_LONG["tolerance"]}
-        if name == "jasim_t2":
-            # sgn(s_eps) switches every few steps once beta_hat > beta (sliding on s_eps = 0), and fixed-step
-            # RK4 across the switch is only first-order accurate, so V drifts up by an amount that grows
-            # with the horizon, not with V: over 72 s at dt = 1e-4 we measured rises of 7.9e-5 (V(0) = 51)
-            # and 3.8e-5 (V(0) = 2). The claim itself is proved exactly (T2); here the integration
-            # tolerance is stated as an absolute 5e-4 over this horizon.
-            tolerances["lyapunov_atol"] = 5e-4
-        run_and_check(name, draw, t_final=round(OMEGA_LONG["t_after"] + 4 * period, 4),
-                      t_after=OMEGA_LONG["t_after"], properties=claimed, tolerances=tolerances)
+    @given(draw=case_draws(law))
+    def run(draw):
+        assert_all_hold(name, check(name, draw, t_final=law.horizons.t_final), draw)
 
-    check()
+    run()

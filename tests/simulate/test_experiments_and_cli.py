@@ -43,9 +43,9 @@ def test_simulate_command_reports_a_broken_hypothesis(capsys):
     from dzsym.cli import main
 
     code = main(["simulate", "jasim_t1", "--sets", "paper", "--set", "Phi_max=0.3", "--init", "Phihat=0.2",
-                 "--t-final", "1", "--in-memory"])
+                 "--t-final", "1", "--in-memory", "--property", "dissipation_windows"])
     assert code == 1
-    assert "lyapunov: VIOLATED" in capsys.readouterr().out
+    assert "dissipation_windows: VIOLATED" in capsys.readouterr().out
 
 
 def test_bad_set_is_a_usage_error(capsys):
@@ -60,3 +60,27 @@ def test_sweep_command(capsys):
 
     assert main(["sweep", "jasim_t1", "--samples", "2", "--t-final", "0.5"]) == 0
     assert "worst case" in capsys.readouterr().out
+
+
+def test_targeted_sweep_command(capsys):
+    from dzsym.cli import main
+
+    assert main(["sweep", "wang2004", "--samples", "6", "--t-final", "0.25", "--search", "targeted", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["search"] == "targeted" and summary["outcome"] == "holds"
+    assert summary["simulations"] >= 6
+    for worst in summary["worst"].values():
+        assert worst["source"].startswith("W1") or worst["source"].startswith("the projection")
+        assert worst["error"] is not None or worst["margin"] is None
+
+
+def test_a_failing_sweep_prints_replay_commands_and_its_seed(tmp_path, capsys):
+    from dzsym.cli import main
+
+    law = tmp_path / "wrong_sign.py"
+    law.write_text("from dzsym.load import load_case\nfrom dzsym.testing.mutants import flip_adaptation_sign\n"
+                   "CASE = flip_adaptation_sign(load_case('jasim_t2')).case\n")
+    assert main(["sweep", str(law), "--samples", "2", "--t-final", "1", "--seed", "3"]) == 1
+    out = capsys.readouterr().out
+    assert "VIOLATED" in out and f"replay: dzsym simulate {law} --set " in out and "--set b_r=" in out
+    assert f"seed 3; rerun the sweep: dzsym sweep {law} --samples 2 --seed 3 --search random" in out
