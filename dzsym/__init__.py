@@ -84,6 +84,7 @@ _HOMES = {
     "generate": "dzsym.codegen.emit",
     "simulate": "dzsym.simulate.integrate",
     "check_case": "dzsym.testing.properties",
+    "check_draw": "dzsym.testing.properties",
     "case_draws": "dzsym.testing.strategies",
     "dead_zones": "dzsym.testing.strategies",
     "run_sweep": "dzsym.sweep.local",

@@ -78,6 +78,7 @@ __all__ = [
     "lyapunov_terms",
     "check_case",
     "check_draw",
+    "DrawCheck",
     "check_run",
     "combine_outcomes",
     "omega_eps_entry",
@@ -473,8 +474,8 @@ def check_run(case, run, *, properties=None) -> dict:
     return {name: _single(profile, run.dt) for name, profile in _profiles(case, run, wanted).items()}
 
 
-def check_case(case, run, *, properties=None, **_ignored) -> dict:
-    """Alias of :func:`check_run` (``{name: PropertyResult}``), kept for callers of the earlier API."""
+def check_case(case, run, *, properties=None) -> dict:
+    """The case's claimed properties along one run: :func:`check_run` (``{name: PropertyResult}``)."""
     return check_run(case, run, properties=properties)
 
 
@@ -491,9 +492,6 @@ class DrawCheck:
     @property
     def outcome(self) -> str:
         return combine_outcomes(r.outcome for r in self.results.values())
-
-
-__all__.append("DrawCheck")
 
 
 def check_draw(case, *, parameters=None, initial_state=None, t_final=None, dt=None, properties=None,

@@ -116,3 +116,18 @@ def test_a_nan_in_v_violates_the_level_sets():
     bad = type(run)(run.name, run.t, poisoned, run.parameters, run.dt, run.method, run.state_names,
                     run.output_names, run.metadata)
     assert check_run(law, bad, properties=["bounded"])["bounded"].outcome == VIOLATED
+
+
+def test_the_windowed_claim_is_inconclusive_along_a_correct_law():
+    """docs/FINDINGS.md 11: V' <= -k_d s_eps^2 holds with equality in the boundary layer, so fixed-step RK4
+    across the switches shows small rises of V: within the numerical error, neither pass nor violation,
+    even after one finer rerun. The claimed forms (integrated from 0) hold on the same draw."""
+    law = case("wang2004")
+    draw = seed_zero_draw(law, 0)
+    found = check_draw(law, parameters=draw.parameters, initial_state=draw.initial_state,
+                       properties=[*law.properties, "dissipation_windows"], compiled=False)
+    windows = found.results["dissipation_windows"]
+    assert windows.outcome == "inconclusive", str(windows)
+    assert windows.margin < 0 and -windows.margin <= windows.tolerance
+    assert found.steps == (law.horizons.dt / 2, law.horizons.dt / 4)  # the finer rerun happened
+    assert all(r.holds for k, r in found.results.items() if k != "dissipation_windows")
