@@ -31,6 +31,9 @@ from dzsym.testing.strategies import LoopDraw, case_draws
 pytestmark = [pytest.mark.property, pytest.mark.simulation]
 
 NAMES = ("wang2004", "sato2005", "jasim_t1", "jasim_t2")
+#: Generated draws per law beyond the pinned corners: 3 in the derandomized default and ci profiles,
+#: 30 random ones in the thorough profile (hypothesis then explores, guided by target()).
+DRAWS = 3 if settings.default.derandomize else 30
 
 
 @functools.cache
@@ -85,28 +88,28 @@ def with_corners(name):
     return decorate
 
 
-@settings(max_examples=3)
+@settings(max_examples=DRAWS)
 @with_corners("wang2004")
 @given(draw=case_draws(case("wang2004")))
 def test_law_w_claims(draw):
     assert_all_hold("wang2004", check("wang2004", draw), draw)
 
 
-@settings(max_examples=3)
+@settings(max_examples=DRAWS)
 @with_corners("sato2005")
 @given(draw=case_draws(case("sato2005")))
 def test_law_s_claims(draw):
     assert_all_hold("sato2005", check("sato2005", draw), draw)
 
 
-@settings(max_examples=3)
+@settings(max_examples=DRAWS)
 @with_corners("jasim_t1")
 @given(draw=case_draws(case("jasim_t1")))
 def test_theorem_1_claims(draw):
     assert_all_hold("jasim_t1", check("jasim_t1", draw), draw)
 
 
-@settings(max_examples=3)
+@settings(max_examples=DRAWS)
 @with_corners("jasim_t2")
 @given(draw=case_draws(case("jasim_t2")))
 def test_theorem_2_claims(draw):
