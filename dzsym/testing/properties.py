@@ -292,6 +292,17 @@ def _term_values(loop, run) -> dict:
     return values
 
 
+def _level_bounds(loop, run, level) -> list:
+    """``["|s_eps| <= 23.9", ...]``: the bound ``|base| <= sqrt(level / c)`` each term ``c base^2`` of V implies."""
+    values = {p: run.parameters[str(p)] for p in loop.parameters}
+    out = []
+    for term in lyapunov_terms(loop):
+        coefficient = float(term.coefficient.xreplace(values))
+        base = term.label if term.label in loop.outputs else f"{term.label} - (its true value)"
+        out.append(f"|{base}| <= {math.sqrt(max(level, 0.0) / coefficient):.4g}")
+    return out
+
+
 # -- the checks, as profiles f(t) <= g(t) ---------------------------------------------------------
 @dataclass(frozen=True)
 class _Profile:
@@ -414,10 +425,11 @@ def _profiles(case, run, properties) -> dict:
                                  f"T = {t[-1]:g} s, V(0) = {V0:.6g}", from_first=0)
         elif name == "bounded":
             terms = _term_values(case.loop, run)
+            bounds = _level_bounds(case.loop, run, V0 + float(S[-1]))
             out[name] = _Profile(name, t, {label: (value, V0 + S + floor) for label, value in terms.items()},
                                  f"{claim}, so V(t) <= V(0){supply}, and every term of V is >= 0: each term "
                                  "<= V(0) (level sets)", scale,
-                                 f"V(0) = {V0:.6g}; {len(terms)} terms of V: {', '.join(terms)}")
+                                 f"V(0) = {V0:.6g}; the level sets bound {', '.join(bounds)}")
         else:
             raise ModelError(f"unknown property {name!r}; known: {', '.join(CHECKS)}")
     return out
