@@ -25,6 +25,7 @@ _HOMES = {
     # the declaration of a law
     "Case": "dzsym.derive.case",
     "Preset": "dzsym.derive.case",
+    "Dissipation": "dzsym.derive.case",
     "Study": "dzsym.derive.case",
     "Benchmark": "dzsym.derive.case",
     "check_agreement": "dzsym.derive.case",
@@ -84,6 +85,7 @@ _HOMES = {
     "simulate": ("dzsym", "simulate"),  # the package dzsym.simulate, callable as its simulate()
     "to_iosystem": "dzsym.simulate.python_control",
     "check_case": "dzsym.testing.properties",
+    "check_draw": "dzsym.testing.properties",
     "case_draws": "dzsym.testing.strategies",
     "dead_zones": "dzsym.testing.strategies",
     "run_sweep": "dzsym.sweep.local",

@@ -68,7 +68,10 @@ def test_a_removed_projection_is_held_to_the_laws_set_not_its_own():
     """Theorem 1 without Phihat's projection: the estimate leaves the law's set, whatever the mutant declares."""
     from dzsym.mutate import held_to_sets
     from dzsym.simulate.integrate import simulate
-    from dzsym.testing.properties import check_in_sets
+    from dzsym.testing.properties import check_run
+
+    def check_in_sets(run):
+        return check_run(law, run, properties=["in_sets"])["in_sets"]
 
     law = load_case("jasim_t1")
     unprojected = next(m for m in mutants(law) if m.description == "the projection of Phihat removed")
@@ -78,4 +81,4 @@ def test_a_removed_projection_is_held_to_the_laws_set_not_its_own():
     assert run["Phihat"].max() > 0.3
     assert check_in_sets(run).holds  # against its own (fewer) sets, the mutant looks fine
     held = check_in_sets(held_to_sets(law, run, parameters))
-    assert not held.holds and held.signal == "Phihat"
+    assert not held.holds and "Phihat" in held.signal

@@ -20,7 +20,7 @@ import pytest
 
 from dzsym import pipeline
 from dzsym.cli import main
-from dzsym.sweep import local as sweep_local
+from dzsym.sweep import search as sweep_search
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "docs" / "examples"
 GENERATED = Path(__file__).resolve().parents[2] / "generated"
@@ -113,7 +113,7 @@ def test_an_unexpected_error_is_one_line_and_exit_70_with_the_traceback_under_de
     def broken(*args, **kwargs):
         raise ZeroDivisionError("a bug")
 
-    monkeypatch.setattr(sweep_local, "simulate", broken)
+    monkeypatch.setattr(sweep_search, "check_draw", broken)
     _one_line_error(capsys, 70, ["sweep", FIRST_ORDER, "--samples", "1"], match="internal error: ZeroDivisionError")
     assert main(["--debug", "sweep", FIRST_ORDER, "--samples", "1"]) == 70
     assert "Traceback" in capsys.readouterr().err
@@ -143,7 +143,7 @@ def test_an_interrupted_check_keeps_its_finished_sections(tmp_path, monkeypatch,
 
 
 def test_an_interrupted_sweep_reports_the_finished_draws(monkeypatch, capsys):
-    real, calls = sweep_local.simulate, []
+    real, calls = sweep_search.check_draw, []
 
     def interrupted_on_the_third(*args, **kwargs):
         calls.append(1)
@@ -151,7 +151,7 @@ def test_an_interrupted_sweep_reports_the_finished_draws(monkeypatch, capsys):
             raise KeyboardInterrupt
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(sweep_local, "simulate", interrupted_on_the_third)
+    monkeypatch.setattr(sweep_search, "check_draw", interrupted_on_the_third)
     assert main(["sweep", FIRST_ORDER, "--samples", "5", "--t-final", "0.2"]) == 130
     captured = capsys.readouterr()
     assert "2 of 5 draws" in captured.out and "interrupted after 2 of 5 draws" in captured.err
@@ -260,7 +260,7 @@ def test_a_claim_that_is_not_a_bound_is_one_line(bound, match, tmp_path, capsys)
 def test_sweep_json_stays_valid_json_when_a_draw_blows_up(monkeypatch, capsys):
     from dzsym.errors import SimulationError
 
-    real, calls = sweep_local.simulate, []
+    real, calls = sweep_search.check_draw, []
 
     def second_blows_up(*args, **kwargs):
         calls.append(1)
@@ -268,7 +268,7 @@ def test_sweep_json_stays_valid_json_when_a_draw_blows_up(monkeypatch, capsys):
             raise SimulationError("closed loop 'first_order': signal 'x' is NaN at t = 0.1 s")
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(sweep_local, "simulate", second_blows_up)
+    monkeypatch.setattr(sweep_search, "check_draw", second_blows_up)
     assert main(["sweep", FIRST_ORDER, "--samples", "3", "--t-final", "0.2", "--json"]) == 1
     captured = capsys.readouterr()
     summary = json.loads(captured.out)  # the blow-up line went to stderr
