@@ -17,6 +17,7 @@ __all__ = [
     "CompilerNotFound",
     "SimulationError",
     "ResultsError",
+    "StoreError",
 ]
 
 
@@ -50,3 +51,7 @@ class CompilerNotFound(CodegenError):
 
 class ResultsError(DzsymError, ValueError):
     """A results file that cannot be read back (missing, not JSON, or not from ``dzsym check``)."""
+
+
+class StoreError(DzsymError, ValueError):
+    """A sweep's results store that cannot be used: another law's, seed's or version's, damaged, or busy."""
