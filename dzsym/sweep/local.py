@@ -1,7 +1,7 @@
 """A sweep in this process: random draws of a case's dead zone and initial state, the worst case of each property.
 
-Draws are reproducible from the seed: draw ``i`` of seed ``S`` is the same on every machine
-(``numpy.random.default_rng(S)``, drawn in order), and every worst case carries its parameters and
+Draws are reproducible from the seed: draw ``i`` of seed ``S`` is the same on every machine and in
+every chunk of a distributed sweep (its own generator, ``numpy.random.default_rng([S, i])``), and every worst case carries its parameters and
 initial state, so it can be replayed with ``dzsym simulate``.
 """
 
@@ -104,11 +104,10 @@ def run_sweep(case, *, samples: int, seed: int = 0, t_final: float | None = None
         raise ModelError(f"seed={seed!r} must be an integer >= 0")
     loop = case.require_loop("swept")
     t_final = case.horizons.t_final if t_final is None else t_final
-    rng = np.random.default_rng(seed)
     worst, blow_ups, done = {}, [], 0
     try:
         for index in range(samples):
-            draw = random_draw(case, rng, index, preset=preset)
+            draw = random_draw(case, np.random.default_rng([seed, index]), index, preset=preset)
             try:
                 run = simulate(loop, t_final=t_final, dt=case.horizons.dt, parameters=draw.parameters,
                                initial_state=draw.initial_state)
