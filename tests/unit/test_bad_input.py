@@ -20,7 +20,7 @@ import pytest
 
 from dzsym import pipeline
 from dzsym.cli import main
-from dzsym.sweep import local as sweep_local
+from dzsym.sweep import distributed as sweep_chunks
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "docs" / "examples"
 GENERATED = Path(__file__).resolve().parents[2] / "generated"
@@ -113,7 +113,7 @@ def test_an_unexpected_error_is_one_line_and_exit_70_with_the_traceback_under_de
     def broken(*args, **kwargs):
         raise ZeroDivisionError("a bug")
 
-    monkeypatch.setattr(sweep_local, "simulate", broken)
+    monkeypatch.setattr(sweep_chunks, "simulate", broken)
     _one_line_error(capsys, 70, ["sweep", FIRST_ORDER, "--samples", "1"], match="internal error: ZeroDivisionError")
     assert main(["--debug", "sweep", FIRST_ORDER, "--samples", "1"]) == 70
     assert "Traceback" in capsys.readouterr().err
@@ -143,7 +143,7 @@ def test_an_interrupted_check_keeps_its_finished_sections(tmp_path, monkeypatch,
 
 
 def test_an_interrupted_sweep_reports_the_finished_draws(monkeypatch, capsys):
-    real, calls = sweep_local.simulate, []
+    real, calls = sweep_chunks.simulate, []
 
     def interrupted_on_the_third(*args, **kwargs):
         calls.append(1)
@@ -151,7 +151,7 @@ def test_an_interrupted_sweep_reports_the_finished_draws(monkeypatch, capsys):
             raise KeyboardInterrupt
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(sweep_local, "simulate", interrupted_on_the_third)
+    monkeypatch.setattr(sweep_chunks, "simulate", interrupted_on_the_third)
     assert main(["sweep", FIRST_ORDER, "--samples", "5", "--t-final", "0.2"]) == 130
     captured = capsys.readouterr()
     assert "2 of 5 draws" in captured.out and "interrupted after 2 of 5 draws" in captured.err
