@@ -176,7 +176,7 @@ def _integer(option: str, value, low: int) -> int:
 def local_cluster(workers: int) -> LocalCluster:
     """A local Dask cluster of ``workers`` processes, one thread each, on 127.0.0.1 only, no dashboard."""
     return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                        dashboard_address=None, silence_logs=logging.ERROR)
+                        dashboard_address="127.0.0.1:0", worker_dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
 
 
 def _connect(scheduler: str, wait: float) -> Client:
@@ -197,7 +197,7 @@ def _connect(scheduler: str, wait: float) -> Client:
 def run_chunked_sweep(case, *, samples: int, seed: int = 0, target: str | None = None, t_final: float | None = None,
                       preset: str | None = None, chunk: int | None = None, workers: int | None = None,
                       scheduler: str | None = None, client=None, store=None, resume: bool = False,
-                      progress=None, connect_timeout: float = 20.0) -> SweepOutcome:
+                      progress=None, connect_timeout: float = 10.0) -> SweepOutcome:
     """``samples`` draws of ``case`` in chunks, where the arguments say, into an optional store.
 
     Parameters
