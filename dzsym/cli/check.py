@@ -30,6 +30,8 @@ from dzsym.load import bundled_experiments, bundled_generated_root, bundled_name
 from dzsym.pipeline import SECTIONS, run_checks, section_summary
 from dzsym.prove.check import ProverSettings
 from dzsym.report.build import prepare_out, read_results, write_partial_results, write_report
+from dzsym.report.sweep_page import write_sweep_page
+from dzsym.status import exit_code as status_exit_code
 
 __all__ = ["DEFAULT_OUT", "register", "run_check", "run_report"]
 
@@ -62,6 +64,7 @@ REPORT_EPILOG = f"""examples:
                                         (runs the checks first when there is none)
   dzsym report --from old/results.json --out old-report
   dzsym report --rerun                  run every check again, then write the report
+  dzsym report --sweep w.sweep          the page of a sweep's store: DIR/sweep.html
 
 exit codes: those of the results the report shows (0 pass, 1 failed, 2 unknown),
 64 bad usage (a results file that cannot be read)."""
@@ -103,6 +106,8 @@ def register(commands) -> None:
     report.add_argument("--from", dest="source", metavar="RESULTS",
                         help="the results file to render (default: DIR/results.json)")
     report.add_argument("--rerun", action="store_true", help="run every check again (as `dzsym check`) first")
+    report.add_argument("--sweep", metavar="STORE", default=None,
+                        help="instead: the page of a sweep's results store (dzsym sweep --store STORE) as DIR/sweep.html")
     report.set_defaults(handler=run_report, target=None, skip=[], draws=2, seed=0, timeout=20.0, generated=None)
 
 
@@ -271,6 +276,8 @@ def run_check(args) -> int:
 
 def run_report(args) -> int:
     """Handler of ``dzsym report``: render ``--from`` (default ``DIR/results.json``), or rerun first."""
+    if args.sweep is not None:
+        return _sweep_page(args)
     source = Path(args.source) if args.source else Path(args.out) / "results.json"
     if args.rerun or (args.source is None and not source.exists()):
         if not args.rerun:
@@ -279,3 +286,15 @@ def run_report(args) -> int:
     else:
         results = read_results(source)
     return _finish(args, results)
+
+
+def _sweep_page(args) -> int:
+    """``dzsym report --sweep STORE``: the sweep's page; exit 1 when a draw violated a property or blew up."""
+    if args.rerun or args.source:
+        raise ModelError(f"--sweep {args.sweep!r} renders a sweep's store: it takes neither --rerun nor --from")
+    path, status = write_sweep_page(args.sweep, args.out)
+    if args.json:
+        print(json.dumps({"status": status, "report": {"html": str(path)}}, indent=2))
+    else:
+        print(f"sweep page: {path} ({status})")
+    return status_exit_code(status)

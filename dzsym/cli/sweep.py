@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+from dzsym.cli.simulate import add_preset, positive
 from dzsym.cli.sweep_cluster import EPILOG, add_options, check_options
 from dzsym.cli.sweep_cluster import run as run_chunked
-from dzsym.cli.simulate import add_preset, positive
 from dzsym.errors import ModelError
 from dzsym.load import load_case
 

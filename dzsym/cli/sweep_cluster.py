@@ -18,7 +18,7 @@ from dzsym.errors import ModelError
 from dzsym.status import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK
 from dzsym.sweep.runner import DEFAULT_CHUNK, run_chunked_sweep
 
-__all__ = ["add_options", "check_options", "run", "summary", "resume_command", "peak_rss_mib"]
+__all__ = ["add_options", "check_options", "peak_rss_mib", "resume_command", "run", "summary"]
 
 EPILOG = """where the draws run:
   (neither)           in this process, no cluster (the default)

@@ -39,8 +39,18 @@ from dzsym.sweep.local import random_draw
 from dzsym.sweep.store import row_schema
 from dzsym.testing.properties import check_run
 
-__all__ = ["ChunkResult", "SweepSpec", "Prepared", "draw_rng", "case_payload", "prepared", "run_draws",
-           "rows_table", "run_chunk", "worker_name"]
+__all__ = [
+    "ChunkResult",
+    "Prepared",
+    "SweepSpec",
+    "case_payload",
+    "draw_rng",
+    "prepared",
+    "rows_table",
+    "run_chunk",
+    "run_draws",
+    "worker_name",
+]
 
 #: ``(key, compiler) -> Prepared`` in this process: one unpickled case and one compile per worker.
 _PREPARED: dict = {}

@@ -52,8 +52,14 @@ from dzsym.sweep.distributed import (
 from dzsym.sweep.local import Draw, random_draw
 from dzsym.sweep.store import ResultsStore, StoreIdentity
 
-__all__ = ["DEFAULT_CHUNK", "SweepProgress", "SweepOutcome", "default_chunk", "run_chunked_sweep",
-           "local_cluster"]
+__all__ = [
+    "DEFAULT_CHUNK",
+    "SweepOutcome",
+    "SweepProgress",
+    "default_chunk",
+    "local_cluster",
+    "run_chunked_sweep",
+]
 
 #: The most draws per chunk when ``chunk`` is not given (Dask's overhead per task is ~1 ms).
 DEFAULT_CHUNK = 200

@@ -40,8 +40,15 @@ import pyarrow.parquet as pq
 from dzsym.errors import StoreError
 from dzsym.files import atomic_write_bytes, atomic_write_text, deferred_interrupt
 
-__all__ = ["METADATA_NAME", "STORE_SCHEMA", "StoreIdentity", "ResultsStore", "row_schema", "read_store",
-           "chunk_name"]
+__all__ = [
+    "METADATA_NAME",
+    "STORE_SCHEMA",
+    "ResultsStore",
+    "StoreIdentity",
+    "chunk_name",
+    "read_store",
+    "row_schema",
+]
 
 #: The metadata file's name inside the store folder (``_``: pyarrow.dataset skips it).
 METADATA_NAME = "_dzsym_store.json"

@@ -99,7 +99,7 @@ def test_ctrl_c_keeps_the_finished_chunks_and_resume_completes_them(case, refere
     while len(list(store.glob("chunk-*.parquet"))) < 2 and time.monotonic() < deadline and process.poll() is None:
         time.sleep(0.02)
     process.send_signal(signal.SIGINT)
-    out, err = process.communicate(timeout=60)
+    _out, err = process.communicate(timeout=60)
     assert process.returncode == 130, err[-2000:]
     assert "--resume" in err and "interrupted after" in err
     kept = _draws(store)
