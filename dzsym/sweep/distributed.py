@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import hashlib
 import re
+import sys
 import time
 import warnings
 from dataclasses import dataclass
@@ -27,7 +28,6 @@ from dataclasses import dataclass
 import cloudpickle
 import numpy as np
 import pyarrow as pa
-from distributed import get_worker
 
 import dzsym
 from dzsym.codegen.build import find_c_compiler
@@ -109,6 +109,10 @@ def case_payload(case) -> tuple:
 
 def worker_name() -> str:
     """The Dask worker's address, or ``this process`` outside a worker."""
+    if "distributed" not in sys.modules:  # not a Dask worker (and Dask not imported for nothing)
+        return "this process"
+    from distributed import get_worker  # Dask is imported when a sweep uses it
+
     try:
         return str(get_worker().address)
     except ValueError:

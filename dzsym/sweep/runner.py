@@ -33,7 +33,6 @@ from dataclasses import dataclass, field
 import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
-from distributed import Client, LocalCluster, as_completed
 
 import dzsym
 from dzsym.codegen.emit import source_hash
@@ -179,13 +178,28 @@ def _integer(option: str, value, low: int) -> int:
     return int(value)
 
 
-def local_cluster(workers: int) -> LocalCluster:
-    """A local Dask cluster of ``workers`` processes, one thread each, on 127.0.0.1 only, no dashboard."""
-    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                        dashboard_address="127.0.0.1:0", worker_dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
+def local_cluster(workers: int):
+    """A local Dask cluster of ``workers`` processes, one thread each, listening on 127.0.0.1 only.
+
+    Notes
+    -----
+    Dask's nannies start workers with ``MALLOC_TRIM_THRESHOLD_=65536`` (memory back to the system
+    early); a draw allocates and frees its trajectory's arrays, and with that setting each draw
+    ran about 1.5x slower on a worker than in this process (measured, 2026-12-14). The workers of
+    this cluster keep glibc's default (the variable unset, as Dask's configuration allows).
+    """
+    import dask  # Dask is imported when a sweep uses it, not by every dzsym command
+    from distributed import LocalCluster
+
+    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                            dashboard_address="127.0.0.1:0", worker_dashboard_address="127.0.0.1:0",
+                            silence_logs=logging.ERROR)
 
 
-def _connect(scheduler: str, wait: float) -> Client:
+def _connect(scheduler: str, wait: float):
+    from distributed import Client  # see local_cluster
+
     try:
         client = Client(scheduler, timeout=wait)
     except (OSError, TimeoutError, ValueError, TypeError) as error:
@@ -342,6 +356,8 @@ def _live(outcome, row: dict, spec) -> None:
 
 
 def _run_on_dask(case, spec, tasks, opened, outcome, report, *, workers, scheduler, client, connect_timeout) -> None:
+    from distributed import Client, as_completed  # see local_cluster
+
     started = time.perf_counter()
     cluster = own = None
     try:
