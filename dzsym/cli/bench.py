@@ -9,6 +9,7 @@ from dataclasses import replace
 
 from dzsym.benchmarks.reference import reference_source
 from dzsym.benchmarks.runner import FULL, QUICK, run_benchmarks
+from dzsym.benchmarks.sweep_scaling import FULL_SCALING, QUICK_SCALING, format_scaling, sweep_scaling
 from dzsym.load import load_cases
 from dzsym.status import EXIT_OK
 
@@ -37,10 +38,15 @@ def register(commands) -> None:
                         help="10 s horizons and fewer repetitions (under three minutes on 2 cores)")
     parser.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
     parser.add_argument("--no-prove", action="store_true", help="skip timing the prover's bundled claims")
+    parser.add_argument("--sweep-scaling", action="store_true",
+                        help="instead: sweep draws/s in this process and on 1 and 2 local Dask workers, Dask's "
+                        "overhead per task, and the peak memory of a 100,000-draw sweep with --store (first law)")
     parser.set_defaults(handler=run)
 
 
 def run(args) -> int:
+    if args.sweep_scaling:
+        return _sweep_scaling(args)
     config = QUICK if args.quick else FULL
     if args.no_prove:
         config = replace(config, prove=False)
@@ -64,6 +70,15 @@ def run(args) -> int:
         print(json.dumps(results, indent=2))
     else:
         print(format_report(results))
+    return EXIT_OK
+
+
+def _sweep_scaling(args) -> int:
+    target = args.targets[0] if args.targets else next(c.name for c in load_cases(None) if c.benchmark is not None)
+    case = load_cases(target)[0]
+    results = sweep_scaling(case, target, QUICK_SCALING if args.quick else FULL_SCALING,
+                            progress=lambda message: print(message, file=sys.stderr, flush=True))
+    print(json.dumps(results, indent=2) if args.json else format_scaling(results))
     return EXIT_OK
 
 
