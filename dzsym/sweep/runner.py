@@ -27,6 +27,8 @@ from __future__ import annotations
 
 import logging
 import math
+import signal
+import threading
 import time
 from dataclasses import dataclass, field
 
@@ -191,10 +193,19 @@ def local_cluster(workers: int):
     import dask  # Dask is imported when a sweep uses it, not by every dzsym command
     from distributed import LocalCluster
 
-    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
-        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                            dashboard_address="127.0.0.1:0", worker_dashboard_address="127.0.0.1:0",
-                            silence_logs=logging.ERROR)
+    # Ctrl-C is the sweep's to handle (it keeps the finished chunks): the workers are started while
+    # SIGINT is ignored, which their processes inherit (Python keeps an ignored SIGINT ignored), so a
+    # terminal's Ctrl-C reaches this process only. A Ctrl-C during those seconds of start is dropped.
+    ignoring = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if ignoring else None
+    try:
+        with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
+            return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                dashboard_address="127.0.0.1:0", worker_dashboard_address="127.0.0.1:0",
+                                silence_logs=logging.ERROR)
+    finally:
+        if ignoring:
+            signal.signal(signal.SIGINT, previous)
 
 
 def _connect(scheduler: str, wait: float):
