@@ -172,3 +172,22 @@ def test_without_a_compiler_a_worker_says_so_and_runs_in_memory(case, tmp_path, 
     entry = outcome.workers["this process"]
     assert entry["compiled"] is False and "no C compiler" in entry["note"]
     assert outcome.done == 3
+
+
+def test_ctrl_c_of_a_terminal_on_local_workers_stops_the_sweep_cleanly(tmp_path):
+    """SIGINT to the whole process group (a terminal's Ctrl-C): the workers ignore it, the sweep keeps its chunks."""
+    store = tmp_path / "store"
+    command = [sys.executable, "-m", "dzsym.cli", "sweep", FIRST_ORDER, "--samples", "3000", "--seed", "7",
+               "--t-final", str(T_FINAL), "--chunk", "10", "--workers", "2", "--store", str(store)]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               start_new_session=True)
+    deadline = time.monotonic() + 60
+    while not list(store.glob("chunk-*.parquet")) and time.monotonic() < deadline and process.poll() is None:
+        time.sleep(0.05)
+    os.killpg(process.pid, signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err[-2000:]
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err[-2000:]
+    assert "--workers 2" in err and "--resume" in err
+    kept = _draws(store)
+    assert 0 < len(kept) < 3000 and len(kept) == len(set(kept))
