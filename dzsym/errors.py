@@ -20,6 +20,7 @@ __all__ = [
     "SolverError",
     "DzsymWarning",
     "DerivationWarning",
+    "StoreError",
 ]
 
 
@@ -65,3 +66,7 @@ class DzsymWarning(UserWarning):
 
 class DerivationWarning(DzsymWarning):
     """A derivation is well-formed but suspicious: a rate for a state the Lyapunov candidate ignores."""
+
+
+class StoreError(DzsymError, ValueError):
+    """A sweep's results store that cannot be used: another law's, seed's or version's, damaged, or busy."""

@@ -11,6 +11,8 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
 from dzsym.cli.simulate import add_preset, positive
+from dzsym.cli.sweep_cluster import EPILOG, add_options, check_options
+from dzsym.cli.sweep_cluster import run as run_chunked
 from dzsym.errors import ModelError
 from dzsym.load import load_case
 from dzsym.status import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_UNKNOWN
@@ -30,9 +32,13 @@ def register(commands) -> None:
         "numerical-error estimate, with the command that replays it.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="examples:\n  dzsym sweep jasim_t1 --samples 20\n  dzsym sweep wang2004 --samples 5 --t-final 1 --seed 3\n"
-        "  dzsym sweep sato2005 --samples 30 --search targeted\n  dzsym sweep my_law.py --samples 50\n\n"
+        "  dzsym sweep sato2005 --samples 30 --search targeted\n  dzsym sweep my_law.py --samples 50\n"
+        "  dzsym sweep wang2004 --samples 2000 --t-final 0.5 --workers 2 --store w.sweep\n"
+        "  dzsym sweep wang2004 --samples 2000 --t-final 0.5 --workers 2 --store w.sweep --resume\n\n"
+        + EPILOG + "\n\n"
         "exit codes: 0 every property held on every draw, 1 a draw violated one or blew up, 2 a failure\n"
-        "within the numerical error (inconclusive) and nothing violated, 64 bad input.",
+        "within the numerical error (inconclusive) and nothing violated, 64 bad input, 130 interrupted\n"
+        "(what finished is reported; with --store, the finished chunks are in the store).",
     )
     parser.add_argument("target", metavar="NAME|FILE")
     parser.add_argument("--samples", type=int, default=10, help="number of draws (simulations of the search)")
@@ -42,7 +48,8 @@ def register(commands) -> None:
                         help="random: uniform draws; targeted: Nelder-Mead on the smallest margin, from the "
                         "dead-zone corners and random draws")
     add_preset(parser)
-    parser.add_argument("--json", action="store_true", help="print the worst cases as JSON")
+    parser.add_argument("--json", action="store_true", help="print the summary as JSON on stdout (the rest on stderr)")
+    add_options(parser)
     parser.set_defaults(handler=run)
 
 
@@ -57,7 +64,14 @@ def run(args) -> int:
         raise ModelError(f"--seed {args.seed} must be >= 0")
     if args.t_final is not None:
         positive("--t-final", args.t_final)
+    check_options(args)
+    chunked = any(v is not None for v in (args.chunk, args.workers, args.scheduler, args.store)) or args.resume
+    if chunked and args.search != "random":
+        raise ModelError(f"--search {args.search} runs in this process: it cannot be combined with --chunk, "
+                         "--workers, --scheduler, --store or --resume")
     case = load_case(args.target)
+    if chunked:  # chunks of draws, here or on Dask, kept in a store
+        return run_chunked(args, case)
     stream = sys.stderr if args.json else sys.stdout
     live = sys.stderr.isatty()
     bar = Progress(TextColumn("[bold]sweep"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),

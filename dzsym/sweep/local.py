@@ -7,8 +7,8 @@ each property, and every draw where a property failed, is rechecked at ``dt`` an
 numerical-error estimate and an outcome that tells a violation from numerical error. A draw where
 every property holds on the single run holds: a margin ``>= 0`` is a pass whatever the error.
 
-Draws are reproducible from the seed: draw ``i`` of seed ``S`` is the same on every machine
-(``numpy.random.default_rng(S)``, drawn in order), and every worst case carries its parameters and
+Draws are reproducible from the seed: draw ``i`` of seed ``S`` is the same on every machine and in
+every chunk of a distributed sweep (its own generator, ``numpy.random.default_rng([S, i])``), and every worst case carries its parameters and
 initial state, so it can be replayed with ``dzsym simulate``.
 """
 
