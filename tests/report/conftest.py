@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import shutil
+import subprocess
 from dataclasses import replace
 
 import pytest
@@ -27,3 +30,34 @@ def small_results():
     properties = check_properties([short(case) for case in cases], draws=1)
     return results_from_verdicts(verdicts, sections={"generated": check_generated(cases, bundled_generated_root()),
                                                       "properties": properties})
+
+
+#: How the browser tests start Debian's Chromium: headless, with nothing that reaches the network.
+CHROMIUM_FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                  "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                  "--hide-scrollbars")
+
+
+class Chromium:
+    """Debian's headless Chromium, run with :data:`CHROMIUM_FLAGS` and a fresh profile."""
+
+    def __init__(self, path):
+        self.path = path
+
+    def run(self, tmp_path, *args):
+        command = [self.path, *CHROMIUM_FLAGS, f"--user-data-dir={tmp_path / 'profile'}", *args]
+        result = subprocess.run(command, capture_output=True, text=True, timeout=120, check=False)
+        assert result.returncode == 0, result.stderr[-2000:]
+        return result
+
+
+@pytest.fixture(scope="session")
+def chromium():
+    """Debian's Chromium (skip without it; under CI, fail: ``.ci/run`` installs it)."""
+    found = shutil.which("chromium") or (os.path.exists("/usr/bin/chromium") and "/usr/bin/chromium")
+    if not found:
+        message = "headless Chromium is not installed (Debian: apt-get install chromium)"
+        if os.environ.get("CI") == "true":
+            pytest.fail(message + "; .ci/run should have installed it")
+        pytest.skip(message)
+    return Chromium(found)

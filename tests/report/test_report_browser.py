@@ -6,17 +6,11 @@ a missing Chromium fails; elsewhere the tests skip with the reason (``apt-get in
 
 from __future__ import annotations
 
-import os
-import shutil
-import subprocess
 from html.parser import HTMLParser
 
 import pytest
 
 pytestmark = [pytest.mark.browser, pytest.mark.solver, pytest.mark.simulation]
-
-FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync", "--hide-scrollbars")
 
 #: Injected into a copy of the report only (the report itself has no scripts): records what Chromium
 #: actually laid out, as attributes the dumped DOM carries.
@@ -33,26 +27,6 @@ window.addEventListener("load", () => {
   data.verdictRows = document.querySelectorAll("table.verdicts tbody tr").length;
 });
 </script>"""
-
-
-@pytest.fixture(scope="session")
-def chromium():
-    """The path of Debian's Chromium binary (skip without it; under CI, fail: ``.ci/run`` installs it)."""
-    found = shutil.which("chromium") or (os.path.exists("/usr/bin/chromium") and "/usr/bin/chromium")
-    if not found:
-        message = "headless Chromium is not installed (Debian: apt-get install chromium)"
-        if os.environ.get("CI") == "true":
-            pytest.fail(message + "; .ci/run should have installed it")
-        pytest.skip(message)
-    return found
-
-
-def _run(chromium, tmp_path, *args):
-    profile = tmp_path / "profile"
-    command = [chromium, *FLAGS, f"--user-data-dir={profile}", *args]
-    result = subprocess.run(command, capture_output=True, text=True, timeout=120, check=False)
-    assert result.returncode == 0, result.stderr[-2000:]
-    return result
 
 
 class _Collector(HTMLParser):
@@ -86,7 +60,7 @@ def report(small_results, tmp_path_factory):
 def test_dom_has_the_verdict_table_mathml_and_a_drawn_plot(chromium, report, small_results, tmp_path):
     probed = tmp_path / "probed.html"
     probed.write_text(report.read_text(encoding="utf-8").replace("</body>", PROBE + "</body>"), encoding="utf-8")
-    dom = _run(chromium, tmp_path, "--virtual-time-budget=5000", "--dump-dom", probed.as_uri()).stdout
+    dom = chromium.run(tmp_path, "--virtual-time-budget=5000", "--dump-dom", probed.as_uri()).stdout
     page = _Collector()
     page.feed(dom)
     claims = small_results["sections"]["verify"]["claims"]
@@ -104,7 +78,7 @@ def test_screenshot_is_not_blank(chromium, report, tmp_path):
     from matplotlib.image import imread
 
     shot = tmp_path / "shot.png"
-    _run(chromium, tmp_path, "--window-size=1280,1000", f"--screenshot={shot}", report.as_uri())
+    chromium.run(tmp_path, "--window-size=1280,1000", f"--screenshot={shot}", report.as_uri())
     pixels = imread(shot)[..., :3]
     assert pixels.shape[:2] == (1000, 1280)
     not_white = (pixels < 0.9).any(axis=-1).mean()

@@ -7,9 +7,6 @@ skips without it, except under ``CI=true``, where a missing browser fails.
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import subprocess
 from html.parser import HTMLParser
 from pathlib import Path
 
@@ -21,8 +18,6 @@ from dzsym.sweep.store import read_store
 pytestmark = pytest.mark.simulation
 
 FIRST_ORDER = str(Path(__file__).resolve().parents[2] / "docs" / "examples" / "first_order.py")
-FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync", "--hide-scrollbars")
 PROBE = """<script>
 window.addEventListener("load", () => {
   const data = document.body.dataset;
@@ -92,27 +87,12 @@ def test_report_sweep_on_a_folder_that_is_not_a_store_is_one_line(tmp_path, caps
     assert len(err.splitlines()) == 1 and "is not a dzsym sweep store" in err
 
 
-@pytest.fixture(scope="session")
-def chromium():
-    found = shutil.which("chromium") or (os.path.exists("/usr/bin/chromium") and "/usr/bin/chromium")
-    if not found:
-        message = "headless Chromium is not installed (Debian: apt-get install chromium)"
-        if os.environ.get("CI") == "true":
-            pytest.fail(message + "; .ci/run should have installed it")
-        pytest.skip(message)
-    return found
-
-
-@pytest.mark.browser
 def test_the_sweep_page_renders_in_headless_chromium(chromium, page, tmp_path):
     store, html = page
     identity, table = read_store(store)
     probed = tmp_path / "probed.html"
     probed.write_text(html.read_text(encoding="utf-8").replace("</body>", PROBE + "</body>"), encoding="utf-8")
-    command = [chromium, *FLAGS, f"--user-data-dir={tmp_path / 'profile'}", "--virtual-time-budget=5000",
-               "--dump-dom", probed.as_uri()]
-    result = subprocess.run(command, capture_output=True, text=True, timeout=120, check=False)
-    assert result.returncode == 0, result.stderr[-2000:]
+    result = chromium.run(tmp_path, "--virtual-time-budget=5000", "--dump-dom", probed.as_uri())
     dom = _Page()
     dom.feed(result.stdout)
     assert dom.body["data-decoded"] == str(2 * len(identity.properties))  # every PNG decoded
