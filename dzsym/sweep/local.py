@@ -15,9 +15,11 @@ initial state, so it can be replayed with ``dzsym simulate``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from html import escape
 
 import numpy as np
 
+from dzsym.derive.notebook import html_table
 from dzsym.errors import ModelError, SimulationError
 from dzsym.sweep.search import Draw, DrawSpace, search
 from dzsym.testing.properties import (
@@ -69,6 +71,15 @@ class SweepResult:
     @property
     def holds(self) -> bool:
         return self.outcome == HOLDS
+
+    def _repr_html_(self) -> str:
+        """The sweep in a notebook: its outcome and the worst draw of each property with its replay."""
+        rows = [[name, w.result.outcome, f"{w.result.margin:.3g}", f"{w.result.error:.2g}", w.draw.index,
+                 w.draw.replay(self.case, self.t_final)] for name, w in self.worst.items()]
+        head = (f"<p><strong>{escape(self.case)}</strong>: {self.done} of {self.samples} draws ({escape(self.search)} "
+                f"search, seed {self.seed}), {self.simulations} simulations, {len(self.blow_ups)} blow-ups: "
+                f"<strong>{escape(self.outcome)}</strong>{' (interrupted)' if self.interrupted else ''}</p>")
+        return f"<div>{head}{html_table(['property', 'outcome', 'margin', 'error', 'draw', 'replay'], rows)}</div>"
 
 
 def random_draw(case, rng: np.random.Generator, index: int, *, preset: str | None = None) -> Draw:

@@ -64,3 +64,9 @@ def test_the_walkthrough_runs_as_written():
     namespace = runpy.run_path(str(EXAMPLES / "walkthrough.py"))
     assert namespace["results"] and all(r.holds for r in namespace["results"].values())
     assert namespace["linear"].A.shape == (3, 3)
+
+
+def test_a_sweep_shows_itself_as_html(case):
+    result = dzsym.run_sweep(case, samples=2, seed=0, t_final=0.2)
+    html = result._repr_html_()
+    assert _well_formed(html) and "dzsym simulate" in html and result.outcome in html
