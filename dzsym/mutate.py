@@ -27,7 +27,9 @@ through the stages; a stage kills a mutant when
 - ``properties``: a claimed property fails on one of a few random draws (the property tests'
   strategy), or the run blows up; the estimates are held to the *law's* projection sets, so
   removing a projection does not remove what it is checked against;
-- ``sweep``: a claimed property fails on one of a few seeded random draws of the sweep.
+- ``sweep``: a claimed property fails on one of a few seeded random draws of the sweep;
+- ``harsh``: only for a mutant every earlier stage let through: the properties stage again over the
+  law's full horizon and under each of its presets (the paper's tighter projection sets among them).
 """
 
 from __future__ import annotations
@@ -54,7 +56,7 @@ from dzsym.testing.strategies import case_draws
 __all__ = ["Mutant", "MutantOutcome", "MutationReport", "STAGES", "held_to_sets", "mutants", "run_mutants"]
 
 #: The stages, in the order they run on a mutant (a later stage runs only on survivors of ``--all``).
-STAGES = ("inputs", "proof", "properties", "sweep")
+STAGES = ("inputs", "proof", "properties", "sweep", "harsh")
 
 
 @dataclass(frozen=True)
@@ -281,14 +283,15 @@ def _draws(case, count: int, seed: int):
     return drawn[:count]
 
 
-def _properties(original, mutant: Mutant, draws: int) -> tuple:
+def _properties(original, mutant: Mutant, draws: int, *, t_final=None, preset=None) -> tuple:
     case = mutant.case
     wanted = [p for p in original.properties if p != "omega_eps"]
+    base = original.preset_values(preset).parameters if preset is not None else {}
     for draw in _draws(original, draws, seed=0):
-        parameters = {**draw.parameters, **mutant.defaults}
+        parameters = {**draw.parameters, **base, **mutant.defaults}
         try:
-            run = simulate(case.loop, t_final=case.horizons.check, dt=case.horizons.dt, parameters=parameters,
-                           initial_state=draw.initial_state, compiled=False)
+            run = simulate(case.loop, t_final=t_final or case.horizons.check, dt=case.horizons.dt,
+                           parameters=parameters, initial_state=draw.initial_state, compiled=False)
         except SimulationError as error:
             return "killed", f"a run blew up: {error}"
         run = held_to_sets(original, run, parameters)
@@ -296,6 +299,17 @@ def _properties(original, mutant: Mutant, draws: int) -> tuple:
         if failed:
             return "killed", failed[0]
     return "survived", f"{draws} draws, every property held"
+
+
+def _harsh(original, mutant: Mutant, draws: int) -> tuple:
+    """A survivor's longer, harsher run: the law's full horizon, under each of its presets (the paper's
+    tighter projection sets among them)."""
+    for preset in (None, *original.presets):
+        outcome, detail = _properties(original, mutant, draws, t_final=original.horizons.t_final, preset=preset)
+        if outcome == "killed":
+            where = f"preset {preset!r}" if preset else "the law's own values"
+            return "killed", f"over {original.horizons.t_final:g} s with {where}: {detail}"
+    return "survived", f"{original.horizons.t_final:g} s under every preset, every property held"
 
 
 def _sweep(original, mutant: Mutant, samples: int) -> tuple:
@@ -336,8 +350,12 @@ def _run_one(original, mutant: Mutant, *, draws, samples, settings, every_stage)
                              {s: "skipped" for s in STAGES}, {}, time.perf_counter() - started)
     runners = {"inputs": lambda: _inputs(mutant), "proof": lambda: _proof(original, mutant, settings),
                "properties": lambda: _properties(original, mutant, draws),
-               "sweep": lambda: _sweep(original, mutant, samples)}
+               "sweep": lambda: _sweep(original, mutant, samples),
+               "harsh": lambda: _harsh(original, mutant, draws)}
     for stage in STAGES:
+        if stage == "harsh" and any(v == "killed" for v in stages.values()):
+            stages[stage], details[stage] = "skipped", "killed by an earlier stage"
+            continue
         if stage == "proof" and mutant.defaults:  # a design value is not part of the pointwise derivation
             stages[stage], details[stage] = "skipped", "a design value: the derivation keeps it symbolic"
             continue

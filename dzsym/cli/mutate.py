@@ -49,13 +49,13 @@ def format_report(report) -> str:
     """The table of a :class:`~dzsym.mutate.MutationReport`: one row a mutant, then the scores."""
     lines = [f"{report.case}: {len(report.outcomes)} mutants, {len(report.outcomes) - len(report.scored)} "
              f"equivalent, in {report.seconds:.0f} s", "",
-             f"  {'mutant':<12} {'inputs':<9} {'proof':<9} {'properties':<11} {'sweep':<9} edit"]
+             f"  {'mutant':<12} {'inputs':<9} {'proof':<9} {'properties':<11} {'sweep':<9} {'harsh':<9} edit"]
     for o in report.outcomes:
         if o.equivalent:
             lines.append(f"  {o.id:<12} equivalent ({o.equivalent}): {o.description}")
             continue
         lines.append(f"  {o.id:<12} {o.stages['inputs']:<9} {o.stages['proof']:<9} {o.stages['properties']:<11} "
-                     f"{o.stages['sweep']:<9} {o.description}")
+                     f"{o.stages['sweep']:<9} {o.stages['harsh']:<9} {o.description}")
     lines.append("")
     lines.append("  killed by: " + ", ".join(f"{s} {_percent(report.score(s))}" for s in STAGES)
                  + f"; any stage {_percent(report.score())}")
@@ -70,14 +70,17 @@ def format_markdown(report) -> str:
              f"{len(report.outcomes)} mutants, {len(report.outcomes) - len(report.scored)} equivalent, "
              f"{len(report.survivors)} surviving; killed by inputs {_percent(report.score('inputs'))}, proof "
              f"{_percent(report.score('proof'))}, properties {_percent(report.score('properties'))}, sweep "
-             f"{_percent(report.score('sweep'))}, any stage {_percent(report.score())} ({report.seconds:.0f} s).", "",
-             "| mutant | edit | inputs | proof | properties | sweep | survived |", "|---|---|---|---|---|---|---|"]
+             f"{_percent(report.score('sweep'))}, a harsher run of the survivors {_percent(report.score('harsh'))}, "
+             f"any stage {_percent(report.score())} ({report.seconds:.0f} s).", "",
+             "| mutant | edit | inputs | proof | properties | sweep | harsh | survived |",
+             "|---|---|---|---|---|---|---|---|"]
     for o in report.outcomes:
         if o.equivalent:
-            lines.append(f"| {o.id} | {o.description} | equivalent: {o.equivalent} | | | | |")
+            lines.append(f"| {o.id} | {o.description} | equivalent: {o.equivalent} | | | | | |")
         else:
             lines.append(f"| {o.id} | {o.description} | {o.stages['inputs']} | {o.stages['proof']} | "
-                         f"{o.stages['properties']} | {o.stages['sweep']} | {'yes' if not o.killed else ''} |")
+                         f"{o.stages['properties']} | {o.stages['sweep']} | {o.stages['harsh']} | "
+                         f"{'yes' if not o.killed else ''} |")
     return "\n".join(lines)
 
 
