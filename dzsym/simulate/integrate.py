@@ -1,4 +1,5 @@
-"""Fixed-step RK4 (and, for smooth laws, CVODES) integration of a :class:`ClosedLoop`.
+"""Fixed-step RK4, compiled adaptive Dormand-Prince with switching events, and (for smooth laws
+without projection) CVODES integration of a :class:`ClosedLoop`.
 
 The integration runs through the CasADi functions of :mod:`dzsym.codegen.functions` (compiled C
 by default): the generated ``trajectory`` function (the RK4 step, which clips projected estimates
@@ -6,6 +7,12 @@ to their sets after every step, repeated by a tower of Function calls; compiled 
 when ``compiled=True``) is called chunk by chunk, so memory stays bounded and a blow-up is caught
 within one chunk of where it happens. Results come back through ``Function.buffer``
 (:func:`dzsym.codegen.evaluate.evaluate`), written straight into NumPy arrays.
+
+``method="adaptive"`` runs :mod:`dzsym.codegen.adaptive`: an embedded Dormand-Prince 5(4) pair
+compiled with the generated right-hand side and the law's switching functions, which locates each
+crossing of a switching surface and restarts the step there, slides (Filippov) on a surface both
+sides push the solution onto, and clips every projected estimate onto its set; the whole run is
+one call into C, the states written at the sample times from the dense output.
 
 Notes
 -----
@@ -18,13 +25,18 @@ first offending signal and the time of the first sample where it went wrong.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
+from scipy.integrate import solve_ivp
 
+from dzsym.codegen.adaptive import ADAPTIVE_CODES, compiled_adaptive
+from dzsym.codegen.build import CompilerNotFound
 from dzsym.codegen.evaluate import evaluate
+from dzsym.codegen.config import CodegenConfig
 from dzsym.codegen.functions import compiled_loop_functions, loop_functions
 from dzsym.errors import ModelError, SimulationError
 
@@ -33,13 +45,14 @@ __all__ = ["Trajectory", "simulate", "functions_for", "DEFAULT_LIMIT", "MEMORY_L
 #: The magnitude above which any state or output counts as a blow-up, unless ``limits`` says otherwise.
 DEFAULT_LIMIT = 1e6
 #: The integration methods :func:`simulate` knows.
-METHODS = ("rk4", "cvodes")
+METHODS = ("rk4", "adaptive", "cvodes")
 #: The bytes a run's kept samples may take unless told otherwise (states, outputs and time, float64).
 MEMORY_LIMIT = 2.0 * 2**30
 #: Steps per call of the generated trajectory function (rounded to a multiple of ``decimation``).
 CHUNK_STEPS = 10_000
 
 _FUNCTION_CACHE: dict = {}
+_ADAPTIVE_CACHE: dict = {}
 
 
 @dataclass(frozen=True)
@@ -58,9 +71,9 @@ class Trajectory:
     parameters : dict of str to float
         The parameter values the run used, by name.
     dt : float
-        The integration step (RK4) or the output spacing (CVODES).
+        The integration step (RK4) or the output spacing (adaptive, CVODES).
     method : str
-        ``"rk4"`` or ``"cvodes"``.
+        ``"rk4"``, ``"adaptive"`` or ``"cvodes"``.
     state_names, output_names : tuple of str
         Which signals are states and which are outputs.
 
@@ -127,6 +140,26 @@ def functions_for(loop, *, compiled: bool = True, directory=None):
         return hit[1]
     built = compiled_loop_functions(loop, directory=directory) if compiled else loop_functions(loop)
     _FUNCTION_CACHE[key] = (loop, built)
+    return built
+
+
+def adaptive_for(loop, *, directory=None):
+    """The (cached) compiled adaptive integrator of ``loop``, or ``None`` without a C compiler (warned).
+
+    See :func:`dzsym.codegen.adaptive.compiled_adaptive`.
+    """
+    hit = _ADAPTIVE_CACHE.get(id(loop))
+    if hit is not None and hit[0] is loop:
+        return hit[1]
+    try:
+        built = compiled_adaptive(loop, functions=functions_for(loop, compiled=False), **(
+            {} if directory is None else {"config": CodegenConfig(cache_directory=directory)}))
+    except CompilerNotFound as missing:
+        warnings.warn(f"{missing}; integrating {loop.name!r} with scipy's RK45 and the in-memory right-hand "
+                      "side instead of the compiled adaptive integrator (no event location)", RuntimeWarning,
+                      stacklevel=3)
+        built = None
+    _ADAPTIVE_CACHE[id(loop)] = (loop, built)
     return built
 
 
@@ -223,7 +256,9 @@ def _outputs_block(functions, times, X, p, mapped_cache=None):
 def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = None,
              initial_state=None, t0: float = 0.0, decimation: int = 1, compiled: bool = True,
              limits: Mapping | None = None, default_limit: float = DEFAULT_LIMIT, method: str = "rk4",
-             functions=None, tolerance: float = 1e-8, memory_limit: float | None = MEMORY_LIMIT) -> Trajectory:
+             functions=None, tolerance: float = 1e-8, memory_limit: float | None = MEMORY_LIMIT,
+             rtol: float = 1e-6, atol: float = 1e-8, events: bool = True, sample_times=None,
+             adaptive_options: Mapping | None = None) -> Trajectory:
     """Integrate ``loop`` from ``t0`` to ``t0 + t_final`` and return every state and output.
 
     Parameters
@@ -233,7 +268,7 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
     t_final : float
         The simulated duration in seconds (> 0); it must be a whole number of steps ``dt``.
     dt : float
-        The RK4 step (``"rk4"``) or the output spacing (``"cvodes"``), > 0.
+        The RK4 step (``"rk4"``) or the output spacing (``"adaptive"``, ``"cvodes"``), > 0.
     parameters : dict, optional
         Overrides of the loop's default parameters, ``{name: value}`` (``{"b_r": 0.6, "m_r": 1.25}``).
     initial_state : sequence or dict, optional
@@ -249,13 +284,27 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
         ``{signal name: bound}``: the run stops when ``|signal| > bound``.
     default_limit : float
         The bound for every signal ``limits`` does not name.
-    method : {"rk4", "cvodes"}
-        Fixed-step RK4 with exact projection, or CVODES (only for loops without projection, and
-        meant for smooth laws such as law S; the dead zone's kinks still cost it small steps).
+    method : {"rk4", "adaptive", "cvodes"}
+        Fixed-step RK4 with exact projection; the compiled adaptive Dormand-Prince 5(4) with
+        switching events and exact projection (:mod:`dzsym.codegen.adaptive`; ``rtol``, ``atol``);
+        or CVODES (only for loops without projection, and meant for smooth laws such as law S;
+        the dead zone's kinks still cost it small steps).
     functions : LoopFunctions, optional
         Functions to use instead of building (and caching) them for ``loop``.
     tolerance : float
         Relative and absolute tolerance for CVODES.
+    rtol, atol : float
+        The adaptive method's tolerances: each step's error estimate is kept below
+        ``atol + rtol |x_i|`` (RMS over the states).
+    events : bool
+        Locate the switching surfaces (adaptive; otherwise its steps go across them under error
+        control alone).
+    sample_times : array_like, optional
+        Adaptive only: the times (increasing, in ``(t0, t0 + t_final]``) at which to keep the
+        states and outputs, instead of every ``decimation dt``; ``t0`` is always the first sample.
+    adaptive_options : dict, optional
+        Further options of :meth:`dzsym.codegen.adaptive.AdaptiveIntegrator.run` (``event_tol``,
+        ``min_dwell``, ``chatter_count``, ``sliding``, ``h_max``, ``max_steps``).
     memory_limit : float or None
         Bytes the kept samples may take (:data:`MEMORY_LIMIT`); a run that would keep more is
         refused before it starts, saying how much it needs (``None``: no limit).
@@ -314,12 +363,27 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
     x0 = _initial_state(loop, initial_state)
     bounds = projection_bounds(loop, p)
     _check_initial_estimates(loop, x0, bounds)
+    if method == "adaptive":
+        for label, value in (("rtol", rtol), ("atol", atol)):
+            value = _as_float(label, value)
+            if not (math.isfinite(value) and value > 0):
+                raise ModelError(f"{label}={value!r} must be a finite number > 0")
+        if rtol < 1e-14:
+            raise ModelError(f"rtol={rtol!r} is below what double precision can deliver; use rtol >= 1e-14")
+    if sample_times is not None:
+        if method != "adaptive":
+            raise ModelError("sample_times is for method='adaptive'; the fixed-step methods sample every decimation dt")
+        grid = np.asarray(sample_times, dtype=float).ravel()
+        if grid.size == 0 or not np.all(np.isfinite(grid)) or np.any(np.diff(grid) <= 0) or grid[0] <= t0 \
+                or grid[-1] > t0 + t_final * (1 + 1e-12):
+            raise ModelError(f"sample_times must be increasing finite times in (t0, t0 + t_final] = ({t0!r}, "
+                             f"{t0 + t_final!r}]")
     if method == "cvodes" and bounds:
         raise ModelError(f"method='cvodes' cannot project the estimates of {loop.name!r} "
                          f"({[str(loop.states[i]) for i in bounds]}); use method='rk4'")
 
     if functions is None:
-        functions = functions_for(loop, compiled=compiled and method == "rk4")
+        functions = functions_for(loop, compiled=compiled and method in ("rk4", "adaptive"))
     state_names = tuple(str(s) for s in loop.states)
     output_names = tuple(functions.output_names)
     names = state_names + output_names
@@ -327,8 +391,13 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
 
     y0 = _outputs_block(functions, np.array([t0]), x0[:, None], p)
     _screen(np.array([t0]), np.vstack([x0[:, None], y0]), names, table, loop.name)
+    extra = {}
     if method == "rk4":
         times, X, Y = _rk4(functions, loop.name, x0, p, t0, dt, n_steps, decimation, names, table)
+    elif method == "adaptive":
+        grid = t0 + dt * decimation * np.arange(1, n_steps // decimation + 1) if sample_times is None else grid
+        times, X, Y, extra = _adaptive(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol, events,
+                                       dict(adaptive_options or {}), compiled)
     else:
         times, X, Y = _cvodes(functions, loop.name, x0, p, t0, dt, n_steps, decimation, names, table, tolerance)
     times = np.concatenate([[t0], times])
@@ -341,7 +410,7 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
         parameters={str(s): v for s, v in zip(loop.parameters, p)},
         dt=dt, method=method, state_names=state_names, output_names=output_names,
         metadata={"projection": {state_names[i]: b for i, b in bounds.items()}, "decimation": decimation,
-                  "compiled": bool(compiled and method == "rk4")},
+                  "compiled": bool(compiled and method == "rk4") or bool(extra.get("compiled")), **extra},
     )
 
 
@@ -398,3 +467,61 @@ def _cvodes(functions, loop_name, x0, p, t0, dt, n_steps, decimation, names, tab
         outputs.append(Y)
         x_now, t_now = X[:, -1], float(t_block[-1])
     return np.concatenate(times), np.hstack(states), np.hstack(outputs)
+
+
+def _adaptive(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol, events, options, compiled):
+    n_x = x0.size
+    integrator = adaptive_for(loop) if compiled else None
+    state_limits = np.array([table[n] for n in names[:n_x]])
+    if integrator is None:
+        return _adaptive_fallback(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol)
+    result = integrator.run(x0, p, t0, grid, rtol=rtol, atol=atol, projection=bounds, limits=state_limits,
+                            events=events, **options)
+    X = result.X
+    times = grid[:X.shape[1]]
+    Y = _outputs_block(functions, times, X, p) if X.shape[1] else np.empty((len(names) - n_x, 0))
+    _screen(times, np.vstack([X, Y]), names, table, loop.name)
+    if result.code != 0:
+        stats = result.stats
+        t_bad = stats["t_reached"]
+        index = stats["bad_state"]
+        if index >= 0:
+            signal = names[index]
+            raise SimulationError(
+                f"closed loop {loop.name!r}: signal {signal!r} is non-finite or exceeds its bound "
+                f"{table[signal]:.6g} at t = {t_bad:.6g} s (adaptive integrator: {ADAPTIVE_CODES[result.code]}); "
+                f"shorten t_final, check the parameters, or widen limits[{signal!r}]")
+        raise SimulationError(f"closed loop {loop.name!r}: the adaptive integrator stopped at t = {t_bad:.6g} s: "
+                              f"{ADAPTIVE_CODES.get(result.code, result.code)} (after {stats['accepted_steps']} "
+                              f"steps); loosen rtol/atol, shorten t_final or use method='rk4'")
+    return times, X, Y, {"adaptive": {k: v for k, v in result.stats.items()}, "rtol": rtol, "atol": atol,
+                         "events": bool(events), "compiled": True}
+
+
+def _adaptive_fallback(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol):
+    """Without a C compiler: scipy's RK45 (the same Dormand-Prince pair) on the in-memory rhs, the
+    estimates clipped onto their sets where the rhs is evaluated and at the samples (no event location)."""
+    index = np.array(list(bounds), dtype=int)
+    lower = np.array([b[0] for b in bounds.values()])
+    upper = np.array([b[1] for b in bounds.values()])
+    rhs = functions.rhs
+
+    def clip(x):
+        if index.size:
+            x = x.copy()
+            x[index] = np.clip(x[index], lower, upper)
+        return x
+
+    def f(t, x):
+        return np.asarray(rhs(t, clip(x), p), dtype=float).ravel()
+
+    solution = solve_ivp(f, (t0, float(grid[-1])), x0, method="RK45", t_eval=grid, rtol=rtol, atol=atol)
+    X = np.column_stack([clip(c) for c in solution.y.T]) if solution.y.size else np.empty((x0.size, 0))
+    times = grid[:X.shape[1]]
+    Y = _outputs_block(functions, times, X, p) if X.shape[1] else np.empty((len(names) - x0.size, 0))
+    _screen(times, np.vstack([X, Y]), names, table, loop.name)
+    if solution.status != 0:
+        raise SimulationError(f"closed loop {loop.name!r}: RK45 stopped at t = {solution.t[-1] if solution.t.size else t0:.6g}"
+                              f" s: {solution.message}")
+    return times, X, Y, {"adaptive": {"fallback": "scipy RK45", "rhs_calls": int(solution.nfev)}, "rtol": rtol,
+                         "atol": atol, "events": False, "compiled": False}
