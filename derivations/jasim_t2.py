@@ -118,5 +118,6 @@ CASE = Case(
     presets=t1.PRESETS,
     preset="consistent",
     design_conditions=design_conditions,
-    benchmark=Benchmark("theorem 2 on the LuGre link", Path(__file__).with_name("reference") / "jasim_t2_rk4.c", speedup_target=100.0),
+    benchmark=Benchmark("theorem 2 on the LuGre link", Path(__file__).with_name("reference") / "jasim_t2_rk4.c", speedup_target=100.0,
+                        adaptive_speedup_target=1000.0),
 )

@@ -130,5 +130,6 @@ CASE = Case(
     horizons=EXAMPLE.horizons,
     presets=initial_estimate_presets(LAW, EXAMPLE),
     design_conditions=design_conditions,
-    benchmark=Benchmark("law S on paper 001's plant", Path(__file__).with_name("reference") / "sato2005_rk4.c", speedup_target=10.0),
+    benchmark=Benchmark("law S on paper 001's plant", Path(__file__).with_name("reference") / "sato2005_rk4.c", speedup_target=10.0,
+                        adaptive_speedup_target=100.0),
 )

@@ -18,6 +18,20 @@ and interleaved (every repetition runs each variant once, in an order rotated by
 ``lambdify_solve_ivp``
     The usual Python way: ``sympy.lambdify`` of the right-hand side (``modules="math"``, the fastest
     lambdify for scalar calls) and ``scipy.integrate.solve_ivp`` (RK45, ``rtol=1e-6``, ``atol=1e-8``).
+``dzsym_adaptive``
+    dzsym's compiled adaptive integrator (:mod:`dzsym.codegen.adaptive`: Dormand-Prince 5(4) in C
+    around the generated rhs, switching surfaces located as events, Filippov sliding, exact
+    projection), final state only, at the loosest ``rtol`` of ``rtol_ladder`` (``atol = rtol/100``)
+    no less accurate than ``lambdify_solve_ivp``; ``dzsym_adaptive_simulate`` the same through
+    :func:`dzsym.simulate.simulate` (every state and output every ``decimation dt``);
+    ``dzsym_adaptive_no_events`` the same integrator stepping blindly across the switches.
+``casadi_cvodes_vm``
+    What a CasADi user gets by default: ``casadi.integrator("cvodes")`` over the right-hand side as
+    an SX expression (evaluated in CasADi's virtual machine), final state only, at the loosest
+    tolerance of ``rtol_ladder`` no less accurate than ``lambdify_solve_ivp``.
+``solve_ivp_compiled_rhs``
+    ``solve_ivp`` (RK45, the same tolerances as ``lambdify_solve_ivp``) over dzsym's generated,
+    compiled right-hand side (``casadi.external``, called through a reused ``Function.buffer``).
 ``batch_threads`` / ``batch_serial``
     ``batch_draws`` dead-zone draws through ``Function.map`` with ``"thread"`` and ``"serial"``.
 
@@ -52,14 +66,15 @@ from scipy.integrate import solve_ivp
 
 from dzsym.benchmarks.generated import compiled_trajectory
 from dzsym.benchmarks.reference import load_reference
+from dzsym.codegen.adaptive import compiled_adaptive
 from dzsym.codegen.build import find_c_compiler
-from dzsym.codegen.config import CODEGEN_OPTIONS, COMPILER_FLAGS, default_cache_directory
+from dzsym.codegen.config import CODEGEN_OPTIONS, COMPILER_FLAGS, CodegenConfig, default_cache_directory
 from dzsym.codegen.evaluate import evaluate
 from dzsym.codegen.functions import loop_functions
 from dzsym.errors import ModelError
 from dzsym.model.filtered_error import sat
 from dzsym.prove.suite import claims_of, verify
-from dzsym.simulate.integrate import functions_for, simulate
+from dzsym.simulate.integrate import functions_for, projection_bounds, simulate
 
 __all__ = [
     "FULL",
@@ -97,6 +112,11 @@ class BenchConfig:
         See the module's Notes.
     dt_ladder : tuple of float
         Candidate steps for ``dzsym_compiled_matched``.
+    rtol_ladder : tuple of float
+        Candidate relative tolerances (loosest first; ``atol = rtol / 100``) for ``dzsym_adaptive``
+        and ``casadi_cvodes_vm``.
+    cvodes_max_seconds : float
+        A CVODES tolerance whose single run takes longer than this is not tried tighter.
     directory : str, optional
         Where compiled libraries are cached; a folder under the system's temporary directory by default.
     """
@@ -117,6 +137,8 @@ class BenchConfig:
     agreement_tolerance: float = 1e-8
     accuracy_tolerance: float = 1e-3
     dt_ladder: tuple = (5e-3, 2e-3, 1e-3, 5e-4, 2e-4, 1e-4)
+    rtol_ladder: tuple = (1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 1e-9, 1e-10)
+    cvodes_max_seconds: float = 20.0
     directory: str | None = None
     seed: int = 2026
 
@@ -239,6 +261,36 @@ def _solve_ivp_run(f, x0, p, t_final):
     return solution.y[:, -1].copy(), int(solution.nfev)
 
 
+def buffered_rhs(function, n_parameters):
+    """``f(t, y, p) -> ndarray``: a compiled ``(t, x, p) -> xdot`` Function called through one reused
+    ``Function.buffer`` (no DM conversion, no allocation but the returned copy)."""
+    t_in, x_in, p_in = np.zeros(1), np.zeros(function.numel_in(1)), np.zeros(n_parameters)
+    out = np.zeros(function.numel_out(0))
+    buffer, run = function.buffer()
+    for i, array in enumerate((t_in, x_in, p_in)):
+        buffer.set_arg(i, memoryview(array))
+    buffer.set_res(0, memoryview(out))
+
+    def f(t, y, p):
+        t_in[0] = t
+        x_in[:] = y
+        p_in[:] = p
+        run()
+        return out.copy()
+    f.buffer = buffer  # the buffer must outlive every call of run
+    return f
+
+
+def cvodes_vm(functions, x0, t_final, rtol, atol):
+    """CasADi's CVODES over the in-memory SX right-hand side (its virtual machine), ``(x0, p) -> xf``."""
+    t = casadi.SX.sym("t")
+    x = casadi.SX.sym("x", x0.size)
+    q = casadi.SX.sym("p", functions.rhs.numel_in(2))
+    ode = functions.rhs(t, x, q)
+    return casadi.integrator("cvodes_vm", "cvodes", {"x": x, "p": q, "t": t, "ode": ode}, 0.0, t_final,
+                             {"abstol": atol, "reltol": rtol, "max_num_steps": 10**7})
+
+
 # --- one problem ----------------------------------------------------------------------------
 
 
@@ -354,6 +406,80 @@ def run_problem(case, config: BenchConfig, directory: Path, progress=print) -> d
         matched_call()
         calls["dzsym_compiled_matched"] = (matched_call, config.reps)
 
+    # dzsym's adaptive integrator, CasADi's CVODES (virtual machine) and solve_ivp over the compiled rhs.
+    started = time.perf_counter()
+    adaptive = compiled_adaptive(loop, functions=functions, config=CodegenConfig(cache_directory=directory))
+    setup["dzsym_adaptive_compile"] = time.perf_counter() - started
+    bounds = projection_bounds(loop, p)
+    t_end = np.array([t_final])
+    tolerances, tries = {}, {}
+
+    def adaptive_final(rtol, events=True):
+        result = adaptive.run(x0, p, 0.0, t_end, rtol=rtol, atol=rtol / 100, projection=bounds, events=events)
+        return (result.X[:, -1] if result.code == 0 else np.full_like(x0, np.nan)), result.stats
+
+    def cvodes_final(integrator):
+        try:
+            return np.array(integrator(x0=x0, p=p)["xf"], dtype=float).ravel()
+        except RuntimeError:
+            return np.full_like(x0, np.nan)
+
+    def loosest(label, run_at):
+        """The loosest rtol of the ladder whose error is no worse than solve_ivp's."""
+        tries[label] = []
+        for rtol in config.rtol_ladder:
+            began = time.perf_counter()
+            x_try = run_at(rtol)
+            seconds = time.perf_counter() - began
+            error = state_difference(x_try, x_ref)
+            tries[label].append({"rtol": rtol, "error_vs_reference": error, "seconds": seconds})
+            if error <= ivp_error:
+                return rtol
+            if seconds > config.cvodes_max_seconds:
+                break
+        return None
+
+    rtol_a = loosest("dzsym_adaptive", lambda rtol: adaptive_final(rtol)[0])
+    if rtol_a is not None:
+        tolerances["dzsym_adaptive"] = rtol_a
+        _, extra["adaptive_stats"] = adaptive_final(rtol_a)
+        _, extra["adaptive_no_events_stats"] = adaptive_final(rtol_a, events=False)
+
+        def adaptive_call():
+            finals["dzsym_adaptive"] = adaptive_final(rtol_a)[0]
+
+        def adaptive_blind_call():
+            finals["dzsym_adaptive_no_events"] = adaptive_final(rtol_a, events=False)[0]
+
+        def adaptive_simulate_call():
+            run = simulate(loop, t_final=t_final, dt=dt * dec, method="adaptive", rtol=rtol_a, atol=rtol_a / 100,
+                           functions=simulate_functions)
+            finals["dzsym_adaptive_simulate"] = run.states()[-1]
+        for label, call in (("dzsym_adaptive", adaptive_call), ("dzsym_adaptive_no_events", adaptive_blind_call),
+                            ("dzsym_adaptive_simulate", adaptive_simulate_call)):
+            call()
+            calls[label] = (call, config.reps)
+    cvodes_integrators = {}
+
+    def cvodes_at(rtol):
+        cvodes_integrators[rtol] = cvodes_vm(functions, x0, t_final, rtol, rtol / 100)
+        return cvodes_final(cvodes_integrators[rtol])
+    rtol_c = loosest("casadi_cvodes_vm", cvodes_at)
+    if rtol_c is not None:
+        tolerances["casadi_cvodes_vm"] = rtol_c
+        integrator = cvodes_integrators[rtol_c]
+
+        def cvodes_call():
+            finals["casadi_cvodes_vm"] = cvodes_final(integrator)
+        cvodes_call()
+        calls["casadi_cvodes_vm"] = (cvodes_call, config.slow_reps)
+    f_compiled = buffered_rhs(simulate_functions.rhs, len(p))
+
+    def ivp_compiled_call():
+        finals["solve_ivp_compiled_rhs"], extra["compiled_rhs_calls"] = _solve_ivp_run(f_compiled, x0, p, t_final)
+    ivp_compiled_call()
+    calls["solve_ivp_compiled_rhs"] = (ivp_compiled_call, config.slow_reps)
+
     progress(f"[{name}] timing {len(calls)} variants, interleaved ({config.reps} / {config.slow_reps} repetitions)")
     times = interleaved(calls)
 
@@ -367,21 +493,42 @@ def run_problem(case, config: BenchConfig, directory: Path, progress=print) -> d
         "dzsym_compiled_matched": "generated C, decimated, at the coarsest dt no less accurate than solve_ivp",
         "dzsym_simulate": "dzsym.simulate.simulate (external step, chunks, outputs, screening)",
         "lambdify_solve_ivp": "sympy.lambdify (math) + scipy solve_ivp RK45, rtol 1e-6, atol 1e-8",
+        "dzsym_adaptive": "dzsym compiled Dormand-Prince 5(4) with located switching events, final state",
+        "dzsym_adaptive_no_events": "the same integrator stepping blindly across the switches, final state",
+        "dzsym_adaptive_simulate": f"dzsym.simulate.simulate(method='adaptive'), every state and output every "
+                                   f"{dec} dt",
+        "casadi_cvodes_vm": "casadi.integrator('cvodes') over the SX rhs (CasADi's virtual machine), final state",
+        "solve_ivp_compiled_rhs": "scipy solve_ivp RK45 (rtol 1e-6, atol 1e-8) over dzsym's compiled rhs",
     }
     c_base = {"c_reference": "c_reference", "dzsym_compiled": "c_reference",
               "dzsym_compiled_final_only": "c_reference_final_only", "dzsym_compiled_full": "c_reference_full",
               "c_reference_final_only": "c_reference_final_only", "c_reference_full": "c_reference_full",
               "dzsym_simulate": "c_reference", "dzsym_compiled_matched": "c_reference",
-              "lambdify_solve_ivp": "c_reference"}
+              "lambdify_solve_ivp": "c_reference", "dzsym_adaptive": "c_reference",
+              "dzsym_adaptive_no_events": "c_reference", "dzsym_adaptive_simulate": "c_reference",
+              "casadi_cvodes_vm": "c_reference", "solve_ivp_compiled_rhs": "c_reference"}
     variants = {}
     for label, values in times.items():
         seconds = _median(values)
         entry = {"description": descriptions[label], "seconds_per_run": seconds, "repetitions": len(values),
                  "times": values, "final_state": finals[label].tolist(),
                  "error_vs_reference": state_difference(finals[label], x_ref)}
-        if label == "lambdify_solve_ivp":
-            entry["rhs_calls"] = extra["rhs_calls"]
-            entry["us_per_rhs_call"] = seconds / extra["rhs_calls"] * 1e6
+        if label in ("lambdify_solve_ivp", "solve_ivp_compiled_rhs"):
+            calls_made = extra["rhs_calls" if label == "lambdify_solve_ivp" else "compiled_rhs_calls"]
+            entry["rhs_calls"] = calls_made
+            entry["us_per_rhs_call"] = seconds / calls_made * 1e6
+            entry["agreement"] = agreement(finals[label], x_ref, tolerance=config.accuracy_tolerance,
+                                           against_name="reference solution")
+        elif label.startswith(("dzsym_adaptive", "casadi_cvodes")):
+            rtol = tolerances["casadi_cvodes_vm" if label.startswith("casadi") else "dzsym_adaptive"]
+            entry["rtol"], entry["atol"] = rtol, rtol / 100
+            entry["ladder"] = tries["casadi_cvodes_vm" if label.startswith("casadi") else "dzsym_adaptive"]
+            if label == "dzsym_adaptive":
+                entry["integrator"] = {k: v for k, v in extra["adaptive_stats"].items()
+                                       if not k.startswith("crossings")}
+            elif label == "dzsym_adaptive_no_events":
+                entry["integrator"] = {k: v for k, v in extra["adaptive_no_events_stats"].items()
+                                       if not k.startswith("crossings")}
             entry["agreement"] = agreement(finals[label], x_ref, tolerance=config.accuracy_tolerance,
                                            against_name="reference solution")
         elif label == "dzsym_compiled_matched":
@@ -400,7 +547,8 @@ def run_problem(case, config: BenchConfig, directory: Path, progress=print) -> d
         entry["ratio_to_c"] = None if entry["void"] else entry["seconds_per_run"] / base["seconds_per_run"]
         entry["ratio_to_c_against"] = c_base[label]
     ivp = variants["lambdify_solve_ivp"]
-    for label in ("dzsym_compiled", "dzsym_compiled_matched", "dzsym_simulate", "c_reference"):
+    for label in ("dzsym_compiled", "dzsym_compiled_matched", "dzsym_simulate", "c_reference", "dzsym_adaptive",
+                  "dzsym_adaptive_no_events", "dzsym_adaptive_simulate", "casadi_cvodes_vm", "solve_ivp_compiled_rhs"):
         if label in variants:
             entry = variants[label]
             comparable = not (entry["void"] or ivp["void"])
@@ -425,6 +573,8 @@ def run_problem(case, config: BenchConfig, directory: Path, progress=print) -> d
         "reference_solution": {"method": f"hand-written C RK4 at dt/{config.reference_refinement}",
                                "seconds": reference_seconds, "final_state": x_ref.tolist()},
         "variants": variants, "output_cost": output_cost, "batch": batch,
+        "adaptive_speedup_target": getattr(case.benchmark, "adaptive_speedup_target", None),
+        "ladders": tries,
     }
 
 
@@ -524,6 +674,24 @@ def _targets(problems, sweep) -> list:
                          "problem": name, "measured": speedup,
                          "met": None if speedup is None else bool(speedup >= goal and accurate),
                          "note": f"dt = {best.get('dt', problem['dt'])}"})
+        goal = problem.get("adaptive_speedup_target")
+        adaptive = variants.get("dzsym_adaptive")
+        if goal is not None:
+            speedup = None if adaptive is None else adaptive.get("speedup_vs_solve_ivp")
+            accurate = None if adaptive is None else adaptive.get("as_accurate_as_solve_ivp")
+            rows.append({"target": f"dzsym_adaptive >= {goal:g}x faster than lambdify_solve_ivp per run, as accurate",
+                         "problem": name, "measured": speedup,
+                         "met": None if speedup is None else bool(speedup >= goal and accurate),
+                         "note": "no rtol of the ladder was as accurate" if adaptive is None else
+                         f"rtol = {adaptive['rtol']:g}"})
+        cvodes = variants.get("casadi_cvodes_vm")
+        if adaptive is not None:
+            ratio = None if cvodes is None or cvodes["void"] or adaptive["void"] else \
+                cvodes["seconds_per_run"] / adaptive["seconds_per_run"]
+            rows.append({"target": "dzsym_adaptive faster than casadi_cvodes_vm per run, both as accurate as solve_ivp",
+                         "problem": name, "measured": ratio, "met": None if ratio is None else ratio > 1.0,
+                         "note": "CVODES reached no tolerance as accurate" if cvodes is None else
+                         f"CVODES at rtol = {cvodes['rtol']:g}"})
         speedup = batch["thread_speedup"]
         rows.append({"target": f"batch on {batch['threads']} threads >= {TARGETS['thread_speedup']}x serial",
                      "problem": name, "measured": speedup,

@@ -21,7 +21,9 @@ def register(commands) -> None:
         help="time the generated closed loops against lambdify + solve_ivp and hand-written C",
         description="Time, in one run and interleaved, each law with a benchmark (by default law S on paper "
         "001's plant and theorem 2 on the LuGre link; a law file that declares Case(benchmark=...)): sympy.lambdify + scipy solve_ivp, dzsym's generated C (trajectory via casadi.external, "
-        "final state only / decimated / full trajectory), dzsym.simulate, a hand-written C RK4, and a batch "
+        "final state only / decimated / full trajectory), dzsym.simulate, a hand-written C RK4, dzsym's compiled "
+        "adaptive integrator with switching events, CasADi's CVODES over its virtual machine, solve_ivp over the "
+        "compiled rhs (each adaptive one at the loosest tolerance as accurate as solve_ivp), and a batch "
         "of dead-zone draws through Function.map with threads against serial; then the peak memory of a "
         "streamed 10,000-draw sweep of the first law and the prover's time per claim. Prints medians, ratios and "
         "whether the variants' final states agree (a comparison that does not agree is marked void).",
@@ -98,6 +100,22 @@ def format_report(results: dict) -> str:
         matched = problem["variants"].get("dzsym_compiled_matched")
         if matched:
             lines.append(f"  dzsym_compiled_matched runs at dt = {matched['dt']:g}")
+        compiled_ivp = problem["variants"].get("solve_ivp_compiled_rhs")
+        if compiled_ivp:
+            lines.append(f"  solve_ivp_compiled_rhs: {compiled_ivp['rhs_calls']} RHS calls, "
+                         f"{compiled_ivp['us_per_rhs_call']:.1f} us per call")
+        for label in ("dzsym_adaptive", "dzsym_adaptive_no_events", "casadi_cvodes_vm"):
+            entry = problem["variants"].get(label)
+            if entry:
+                stats = entry.get("integrator") or {}
+                counts = (f"; {stats['accepted_steps']} steps, {stats['rejected_steps']} rejected, "
+                          f"{stats['rhs_calls']} RHS calls, {stats['events_located']} events located, "
+                          f"{stats['sliding_phases']} sliding phases") if stats else ""
+                lines.append(f"  {label} at rtol = {entry['rtol']:g}, atol = {entry['atol']:g}{counts}")
+        for label, ladder in (problem.get("ladders") or {}).items():
+            if label not in problem["variants"]:
+                tried = ", ".join(f"{row['rtol']:g}: {row['error_vs_reference']:.1e}" for row in ladder)
+                lines.append(f"  {label}: no rtol as accurate as solve_ivp (rtol: error {tried})")
         cost = problem["output_cost"]
         keys = [k for k in cost if k.startswith("decimation_")]
         lines.append(f"  output cost (generated, / final state only): {keys[0]} {cost[keys[0]]:.3f}, "

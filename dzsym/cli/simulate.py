@@ -35,7 +35,8 @@ def register(commands) -> None:
         epilog="examples:\n  dzsym simulate sato2005 --set b_r=0.6 --set b_l=-0.7 --t-final 5\n"
         "  dzsym simulate wang2004 --set epsilon=0.01 --plot w.png\n"
         "  dzsym simulate jasim_t1 --preset paper --json\n"
-        "  dzsym simulate my_law.py --plot my_law.png\n\n"
+        "  dzsym simulate my_law.py --plot my_law.png\n"
+        "  dzsym simulate jasim_t2 --method adaptive --rtol 1e-8 --atol 1e-10 --dt 0.01\n\n"
         "exit codes: 0 every claimed property holds, 1 a property is violated or the run blew up, 64 bad input.",
     )
     parser.add_argument("target", metavar="NAME|FILE")
@@ -44,7 +45,13 @@ def register(commands) -> None:
     parser.add_argument("--init", action="append", default=[], metavar="STATE=VALUE",
                         help="override an initial state (repeatable), e.g. --init x_1=0")
     parser.add_argument("--t-final", type=float, default=None, help="simulated seconds (default: the law's)")
-    parser.add_argument("--dt", type=float, default=None, help="RK4 step (default: the law's)")
+    parser.add_argument("--dt", type=float, default=None,
+                        help="RK4 step, or the output spacing of --method adaptive (default: the law's)")
+    parser.add_argument("--method", choices=("rk4", "adaptive"), default="rk4",
+                        help="fixed-step RK4 (default) or the compiled adaptive Dormand-Prince 5(4) with the "
+                        "law's switching surfaces located as events")
+    parser.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance of --method adaptive (1e-6)")
+    parser.add_argument("--atol", type=float, default=1e-8, help="absolute tolerance of --method adaptive (1e-8)")
     add_preset(parser)
     parser.add_argument("--plot", metavar="PNG", help="save x_tilde_1, s, v and V to this PNG")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
@@ -112,14 +119,22 @@ def run(args) -> int:
         raise ModelError(f"case {case.name!r} declares no horizons: pass --t-final and --dt")
     positive("--t-final", t_final)
     positive("--dt", dt)
+    if args.method == "adaptive":
+        positive("--rtol", args.rtol)
+        positive("--atol", args.atol)
     if args.plot:
         writable("--plot", args.plot)
     parameters = {**chosen.parameters, **pairs(args.set, "set")}
     initial = {**chosen.initial_state, **pairs(args.init, "init")}
     run_ = simulate(loop, t_final=t_final, dt=dt, parameters=parameters, initial_state=initial or None,
-                    compiled=not args.in_memory, memory_limit=None if args.force else MEMORY_LIMIT)
+                    compiled=not args.in_memory, memory_limit=None if args.force else MEMORY_LIMIT,
+                    method=args.method, rtol=args.rtol, atol=args.atol)
     results = check_run(case, run_)
     summary = {"name": case.name, "t_final": t_final, "dt": dt, "preset": args.preset or case.preset,
+               "method": args.method, **({"rtol": args.rtol, "atol": args.atol,
+                                          "integrator": {k: v for k, v in run_.metadata["adaptive"].items()
+                                                         if not k.startswith("crossings")}}
+                                         if args.method == "adaptive" else {}),
                "envelope_x_tilde_1_last_half": run_.envelope("x_tilde_1", t_final / 2) if "x_tilde_1" in run_
                else None,
                "final": {k: float(v[-1]) for k, v in run_.signals.items()},
@@ -132,7 +147,8 @@ def run(args) -> int:
     else:
         envelope = summary["envelope_x_tilde_1_last_half"]
         shown = "" if envelope is None else f"; max|x_tilde_1| over the last half = {envelope:.4g}"
-        print(f"{case.name}: t_final={t_final:g} s, dt={dt:g}{shown}")
+        how = f", adaptive rtol={args.rtol:g} atol={args.atol:g}" if args.method == "adaptive" else ""
+        print(f"{case.name}: t_final={t_final:g} s, dt={dt:g}{how}{shown}")
         for result in results.values():
             print(f"  {result}")
     return EXIT_OK if all(r.holds for r in results.values()) else EXIT_FAILED

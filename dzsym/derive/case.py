@@ -74,11 +74,14 @@ class Benchmark:
         A hand-written C RK4 of the same closed loop (the interface of :mod:`dzsym.benchmarks.reference`).
     speedup_target : float
         The per-run speed-up over ``lambdify`` + ``solve_ivp`` the benchmark reports as met or missed.
+    adaptive_speedup_target : float, optional
+        The same for dzsym's compiled adaptive integrator (``dzsym_adaptive``), at equal or better accuracy.
     """
 
     title: str
     reference_c: object
     speedup_target: float
+    adaptive_speedup_target: float | None = None
 
 
 @dataclass(frozen=True)

@@ -35,12 +35,12 @@ from scipy.integrate import solve_ivp
 
 from dzsym.codegen.adaptive import ADAPTIVE_CODES, compiled_adaptive
 from dzsym.codegen.build import CompilerNotFound
-from dzsym.codegen.evaluate import evaluate
 from dzsym.codegen.config import CodegenConfig
+from dzsym.codegen.evaluate import evaluate
 from dzsym.codegen.functions import compiled_loop_functions, loop_functions
 from dzsym.errors import ModelError, SimulationError
 
-__all__ = ["Trajectory", "simulate", "functions_for", "DEFAULT_LIMIT", "MEMORY_LIMIT", "METHODS"]
+__all__ = ["DEFAULT_LIMIT", "MEMORY_LIMIT", "METHODS", "Trajectory", "adaptive_for", "functions_for", "simulate"]
 
 #: The magnitude above which any state or output counts as a blow-up, unless ``limits`` says otherwise.
 DEFAULT_LIMIT = 1e6
@@ -53,6 +53,7 @@ CHUNK_STEPS = 10_000
 
 _FUNCTION_CACHE: dict = {}
 _ADAPTIVE_CACHE: dict = {}
+_MAPPED_OUTPUTS: dict = {}
 
 
 @dataclass(frozen=True)
@@ -244,10 +245,18 @@ def _screen(times, block, names, table, loop_name):
 def _outputs_block(functions, times, X, p, mapped_cache=None):
     """Evaluate the outputs at the sample times: shape (n_outputs, N)."""
     count = X.shape[1]
-    mapped = None if mapped_cache is None else mapped_cache.get(count)
-    if mapped is None:
-        mapped = functions.outputs.map(count)
-        if mapped_cache is not None:
+    if mapped_cache is None:  # the module's cache, keyed by the outputs Function (kept alive beside it)
+        hit = _MAPPED_OUTPUTS.get((id(functions.outputs), count))
+        mapped = hit[1] if hit is not None and hit[0] is functions.outputs else None
+        if mapped is None:
+            if len(_MAPPED_OUTPUTS) > 64:
+                _MAPPED_OUTPUTS.clear()
+            mapped = functions.outputs.map(count)
+            _MAPPED_OUTPUTS[(id(functions.outputs), count)] = (functions.outputs, mapped)
+    else:
+        mapped = mapped_cache.get(count)
+        if mapped is None:
+            mapped = functions.outputs.map(count)
             mapped_cache[count] = mapped
     (Y,) = evaluate(mapped, times, X, np.tile(np.asarray(p, dtype=float)[:, None], (1, count)))
     return Y
