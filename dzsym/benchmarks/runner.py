@@ -64,6 +64,7 @@ import scipy
 import sympy as sp
 from scipy.integrate import solve_ivp
 
+from dzsym.benchmarks.events import events_study
 from dzsym.benchmarks.generated import compiled_trajectory
 from dzsym.benchmarks.reference import load_reference
 from dzsym.codegen.adaptive import compiled_adaptive
@@ -565,6 +566,8 @@ def run_problem(case, config: BenchConfig, directory: Path, progress=print) -> d
                         "full": variants["c_reference_full"]["seconds_per_run"]
                         / variants["c_reference_final_only"]["seconds_per_run"]},
     }
+    progress(f"[{name}] error against a fine reference versus cost: adaptive with and without events, RK4 blind")
+    study = events_study(adaptive, reference, x0, p, bounds, t_final, rk4_check=x_ref, reps=config.reps)
     batch = run_batch(loop, reference, functions, config, directory, progress)
     return {
         "name": name, "title": case.benchmark.title, "speedup_target": case.benchmark.speedup_target,
@@ -574,7 +577,7 @@ def run_problem(case, config: BenchConfig, directory: Path, progress=print) -> d
                                "seconds": reference_seconds, "final_state": x_ref.tolist()},
         "variants": variants, "output_cost": output_cost, "batch": batch,
         "adaptive_speedup_target": getattr(case.benchmark, "adaptive_speedup_target", None),
-        "ladders": tries,
+        "ladders": tries, "events_study": study,
     }
 
 

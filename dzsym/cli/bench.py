@@ -121,6 +121,18 @@ def format_report(results: dict) -> str:
         lines.append(f"  output cost (generated, / final state only): {keys[0]} {cost[keys[0]]:.3f}, "
                      f"full {cost['full']:.3f}; hand-written C: {cost['c_reference'][keys[0]]:.3f}, "
                      f"{cost['c_reference']['full']:.3f}")
+        study = problem.get("events_study")
+        if study:
+            lines.append(f"  error vs cost (final state against {study['reference']['method']}; that reference is "
+                         f"{study['reference']['difference_from_fine_c_rk4']:.1e} from the C RK4 at dt/"
+                         f"{results['config']['reference_refinement']}):")
+            lines.append(f"    {'rtol':>7}{'events s':>11}{'error':>9}{'steps':>8}{'no events s':>13}{'error':>9}"
+                         f"{'steps':>9}{'RK4 same cost dt':>18}{'error':>9}")
+            for row in study["rows"]:
+                e, b, r = row["events"], row["no_events"], row["rk4_same_cost"]
+                lines.append(f"    {row['rtol']:>7.0e}{e['seconds']:>11.2e}{e['error']:>9.1e}{e['accepted_steps']:>8}"
+                             f"{b['seconds']:>13.2e}{b['error']:>9.1e}{b['accepted_steps']:>9}{r['dt']:>18.2e}"
+                             f"{r['error']:>9.1e}")
         batch = problem["batch"]
         s = batch["seconds"]
         load = batch["other_processes_cores"]

@@ -54,7 +54,7 @@ ADAPTIVE_CODES = {0: "ok", 1: "step size too small", 2: "too many steps", 3: "st
 
 _STATS = ("accepted_steps", "rejected_steps", "rhs_calls", "events_located", "t_reached", "bad_state",
           "samples_written", "guards_started", "event_calls", "steps_retaken_to_an_event", "smallest_step",
-          "largest_step", "sliding_phases", "time_sliding")
+          "largest_step", "sliding_phases", "time_sliding", "crossings_logged")
 
 _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
 _LONG_P = ctypes.POINTER(ctypes.c_long)
@@ -150,11 +150,15 @@ class AdaptiveRun:
     stats : dict
         Accepted and rejected steps, right-hand-side calls, events located, the time reached,
         the offending state's index (``bad_state``, -1 for none), samples written, guards started.
+    events : tuple of (float, str)
+        The first located crossings: the time just past each (within ``event_tol`` of it) and the
+        surface's label.
     """
 
     X: np.ndarray
     code: int
     stats: dict
+    events: tuple = ()
 
     @property
     def message(self) -> str:
@@ -186,7 +190,8 @@ class AdaptiveIntegrator:
     def run(self, x0, p, t0: float, sample_times, *, rtol: float, atol: float, h_init: float = 0.0,
             h_max: float = np.inf, max_steps: int = 10_000_000, projection=None, limits=None,
             events: bool = True, event_tol: float | None = None, min_dwell: float | None = None,
-            chatter_count: int = 8, sliding: bool = True, delta: float = 1e-8) -> AdaptiveRun:
+            chatter_count: int = 8, sliding: bool = True, delta: float = 1e-8,
+            log_size: int = 1000) -> AdaptiveRun:
         """Integrate from ``(t0, x0)`` through ``sample_times`` (increasing, >= t0).
 
         Parameters
@@ -215,6 +220,8 @@ class AdaptiveIntegrator:
             Slide (Filippov) on a surface that both sides push the solution onto.
         delta : float
             Where the two one-sided fields of a sliding surface are evaluated: at ``g = -delta, +delta``.
+        log_size : int
+            How many located crossings :attr:`AdaptiveRun.events` keeps (time, surface label).
         """
         n = len(self.loop.states)
         x0 = np.ascontiguousarray(x0, dtype=float).ravel()
@@ -242,13 +249,14 @@ class AdaptiveIntegrator:
         stats = np.zeros(len(_STATS))
         n_ev = len(self.surfaces)
         crossings = np.zeros(2 * max(n_ev, 1))
+        log = np.zeros(2 * max(int(log_size), 1))
         if not delta > 0:
             raise CodegenError(f"delta={delta!r} must be > 0")
         code = self._run(n, _ptr(p), _ptr(x0), float(t0), times.size, _ptr(times), _ptr(X), float(rtol), float(atol),
                          float(h_init), float(h_max) if np.isfinite(h_max) else 1e300, int(max_steps), index.size,
                          index.ctypes.data_as(_LONG_P), _ptr(lower), _ptr(upper), _ptr(limit), n_ev,
                          int(bool(events) and n_ev > 0), event_tol, min_dwell, int(chatter_count), int(bool(sliding)), float(delta), _ptr(stats),
-                         _ptr(crossings))
+                         _ptr(crossings), int(log_size), _ptr(log))
         table = dict(zip(_STATS, stats.tolist()))
         for key in _STATS:
             if key not in ("t_reached", "smallest_step", "largest_step", "time_sliding"):
@@ -257,7 +265,9 @@ class AdaptiveIntegrator:
         table["crossings_stepped_over"] = {label: int(c) for label, c in zip(self.event_labels, crossings[n_ev:2 * n_ev])
                                            if c}
         written = table["samples_written"]
-        return AdaptiveRun(X[:written].T.copy(), int(code), table)
+        logged = min(int(table["crossings_logged"]), int(log_size))
+        events_seen = tuple((float(log[2 * k]), self.surfaces[int(log[2 * k + 1])][0]) for k in range(logged))
+        return AdaptiveRun(X[:written].T.copy(), int(code), table, events_seen)
 
 
 def _ptr(array: np.ndarray):
@@ -323,6 +333,6 @@ def compiled_adaptive(loop: ClosedLoop, *, functions=None, config: CodegenConfig
     L, D = ctypes.c_long, ctypes.c_double
     run.argtypes = [L, _DOUBLE_P, _DOUBLE_P, D, L, _DOUBLE_P, _DOUBLE_P, D, D, D, D, L, L, _LONG_P, _DOUBLE_P,
                     _DOUBLE_P, _DOUBLE_P, L, ctypes.c_int, D, D, L, ctypes.c_int, D,
-                    _DOUBLE_P, _DOUBLE_P]
+                    _DOUBLE_P, _DOUBLE_P, L, _DOUBLE_P]
     run.restype = L
     return AdaptiveIntegrator(loop, library, surfaces, run)

@@ -141,14 +141,15 @@ enum { DZ_OK = 0, DZ_STEP_TOO_SMALL = 1, DZ_TOO_MANY_STEPS = 2, DZ_BAD_STATE = 3
 /* stats (out, 14 entries): 0 accepted steps, 1 rejected steps, 2 rhs calls, 3 events located,
  * 4 t reached, 5 index of the offending state (-1 none), 6 samples written, 7 guards started,
  * 8 event function calls, 9 steps retaken to an event, 10 smallest step, 11 largest step,
- * 12 sliding phases, 13 time spent sliding. crossings (out, 2 n_ev, may be NULL): per event, the
+ * 12 sliding phases, 13 time spent sliding, 14 crossings logged. event_log (out, 2 log_size): the
+ * first log_size located crossings as (time just past the crossing, event index). crossings (out, 2 n_ev, may be NULL): per event, the
  * crossings located, then the crossings stepped over (guarded or coupled). */
 CASADI_SYMBOL_EXPORT long dz_adaptive_run(
     long n, const double* p, const double* x0, double t0, long n_out, const double* t_out, double* X_out,
     double rtol, double atol, double h_init, double h_max, long max_steps,
     long n_proj, const long* proj_idx, const double* proj_lo, const double* proj_hi, const double* limits,
     long n_ev, int locate, double event_tol, double min_dwell, long chatter_count, int sliding, double delta,
-    double* stats, double* crossings) {
+    double* stats, double* crossings, long log_size, double* event_log) {
   static const double c2 = 0.2, c3 = 0.3, c4 = 0.8, c5 = 8.0 / 9.0;
   static const double a21 = 0.2, a31 = 3.0 / 40.0, a32 = 9.0 / 40.0, a41 = 44.0 / 45.0, a42 = -56.0 / 15.0,
       a43 = 32.0 / 9.0, a51 = 19372.0 / 6561.0, a52 = -25360.0 / 2187.0, a53 = 64448.0 / 6561.0,
@@ -162,13 +163,13 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
       d6 = -1453857185.0 / 822651844.0, d7 = 69997945.0 / 29380423.0;
   const double beta = 0.04, expo1 = 0.2 - beta * 0.75, safe = 0.9;
   casadi_int sz_arg, sz_res, sz_iw, sz_w, a2, r2, i2, w2;
-  long i, j = 0, code = DZ_OK;
+  long i, j = 0, code = DZ_OK, n_log = 0;
   double t = t0, h, t_end = t_out[n_out - 1], facold = 1e-4;
   int reject = 0;
   double t_event_right = 0.0, h_saved = 0.0, slide_start = 0.0;
   int to_event = 0, hopped = 0, exit_slide = 0;
 
-  for (i = 0; i < 14; i++) stats[i] = 0.0;
+  for (i = 0; i < 15; i++) stats[i] = 0.0;
   stats[5] = -1; stats[10] = INFINITY;
   DZ_RHS_WORK(&sz_arg, &sz_res, &sz_iw, &sz_w);
   if (n_ev > 0) {
@@ -216,6 +217,8 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
     for (i = 0; i < n_ev; i++) {                                                                 \
       int s_ = dz_sign(g[i]);                                                                    \
       if (s_ != mode[i] && !coupled[i]) {                                                        \
+        if (n_log < log_size) { event_log[2 * n_log] = (T); event_log[2 * n_log + 1] = (double)i; } \
+        n_log++;                                                                                 \
         stats[3] += 1;                                                                           \
         if (crossings) crossings[i] += 1;                                                        \
         if ((T) - window[i] > min_dwell) { window[i] = (T); count[i] = 1; }                      \
@@ -309,10 +312,14 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
         ctx.res[0] = jg; ctx.res[1] = jx; ctx.res[2] = jt;
         if (DZ_EVJAC(ctx.arg, ctx.res, ctx.iw, ctx.w, 0)) ctx.failed = 1;
         ctx.event_calls++;
+        double scale = 0.0;
+        for (k_ = 0; k_ < n; k_++) scale = fmax(scale, fabs(y[k_]));
+        scale = 10.0 * (atol + rtol * scale);
         for (i = 0; i < n_ev; i++) {
-          double rate = jt[i];
-          for (k_ = 0; k_ < n; k_++) rate += jx[i + n_ev * k_] * k1[k_];
-          gm[i] = (!coupled[i] && !(t < guard[i]) && fabs(jg[i]) <= 2.0 * fabs(rate) * (tph - t)) ? 1.0 : 0.0;
+          /* near the surface: within ten times the step's error scale of it, along its normal */
+          double norm2 = 0.0;
+          for (k_ = 0; k_ < n; k_++) norm2 += jx[i + n_ev * k_] * jx[i + n_ev * k_];
+          gm[i] = (!coupled[i] && !(t < guard[i]) && norm2 > 0 && fabs(jg[i]) <= scale * sqrt(norm2)) ? 1.0 : 0.0;
         }
         for (i = 0; i < n_ev && cand < 0; i++)
           if (gm[i] != 0.0 && dz_slides(&ctx, t, y, i)) cand = i;
@@ -453,6 +460,7 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
   stats[4] = t;
   stats[6] = (double)j;
   stats[8] = (double)ctx.event_calls;
+  stats[14] = (double)n_log;
   if (code == DZ_OK && ctx.failed) code = DZ_EVAL_FAILED;
   free(work); free(mode); free(coupled); free(count); free(arg); free(res); free(iw);
   return code;

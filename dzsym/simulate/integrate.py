@@ -503,7 +503,7 @@ def _adaptive(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol
         raise SimulationError(f"closed loop {loop.name!r}: the adaptive integrator stopped at t = {t_bad:.6g} s: "
                               f"{ADAPTIVE_CODES.get(result.code, result.code)} (after {stats['accepted_steps']} "
                               f"steps); loosen rtol/atol, shorten t_final or use method='rk4'")
-    return times, X, Y, {"adaptive": {k: v for k, v in result.stats.items()}, "rtol": rtol, "atol": atol,
+    return times, X, Y, {"adaptive": {**result.stats, "crossings": result.events}, "rtol": rtol, "atol": atol,
                          "events": bool(events), "compiled": True}
 
 
