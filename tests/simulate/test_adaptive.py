@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from dzsym.codegen import adaptive, build
 from dzsym.codegen.adaptive import switching_surfaces
 from dzsym.derive.closed_loop import ClosedLoop
 from dzsym.errors import ModelError, SimulationError
@@ -179,3 +180,14 @@ def test_property_verdicts_are_the_same_as_rk4s(case):
     on_rk4, on_adaptive = check_case(case, rk4), check_case(case, adaptive)
     assert on_rk4.keys() == on_adaptive.keys()
     assert {k: r.holds for k, r in on_adaptive.items()} == {k: r.holds for k, r in on_rk4.items()}
+
+
+def test_without_a_compiler_it_falls_back_with_a_warning(monkeypatch):
+    monkeypatch.setattr(adaptive, "find_c_compiler", lambda: None)
+    monkeypatch.setattr(build, "find_c_compiler", lambda: None)
+    loop = toy_loop("toy_no_compiler", {X: sp.Integer(1), THETA: sp.Piecewise((0, X < C), (1, True))}, (0.0, 0.0),
+                    {C: 0.3})
+    with pytest.warns(RuntimeWarning, match="no C compiler"):
+        run = simulate(loop, t_final=1.0, dt=0.1, method="adaptive")
+    assert run.metadata["adaptive"]["fallback"] == "scipy RK45"
+    assert abs(run["theta"][-1] - 0.7) < 1e-2
