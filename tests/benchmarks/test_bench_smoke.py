@@ -88,3 +88,28 @@ def test_reference_checks_the_parameter_order():
     assert " ".join(str(p) for p in sato2005.loop.parameters) in text
     with pytest.raises(CodegenError, match="declares no benchmark"):
         reference_source(load_case("wang2004"))
+
+
+PEERS = ("dzsym_adaptive", "dzsym_adaptive_no_events", "dzsym_adaptive_simulate", "casadi_cvodes_vm",
+         "solve_ivp_compiled_rhs")
+
+
+def test_the_adaptive_peers_report_their_accuracy(results):
+    for problem in results["problems"]:
+        variants = problem["variants"]
+        assert "solve_ivp_compiled_rhs" in variants
+        assert set(problem["ladders"]) == {"dzsym_adaptive", "casadi_cvodes_vm"}
+        assert "dzsym_adaptive" in variants, problem["ladders"]["dzsym_adaptive"]
+        for label in PEERS:
+            if label in variants:
+                entry = variants[label]
+                assert {"seconds_per_run", "ratio_to_c", "speedup_vs_solve_ivp", "as_accurate_as_solve_ivp",
+                        "error_vs_reference", "agreement"} <= set(entry), label
+        adaptive = variants["dzsym_adaptive"]
+        assert adaptive["as_accurate_as_solve_ivp"] and adaptive["agreement"]["agrees"]
+        assert adaptive["integrator"]["accepted_steps"] > 0
+        rows = problem["events_study"]["rows"]
+        assert rows and all({"events", "no_events", "rk4_same_cost"} <= set(row) for row in rows)
+    names = {row["target"] for row in results["targets"]}
+    assert any("dzsym_adaptive >=" in name for name in names)
+    assert any("casadi_cvodes_vm" in name for name in names)
