@@ -131,5 +131,6 @@ CASE = Case(
     hypothesis_values=t1.EXAMPLE.bounds.named_values(),
     law=LAW,
     rebuild=rebuild,
-    benchmark=Benchmark("theorem 2 on the LuGre link", Path(__file__).with_name("reference") / "jasim_t2_rk4.c", speedup_target=100.0),
+    benchmark=Benchmark("theorem 2 on the LuGre link", Path(__file__).with_name("reference") / "jasim_t2_rk4.c", speedup_target=100.0,
+                        adaptive_speedup_target=1000.0),
 )

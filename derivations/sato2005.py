@@ -141,5 +141,6 @@ CASE = Case(
     hypothesis_values={str(k): v for k, v in CLAIM_VALUES.items()},
     law=LAW,
     rebuild=rebuild,
-    benchmark=Benchmark("law S on paper 001's plant", Path(__file__).with_name("reference") / "sato2005_rk4.c", speedup_target=10.0),
+    benchmark=Benchmark("law S on paper 001's plant", Path(__file__).with_name("reference") / "sato2005_rk4.c", speedup_target=10.0,
+                        adaptive_speedup_target=100.0),
 )

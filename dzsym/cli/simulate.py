@@ -11,10 +11,10 @@ from pathlib import Path
 
 from dzsym.errors import ModelError
 from dzsym.load import load_case
-from dzsym.simulate.integrate import MEMORY_LIMIT
+from dzsym.simulate.integrate import MEMORY_LIMIT, simulate
 from dzsym.simulate.plots import plot_run
 from dzsym.status import EXIT_FAILED, EXIT_OK, EXIT_UNKNOWN
-from dzsym.testing.properties import CHECKS, HOLDS, INCONCLUSIVE, check_draw
+from dzsym.testing.properties import CHECKS, HOLDS, INCONCLUSIVE, check_draw, check_run
 
 __all__ = ["register", "run", "pairs", "add_preset", "positive", "writable"]
 
@@ -37,7 +37,8 @@ def register(commands) -> None:
         "  dzsym simulate wang2004 --set epsilon=0.01 --plot w.png\n"
         "  dzsym simulate jasim_t1 --preset paper --json\n"
         "  dzsym simulate jasim_t1 --preset paper --set Phi_max=0.3 --init Phihat=0.2 --property dissipation_windows\n"
-        "  dzsym simulate my_law.py --plot my_law.png\n\n"
+        "  dzsym simulate my_law.py --plot my_law.png\n"
+        "  dzsym simulate jasim_t2 --method adaptive --rtol 1e-8 --atol 1e-10 --dt 0.01\n\n"
         "exit codes: 0 every claimed property holds, 1 a property is violated or the run blew up, 2 a property\n"
         "fails within the numerical error (inconclusive), 64 bad input.",
     )
@@ -47,7 +48,13 @@ def register(commands) -> None:
     parser.add_argument("--init", action="append", default=[], metavar="STATE=VALUE",
                         help="override an initial state (repeatable), e.g. --init x_1=0")
     parser.add_argument("--t-final", type=float, default=None, help="simulated seconds (default: the law's)")
-    parser.add_argument("--dt", type=float, default=None, help="RK4 step (default: the law's)")
+    parser.add_argument("--dt", type=float, default=None,
+                        help="RK4 step, or the output spacing of --method adaptive (default: the law's)")
+    parser.add_argument("--method", choices=("rk4", "adaptive"), default="rk4",
+                        help="fixed-step RK4 (default) or the compiled adaptive Dormand-Prince 5(4) with the "
+                        "law's switching surfaces located as events")
+    parser.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance of --method adaptive (1e-6)")
+    parser.add_argument("--atol", type=float, default=1e-8, help="absolute tolerance of --method adaptive (1e-8)")
     add_preset(parser)
     parser.add_argument("--property", action="append", default=[], metavar="NAME", dest="extra_properties",
                         help="check this property too (repeatable), e.g. dissipation_windows, the windowed form "
@@ -113,6 +120,9 @@ def run(args) -> int:
         raise ModelError(f"case {case.name!r} declares no horizons: pass --t-final and --dt")
     positive("--t-final", t_final)
     positive("--dt", dt)
+    if args.method == "adaptive":
+        positive("--rtol", args.rtol)
+        positive("--atol", args.atol)
     if args.plot:
         writable("--plot", args.plot)
     parameters = {**chosen.parameters, **pairs(args.set, "set")}
@@ -124,10 +134,20 @@ def run(args) -> int:
     if unknown:
         raise ModelError(f"--property {unknown}: unknown; known: {', '.join(CHECKS)}")
     wanted = [*case.properties, *(p for p in args.extra_properties if p not in case.properties)]
-    check = check_draw(case, parameters=parameters, initial_state=initial or None, t_final=t_final, dt=dt,
-                       properties=wanted, compiled=not args.in_memory)
-    run_, results = check.run, check.results
+    if args.method == "adaptive":  # one run at the given tolerances (its error is bounded by them, not paired)
+        run_ = simulate(case.require_loop("simulated"), t_final=t_final, dt=dt, parameters=parameters, initial_state=initial or None,
+                        compiled=not args.in_memory, memory_limit=None if args.force else MEMORY_LIMIT,
+                        method=args.method, rtol=args.rtol, atol=args.atol)
+        results = check_run(case, run_, properties=wanted)
+    else:
+        check = check_draw(case, parameters=parameters, initial_state=initial or None, t_final=t_final, dt=dt,
+                           properties=wanted, compiled=not args.in_memory)
+        run_, results = check.run, check.results
     summary = {"name": case.name, "t_final": t_final, "dt": dt, "preset": args.preset or case.preset,
+               "method": args.method, **({"rtol": args.rtol, "atol": args.atol,
+                                          "integrator": {k: v for k, v in run_.metadata["adaptive"].items()
+                                                         if not k.startswith("crossings")}}
+                                         if args.method == "adaptive" else {}),
                "envelope_x_tilde_1_last_half": run_.envelope("x_tilde_1", t_final / 2) if "x_tilde_1" in run_
                else None,
                "final": {k: float(v[-1]) for k, v in run_.signals.items()},
@@ -141,7 +161,8 @@ def run(args) -> int:
     else:
         envelope = summary["envelope_x_tilde_1_last_half"]
         shown = "" if envelope is None else f"; max|x_tilde_1| over the last half = {envelope:.4g}"
-        print(f"{case.name}: t_final={t_final:g} s, dt={dt:g}{shown}")
+        how = f", adaptive rtol={args.rtol:g} atol={args.atol:g}" if args.method == "adaptive" else ""
+        print(f"{case.name}: t_final={t_final:g} s, dt={dt:g}{how}{shown}")
         for result in results.values():
             print(f"  {result}")
         for measurement in check.measurements.values():
