@@ -144,19 +144,20 @@ def check_verify(cases, *, settings=None, progress=None, jobs: int = 1) -> dict:
     """
     started = time.perf_counter()
     pairs = claims_of(cases)
-    entries = []
+    decided = []
     agreement = [_agreement_entry(a) for case in cases for a in case.agreement()]
     design = [{"case": case.name, "hypothesis": row.name, "derivation": row.derivation, "relation": row.relation,
                "status": "pass" if row.holds else "FAIL", "values": row.values, "text": str(row)}
               for case in cases for row in case.design_check()]
 
     def done(verdict):
-        entries.append(verdict_entry(verdict))
-        _tick(progress, "verify", len(entries), len(pairs),
+        decided.append(verdict)
+        _tick(progress, "verify", len(decided), len(pairs),
               f"{verdict.claim_id}: {verdict.verdict} ({verdict.status}, {verdict.seconds:.1f} s)")
 
     _tick(progress, "verify", 0, len(pairs), "deciding the claims")
-    verify(pairs, settings=settings, progress=done, jobs=jobs)
+    # The rows in the order the claims are declared, whatever order parallel workers finish in.
+    entries = [verdict_entry(v) for v in verify(pairs, settings=settings, progress=done, jobs=jobs)]
     statuses = [e["status"] for e in entries] + [a["status"] for a in agreement] + [d["status"] for d in design]
     return _section(combine_status(statuses), started, claims=entries, agreement=agreement, design=design)
 
