@@ -40,9 +40,6 @@ import time
 from dataclasses import dataclass, field, replace
 
 import sympy as sp
-from hypothesis import HealthCheck, Phase, given
-from hypothesis import seed as fix_seed
-from hypothesis import settings as hsettings
 
 from dzsym.derive.derivation import PROVED, REFUTED
 from dzsym.errors import DzsymError, ModelError, SimulationError
@@ -51,7 +48,7 @@ from dzsym.prove.suite import verify
 from dzsym.simulate.integrate import projection_bounds, simulate
 from dzsym.sweep.local import run_sweep
 from dzsym.testing.properties import check_case
-from dzsym.testing.strategies import case_draws
+from dzsym.testing.strategies import case_samples
 
 __all__ = ["Mutant", "MutantOutcome", "MutationReport", "STAGES", "held_to_sets", "mutants", "run_mutants"]
 
@@ -269,25 +266,11 @@ def held_to_sets(original, run, parameters):
     return replace(run, metadata={**run.metadata, "projection": sets})
 
 
-def _draws(case, count: int, seed: int):
-    drawn = []
-
-    @fix_seed(seed)
-    @hsettings(max_examples=count, database=None, phases=[Phase.generate], deadline=None,
-               suppress_health_check=list(HealthCheck))
-    @given(draw=case_draws(case))
-    def collect(draw):
-        drawn.append(draw)
-
-    collect()
-    return drawn[:count]
-
-
 def _properties(original, mutant: Mutant, draws: int, *, t_final=None, preset=None) -> tuple:
     case = mutant.case
     wanted = [p for p in original.properties if p != "omega_eps"]
     base = original.preset_values(preset).parameters if preset is not None else {}
-    for draw in _draws(original, draws, seed=0):
+    for draw in case_samples(original, draws, seed=0):
         parameters = {**draw.parameters, **base, **mutant.defaults}
         try:
             run = simulate(case.loop, t_final=t_final or case.horizons.check, dt=case.horizons.dt,

@@ -35,9 +35,6 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
-from hypothesis import HealthCheck, Phase, given
-from hypothesis import seed as fix_seed
-from hypothesis import settings as hsettings
 
 from dzsym.codegen.build import CompilerNotFound, build_shared_library, find_c_compiler
 from dzsym.codegen.config import c_basename
@@ -53,7 +50,7 @@ from dzsym.prove.weakest import run_weakest_studies
 from dzsym.status import STATUSES, combine_status
 from dzsym.status import exit_code as status_exit_code
 from dzsym.testing.properties import HOLDS, INCONCLUSIVE, check_draw
-from dzsym.testing.strategies import case_draws
+from dzsym.testing.strategies import case_samples
 
 __all__ = [
     "SECTIONS",
@@ -256,22 +253,6 @@ def check_experiments(experiments, *, progress=None) -> dict:
     return _section(combine_status(r["status"] for r in runs), started, runs=runs)
 
 
-def _draws(case, count, seed):
-    """``count`` draws of the property tests' strategy (:func:`dzsym.testing.strategies.case_draws`)."""
-    strategy = case_draws(case)
-    drawn = []
-
-    @fix_seed(seed)
-    @hsettings(max_examples=count, database=None, phases=[Phase.generate], deadline=None,
-               suppress_health_check=list(HealthCheck))
-    @given(draw=strategy)
-    def collect(draw):
-        drawn.append(draw)
-
-    collect()
-    return drawn[:count]
-
-
 def _property_figure(traces):
     fig, axes = figure(1, len(traces), figsize=(3.0 * len(traces), 2.6), squeeze=False)
     axes = list(axes.flat)
@@ -313,7 +294,7 @@ def check_properties(cases, *, draws: int = 2, seed: int = 0, progress=None) -> 
         name, t_final, dt = case.name, case.horizons.check, case.horizons.dt
         wanted = list(case.properties)
         rows, traces[name] = [], []
-        for draw in _draws(case, draws, seed):
+        for draw in case_samples(case, draws, seed=seed):
             row = {"parameters": draw.parameters, "initial_state": draw.initial_state, "results": {}, "error": ""}
             try:
                 found = check_draw(case, parameters=draw.parameters, initial_state=draw.initial_state,

@@ -7,11 +7,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import seed as fix_seed
 from hypothesis import strategies as st
 
 from dzsym.model.deadzone import DeadZone, DeadZoneBounds
 
-__all__ = ["finite_floats", "dead_zone_bounds", "dead_zones", "commands", "LoopDraw", "loop_draws", "case_draws",
+__all__ = ["finite_floats", "dead_zone_bounds", "dead_zones", "commands", "LoopDraw", "loop_draws", "case_draws", "case_samples",
            "ESTIMATE_BOX"]
 
 
@@ -128,3 +130,21 @@ def case_draws(case, *, preset: str | None = None, **options):
     return loop_draws(loop, bounds=case.bounds, state_box=case.state_box, tied_states=case.tied_states,
                       estimate_box=case.estimate_box, base=chosen.parameters, **options).map(
         lambda d: LoopDraw(d.parameters, {**chosen.initial_state, **d.initial_state}))
+
+
+def case_samples(case, count: int, *, seed: int = 0) -> list:
+    """``count`` draws of :func:`case_draws`, the same on every machine for one ``seed`` (no database).
+
+    What ``dzsym check`` and ``dzsym mutate`` simulate: the property tests' strategy, outside a test.
+    """
+    drawn = []
+
+    @fix_seed(seed)
+    @settings(max_examples=count, database=None, phases=[Phase.generate], deadline=None,
+              suppress_health_check=list(HealthCheck))
+    @given(draw=case_draws(case))
+    def collect(draw):
+        drawn.append(draw)
+
+    collect()
+    return drawn[:count]
