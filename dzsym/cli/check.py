@@ -25,7 +25,7 @@ from rich.progress import (
 )
 from rich.table import Table
 
-from dzsym.cli.simulate import positive
+from dzsym.cli.options import positive
 from dzsym.errors import ModelError
 from dzsym.load import bundled_experiments, bundled_generated_root, bundled_names, load_cases
 from dzsym.pipeline import SECTIONS, run_checks, section_summary

@@ -4,11 +4,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
-import os
 import sys
-from pathlib import Path
 
+from dzsym.cli.options import add_preset, pairs, positive, writable
 from dzsym.errors import ModelError
 from dzsym.load import load_case
 from dzsym.simulate.integrate import MEMORY_LIMIT, simulate
@@ -16,14 +14,7 @@ from dzsym.simulate.plots import plot_run
 from dzsym.status import EXIT_FAILED, EXIT_OK, EXIT_UNKNOWN
 from dzsym.testing.properties import CHECKS, HOLDS, INCONCLUSIVE, check_draw, check_run
 
-__all__ = ["register", "run", "pairs", "add_preset", "positive", "writable"]
-
-
-def add_preset(parser) -> None:
-    parser.add_argument("--preset", "--sets", dest="preset", default=None, metavar="NAME",
-                        help="a preset of the law's defaults (jasim_t1/jasim_t2: 'paper' or 'consistent' "
-                        "projection sets; wang2004/sato2005: 'case 1' or 'case 2' initial estimates); "
-                        "default: the law's own")
+__all__ = ["register", "run"]
 
 
 def register(commands) -> None:
@@ -65,43 +56,6 @@ def register(commands) -> None:
     parser.add_argument("--force", action="store_true",
                         help=f"run even when the samples kept would exceed {MEMORY_LIMIT / 2**30:g} GiB")
     parser.set_defaults(handler=run)
-
-
-def positive(option: str, value) -> float:
-    """``value`` if it is a finite number > 0, else a ModelError naming the option."""
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise ModelError(f"{option} {value!r} must be a finite number > 0")
-    return value
-
-
-def writable(option: str, path) -> Path:
-    """``path`` if a file can be written there (its folder exists and is writable), else a ModelError."""
-    path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
-    if path.is_dir():
-        raise ModelError(f"{option} {str(path)!r} is a folder, not a file")
-    if not folder.is_dir():
-        raise ModelError(f"{option} {str(path)!r}: the folder {str(folder)!r} does not exist")
-    if not os.access(folder, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
-        raise ModelError(f"{option} {str(path)!r} cannot be written (permission denied)")
-    return path
-
-
-def pairs(items, what) -> dict:
-    """``NAME=VALUE`` options as ``{name: float}``."""
-    out = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        if not sep:
-            raise ModelError(f"--{what} {item!r} must be NAME=VALUE")
-        try:
-            number = float(value)
-        except ValueError:
-            raise ModelError(f"--{what} {item!r}: value {value!r} is not a number") from None
-        if not math.isfinite(number):
-            raise ModelError(f"--{what} {item!r}: value {value!r} must be a finite number")
-        out[key.strip()] = number
-    return out
 
 
 def _plot(run, path) -> None:

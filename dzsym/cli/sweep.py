@@ -10,7 +10,7 @@ import sys
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-from dzsym.cli.simulate import add_preset, positive
+from dzsym.cli.options import add_preset, positive
 from dzsym.cli.sweep_cluster import EPILOG, add_options, check_options
 from dzsym.cli.sweep_cluster import run as run_chunked
 from dzsym.errors import ModelError

@@ -8,7 +8,7 @@ import os
 import sys
 import time
 
-from dzsym.cli.simulate import positive
+from dzsym.cli.options import positive
 from dzsym.errors import DerivationError
 from dzsym.load import bundled_names, is_law_file, load_cases
 from dzsym.prove.check import ProverSettings
