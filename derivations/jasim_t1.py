@@ -280,7 +280,7 @@ CASE = Case(
     bounds=EXAMPLE.bounds,
     state_box=EXAMPLE.state_box,
     tied_states=EXAMPLE.tied_states,
-    properties=("bounded", "in_sets", "lyapunov", "dissipation", "energy"),
+    properties=("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate"),
     dissipation=Dissipation(rates=(("k_d", "s_eps"),),
                             claim="T1: V' <= -k_d s_eps^2 - Z_tilde^T D Q_z Z_tilde/2 <= -k_d s_eps^2"),
     horizons=EXAMPLE.horizons,

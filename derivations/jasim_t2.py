@@ -121,7 +121,7 @@ CASE = Case(
     bounds=t1.EXAMPLE.bounds,
     state_box=t1.EXAMPLE.state_box,
     tied_states=t1.EXAMPLE.tied_states,
-    properties=("bounded", "in_sets", "lyapunov", "dissipation", "energy"),
+    properties=("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate"),
     dissipation=Dissipation(rates=(("k_d", "s_eps"),),
                             claim="T2: V' <= -k_d s_eps^2 - Z_tilde^T D Q_z Z_tilde/2 <= -k_d s_eps^2"),
     horizons=t1.EXAMPLE.horizons,

@@ -100,6 +100,10 @@ def derivations() -> list:
 #: ours, chosen to satisfy its HJI condition (13) with k_d = 10 and delta = 0.01.
 DESIGN_VALUES = {k_d: 10.0, gamma: 0.5, eta: 0.5, delta: 0.01, lam: 10.0}
 CLAIM_VALUES = {gamma_inf: 0.1, h: 1.0}
+#: The property checks read S1 at the largest h the HJI condition allows at each run's k_d and delta
+#: (the tightest claim the proof covers: h = 1 leaves k_d - 1 of slack, enough to hide a halved
+#: gain), never below the stated h (where the HJI fails at the stated h, the design check says so).
+H_LARGEST = sp.Max(CLAIM_VALUES[h], sp.solve(sp.Eq(HJI.relation.lhs - HJI.relation.rhs, 0), h)[0])
 
 
 def closed_loop(the_law: AdaptiveLaw = LAW):
@@ -131,10 +135,10 @@ CASE = Case(
     loop=closed_loop(),
     bounds=EXAMPLE.bounds,
     state_box=EXAMPLE.state_box,
-    properties=("bounded", "in_sets", "dissipation", "energy"),
+    properties=("bounded", "in_sets", "dissipation", "energy", "rate"),
     dissipation=Dissipation(rates=(("h", "s"), ("delta", "v_h")), supply=("gamma_inf", "d_over_m"),
                             claim="S1: V' <= -h s^2 - delta v_h^2 + gamma_inf^2 (d/m)^2"),
-    property_values={str(k): v for k, v in CLAIM_VALUES.items()},
+    property_values={str(gamma_inf): CLAIM_VALUES[gamma_inf], str(h): H_LARGEST},
     horizons=EXAMPLE.horizons,
     presets=initial_estimate_presets(LAW, EXAMPLE),
     design_conditions=design_conditions,

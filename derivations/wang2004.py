@@ -134,7 +134,7 @@ CASE = Case(
     loop=closed_loop(),
     bounds=EXAMPLE.bounds,
     state_box=EXAMPLE.state_box,
-    properties=("bounded", "in_sets", "lyapunov", "dissipation", "energy"),
+    properties=("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate"),
     dissipation=Dissipation(rates=(("k_d", "s_eps"),), claim="W1: V' <= -k_d s_eps^2"),
     horizons=EXAMPLE.horizons,
     presets=initial_estimate_presets(LAW, EXAMPLE),

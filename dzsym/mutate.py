@@ -2,17 +2,11 @@
 
 A mutant is one plausible edit of the law as a researcher might mistype it, applied once to the
 law's declaration (``case.law``) and rebuilt with ``case.rebuild``, so the edit reaches the proof
-and the simulated loop alike. The catalogue (:func:`mutants`):
-
-- ``flip``: the sign of each update law (estimates, observer) and of each additive term of the command;
-- ``scale``: each design gain of the law multiplied by 1/2 and by 2, in one law at a time (the
-  command, or one update law): "eps changed in one place" is one of them;
-- ``swap``: ``s`` for ``s_eps`` in each update law;
-- ``drop``: each additive term of an update law, one at a time;
-- ``unproject``: each projection removed (the rate without its switch, the set dropped);
-- ``zero``: each design value of the loop set to 0 (a value the declaration forbids is refused by
-  the input checks, and one that breaks a claim's hypothesis at the design values is reported by
-  :meth:`~dzsym.derive.case.Case.design_check`: either kills the mutant at the ``inputs`` stage).
+and the simulated loop alike. The catalogue is :func:`dzsym.testing.mutants.mutants` (flipped signs,
+gains scaled by 1/2 and 2, ``s`` for ``s_eps``, dropped terms, removed projections, zeroed design
+values). A design value the declaration forbids is refused by the input checks, and one that breaks
+a claim's hypothesis at the design values is reported by
+:meth:`~dzsym.derive.case.Case.design_check`: either kills the mutant at the ``inputs`` stage.
 
 Each mutant is first compared with the law: a mutant whose loop has the same right-hand side (equal
 expressions, or equal values at random points) is *equivalent* and is not scored; so is a mutant
@@ -25,46 +19,47 @@ through the stages; a stage kills a mutant when
 - ``proof``: a claim the law proves is refuted, with a confirmed counterexample (an ``unknown`` does
   not kill);
 - ``properties``: a claimed property fails on one of a few random draws (the property tests'
-  strategy), or the run blows up; the estimates are held to the *law's* projection sets, so
-  removing a projection does not remove what it is checked against;
+  strategy) or on the three edge draws (:func:`~dzsym.testing.strategies.edge_draws`: the largest
+  dead-zone disturbance, the design values at the edges of their hypotheses, estimates at the ends
+  of their sets), or the run blows up. The claim's rate is read at every sample of the *mutant's*
+  loop (``rate``), and the estimates are held to the *law's* projection sets, so removing a
+  projection does not remove what it is checked against. It runs on every mutant whose loop can
+  run, those the input checks refuse included, so its score stands on its own;
 - ``sweep``: a claimed property fails on one of a few seeded random draws of the sweep;
 - ``harsh``: only for a mutant every earlier stage let through: the properties stage again over the
-  law's full horizon and under each of its presets (the paper's tighter projection sets among them).
+  law's full horizon, under the law's own values and each preset whose values keep the claims'
+  hypotheses (a preset outside them, such as projection sets that exclude the truth, is where the
+  law itself may fail, so a failure there would kill nothing).
 """
 
 from __future__ import annotations
 
+import concurrent.futures
 import math
+import multiprocessing
+import os
 import random
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import sympy as sp
 
 from dzsym.derive.derivation import PROVED, REFUTED
 from dzsym.errors import DzsymError, ModelError, SimulationError
-from dzsym.model.filtered_error import sat
 from dzsym.prove.suite import verify
 from dzsym.simulate.integrate import projection_bounds, simulate
 from dzsym.sweep.local import run_sweep
+from dzsym.testing.mutants import Mutant, mutants
 from dzsym.testing.properties import check_case
-from dzsym.testing.strategies import case_samples
+from dzsym.testing.strategies import case_samples, edge_draws
 
-__all__ = ["Mutant", "MutantOutcome", "MutationReport", "STAGES", "held_to_sets", "mutants", "run_mutants"]
+__all__ = ["Mutant", "MutantOutcome", "MutationReport", "STAGES", "NOT_RUNNABLE", "default_jobs", "held_to_sets",
+           "mutants", "run_mutants"]
 
 #: The stages, in the order they run on a mutant (a later stage runs only on survivors of ``--all``).
 STAGES = ("inputs", "proof", "properties", "sweep", "harsh")
-
-
-@dataclass(frozen=True)
-class Mutant:
-    """One edit of a law: its id, what it changes, and the mutated case (or the loop defaults it changes)."""
-
-    id: str
-    operator: str
-    description: str
-    case: object
-    defaults: dict = field(default_factory=dict)
+#: The detail of a simulation stage skipped because the mutant's loop refuses its values.
+NOT_RUNNABLE = "the loop cannot run these values"
 
 
 @dataclass(frozen=True)
@@ -96,13 +91,24 @@ class MutationReport:
     def scored(self) -> list:
         return [o for o in self.outcomes if not o.equivalent]
 
-    def score(self, stage: str | None = None) -> float:
-        """The fraction of non-equivalent mutants killed (by ``stage``, or by any stage)."""
-        scored = self.scored
+    @property
+    def runnable(self) -> list:
+        """The scored mutants whose loop can run at all (a value the loop refuses cannot be simulated)."""
+        return [o for o in self.scored if o.details.get("properties") != NOT_RUNNABLE]
+
+    def score(self, stage: str | None = None, *, runnable: bool = False) -> float:
+        """The fraction of non-equivalent mutants killed (by ``stage``, or by any stage); with ``runnable``,
+        of those whose loop can run (the share a simulation stage can be asked to kill)."""
+        scored = self.runnable if runnable else self.scored
         if not scored:
             return math.nan
         killed = [o for o in scored if (o.killed if stage is None else o.stages.get(stage) == "killed")]
         return len(killed) / len(scored)
+
+    @property
+    def simulation_score(self) -> float:
+        """What the properties stage kills alone, of the mutants whose loop can run."""
+        return self.score("properties", runnable=True)
 
     @property
     def survivors(self) -> list:
@@ -112,116 +118,11 @@ class MutationReport:
         return {"case": self.case, "seconds": round(self.seconds, 2),
                 "mutants": len(self.outcomes), "equivalent": len(self.outcomes) - len(self.scored),
                 "score": {stage: self.score(stage) for stage in STAGES} | {"any": self.score()},
+                "runnable": len(self.runnable), "properties_of_runnable": self.simulation_score,
                 "survivors": [o.id for o in self.survivors],
                 "outcomes": [{"id": o.id, "operator": o.operator, "description": o.description,
                               "equivalent": o.equivalent, "stages": o.stages, "details": o.details,
                               "seconds": round(o.seconds, 2)} for o in self.outcomes]}
-
-
-# -- the catalogue ------------------------------------------------------------------------------------
-
-
-def _terms(expr) -> tuple:
-    return sp.Add.make_args(sp.sympify(expr))
-
-
-def _unprojected(rate):
-    """``Piecewise((r, inside), (0, True))`` -> ``r``; anything else unchanged."""
-    rate = sp.sympify(rate)
-    if isinstance(rate, sp.Piecewise) and len(rate.args) == 2 and rate.args[1].expr == 0:
-        return rate.args[0].expr
-    return None
-
-
-def _tuning_errors(expr) -> dict:
-    """``{s - eps sat(s/eps): s}`` for every tuning error in ``expr``."""
-    found = {}
-    for node in sp.preorder_traversal(sp.sympify(expr)):
-        if isinstance(node, sat):
-            numerator, denominator = sp.fraction(sp.together(node.args[0]))
-            found[numerator - denominator * node] = numerator
-    return found
-
-
-def _laws(law) -> dict:
-    """The pieces of a law that can be edited: ``{label: expression}``."""
-    pieces = {"command": law.command}
-    pieces.update({f"rate of {e}": r for e, r in law.estimates.items()})
-    pieces.update({f"rate of {z}": r for z, r in law.observer.items()})
-    return pieces
-
-
-def _with_piece(law, label, expr):
-    if label == "command":
-        return replace(law, command=expr)
-    for group in ("estimates", "observer"):
-        rates = dict(getattr(law, group))
-        for state in rates:
-            if label == f"rate of {state}":
-                rates[state] = expr
-                return replace(law, **{group: rates})
-    raise ModelError(f"the law has no piece {label!r}")
-
-
-def _law_mutants(case) -> list:
-    law = case.law
-    edits = []  # (operator, description, law)
-    pieces = _laws(law)
-    for label, expr in pieces.items():
-        if label != "command":
-            edits.append(("flip", f"{label} with the wrong sign", _with_piece(law, label, -expr)))
-    terms = _terms(law.command)
-    if len(terms) > 1:
-        for index, term in enumerate(terms):
-            flipped = sp.Add(*[-t if i == index else t for i, t in enumerate(terms)])
-            edits.append(("flip", f"command term {term} with the wrong sign", _with_piece(law, "command", flipped)))
-    for gain in law.design:
-        for label, expr in pieces.items():
-            if gain in sp.sympify(expr).free_symbols:
-                for factor in (sp.Rational(1, 2), sp.Integer(2)):
-                    scaled = sp.sympify(expr).xreplace({gain: factor * gain})
-                    edits.append(("scale", f"{gain} times {factor} in the {label}", _with_piece(law, label, scaled)))
-    for label, expr in pieces.items():
-        if label == "command":
-            continue
-        swapped = sp.sympify(expr).xreplace(_tuning_errors(expr))
-        if _tuning_errors(expr):
-            edits.append(("swap", f"s instead of s_eps in the {label}", _with_piece(law, label, swapped)))
-        inner = _unprojected(expr) if _unprojected(expr) is not None else sp.sympify(expr)
-        factors = _terms(inner)
-        if len(factors) > 1:
-            for index, term in enumerate(factors):
-                kept = sp.Add(*[t for i, t in enumerate(factors) if i != index])
-                dropped = expr.func(*[(kept, c) if e == inner else (e, c) for e, c in expr.args]) \
-                    if isinstance(expr, sp.Piecewise) else kept
-                edits.append(("drop", f"term {term} dropped from the {label}", _with_piece(law, label, dropped)))
-    for state, rate in law.estimates.items():
-        plain = _unprojected(rate)
-        if plain is not None:
-            sets = {k: v for k, v in law.estimate_sets.items() if k != state}
-            edited = replace(_with_piece(law, f"rate of {state}", plain), estimate_sets=sets)
-            edits.append(("unproject", f"the projection of {state} removed", edited))
-    found = []
-    for index, (operator, description, mutated) in enumerate(edits):
-        try:
-            rebuilt = case.rebuild(mutated)
-        except DzsymError as error:  # a mutant the builders refuse: report it, never crash the harness
-            rebuilt = error
-        found.append(Mutant(f"{operator}-{index + 1}", operator, description, rebuilt))
-    return found
-
-
-def mutants(case) -> list:
-    """Every mutant of the catalogue (see the module notes) for a case with a law and a rebuild."""
-    if case.law is None or case.rebuild is None or case.loop is None:
-        raise ModelError(f"case {case.name!r} declares no law to mutate: give its Case law=... and rebuild=... "
-                         "(the class A and B builders make both; see docs/examples/first_order.py)")
-    found = _law_mutants(case)
-    for parameter in case.law.design:
-        if parameter in case.loop.defaults and float(case.loop.defaults[parameter]) != 0.0:
-            found.append(Mutant(f"zero-{len(found) + 1}", "zero", f"design value {parameter} = 0", case,
-                                defaults={str(parameter): 0.0}))
-    return found
 
 
 # -- the stages ---------------------------------------------------------------------------------------
@@ -270,7 +171,8 @@ def _properties(original, mutant: Mutant, draws: int, *, t_final=None, preset=No
     case = mutant.case
     wanted = [p for p in original.properties if p != "omega_eps"]
     base = original.preset_values(preset).parameters if preset is not None else {}
-    for draw in case_samples(original, draws, seed=0):
+    chosen = [*edge_draws(original, preset=preset), *case_samples(original, draws, seed=0)]
+    for draw in chosen:
         parameters = {**draw.parameters, **base, **mutant.defaults}
         try:
             run = simulate(case.loop, t_final=t_final or case.horizons.check, dt=case.horizons.dt,
@@ -278,21 +180,30 @@ def _properties(original, mutant: Mutant, draws: int, *, t_final=None, preset=No
         except SimulationError as error:
             return "killed", f"a run blew up: {error}"
         run = held_to_sets(original, run, parameters)
-        failed = [str(r) for r in check_case(original, run, properties=wanted).values() if not r.holds]
+        failed = [str(r) for r in check_case(original, run, properties=wanted, loop=case.loop).values()
+                  if not r.holds]
         if failed:
             return "killed", failed[0]
-    return "survived", f"{draws} draws, every property held"
+    return "survived", f"{len(chosen)} draws ({len(chosen) - draws} at the edges), every property held"
+
+
+def _covered_presets(original) -> list:
+    """The case's own values and each preset whose values keep every hypothesis of the claims (a preset
+    that breaks one, such as sets that exclude the truth, is outside what the claims cover: the law
+    itself may fail there, so a failure there kills nothing)."""
+    return [None, *[p for p in original.presets if all(row.holds for row in original.design_check(preset=p))]]
 
 
 def _harsh(original, mutant: Mutant, draws: int) -> tuple:
-    """A survivor's longer, harsher run: the law's full horizon, under each of its presets (the paper's
-    tighter projection sets among them)."""
-    for preset in (None, *original.presets):
+    """A survivor's longer, harsher run: the law's full horizon, under its own values and each preset
+    the claims cover (:func:`_covered_presets`)."""
+    for preset in _covered_presets(original):
         outcome, detail = _properties(original, mutant, draws, t_final=original.horizons.t_final, preset=preset)
         if outcome == "killed":
             where = f"preset {preset!r}" if preset else "the law's own values"
             return "killed", f"over {original.horizons.t_final:g} s with {where}: {detail}"
-    return "survived", f"{original.horizons.t_final:g} s under every preset, every property held"
+    return "survived", (f"{original.horizons.t_final:g} s under the law's values and every preset the claims "
+                        "cover, every property held")
 
 
 def _sweep(original, mutant: Mutant, samples: int) -> tuple:
@@ -305,10 +216,22 @@ def _sweep(original, mutant: Mutant, samples: int) -> tuple:
                            samples=samples, seed=1, t_final=case.horizons.check)
     except SimulationError as error:
         return "killed", f"a run blew up: {error}"
+    except ModelError as error:  # the sweep's own input checks refuse the edited values
+        return "skipped", f"the sweep refuses it: {error}"
     if result.blow_ups:
         return "killed", f"{len(result.blow_ups)} of {samples} draws blew up"
     failed = [str(w.result) for w in result.worst.values() if not w.result.holds]
     return ("killed", failed[0]) if failed else ("survived", f"{samples} draws, every property held")
+
+
+def _runnable(mutant: Mutant) -> bool:
+    if isinstance(mutant.case, DzsymError):
+        return False
+    try:
+        mutant.case.loop.parameter_vector(mutant.defaults)
+    except ModelError:
+        return False
+    return True
 
 
 def _inputs(mutant: Mutant) -> tuple:
@@ -345,8 +268,8 @@ def _run_one(original, mutant: Mutant, *, draws, samples, settings, every_stage)
         if any(v == "killed" for v in stages.values()) and not every_stage:
             stages[stage], details[stage] = "skipped", "already killed"
             continue
-        if stages.get("inputs") == "killed":
-            stages[stage], details[stage] = "skipped", "refused at the inputs"
+        if stage != "inputs" and (isinstance(mutant.case, DzsymError) or (stage != "proof" and not _runnable(mutant))):
+            stages[stage], details[stage] = "skipped", NOT_RUNNABLE
             continue
         stages[stage], details[stage] = runners[stage]()
     keeps_sets = isinstance(mutant.case, DzsymError) or mutant.case.loop.projection == original.loop.projection
@@ -359,8 +282,22 @@ def _run_one(original, mutant: Mutant, *, draws, samples, settings, every_stage)
                          time.perf_counter() - started)
 
 
+#: The mutants a forked worker runs: set in the parent before the pool forks, read by index.
+_PENDING: list = []
+
+
+def _run_pending(index: int) -> MutantOutcome:
+    case, mutant, options = _PENDING[index]
+    return _run_one(case, mutant, **options)
+
+
+def default_jobs() -> int:
+    """One worker per core this process may use."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
 def run_mutants(case, *, draws: int = 2, samples: int = 3, settings=None, every_stage: bool = True,
-                select=None, progress=None) -> MutationReport:
+                select=None, progress=None, jobs: int = 1) -> MutationReport:
     """Every mutant of ``case`` through the stages; see the module notes.
 
     Parameters
@@ -375,15 +312,31 @@ def run_mutants(case, *, draws: int = 2, samples: int = 3, settings=None, every_
     select : callable, optional
         ``select(mutant) -> bool``: only these mutants.
     progress : callable, optional
-        ``progress(outcome)`` after each mutant.
+        ``progress(outcome)`` after each mutant, in catalogue order.
+    jobs : int
+        Mutants run in this many forked processes (each mutant's stages are independent of the
+        others'); the outcomes come back in catalogue order whatever order the workers finish in.
     """
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ModelError(f"jobs={jobs!r} must be an integer >= 1")
     started = time.perf_counter()
+    chosen = [m for m in mutants(case) if select is None or select(m)]
+    options = {"draws": draws, "samples": samples, "settings": settings, "every_stage": every_stage}
     outcomes = []
-    for mutant in mutants(case):
-        if select is not None and not select(mutant):
-            continue
-        outcome = _run_one(case, mutant, draws=draws, samples=samples, settings=settings, every_stage=every_stage)
-        outcomes.append(outcome)
-        if progress is not None:
-            progress(outcome)
+    if jobs == 1 or len(chosen) < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        for mutant in chosen:
+            outcomes.append(_run_one(case, mutant, **options))
+            if progress is not None:
+                progress(outcomes[-1])
+    else:
+        _PENDING[:] = [(case, m, options) for m in chosen]
+        try:
+            with concurrent.futures.ProcessPoolExecutor(max_workers=min(jobs, len(chosen)),
+                                                        mp_context=multiprocessing.get_context("fork")) as pool:
+                for outcome in pool.map(_run_pending, range(len(chosen))):
+                    outcomes.append(outcome)
+                    if progress is not None:
+                        progress(outcome)
+        finally:
+            _PENDING.clear()
     return MutationReport(case.name, tuple(outcomes), time.perf_counter() - started)

@@ -44,6 +44,7 @@ from dzsym.codegen.functions import loop_functions
 from dzsym.derive.formulas import formula_latex, formula_mathml
 from dzsym.errors import CodegenError, ModelError, SimulationError
 from dzsym.experiments.common import figure
+from dzsym.mutate import run_mutants
 from dzsym.prove.record import grouped_residual, verdict_dict
 from dzsym.prove.suite import claims_of, verify
 from dzsym.prove.weakest import run_weakest_studies
@@ -53,10 +54,12 @@ from dzsym.testing.properties import HOLDS, INCONCLUSIVE, check_draw
 from dzsym.testing.strategies import case_samples
 
 __all__ = [
+    "OPT_IN",
     "SECTIONS",
     "STATUSES",
     "check_experiments",
     "check_generated",
+    "check_mutation",
     "check_properties",
     "check_verify",
     "check_weakest",
@@ -70,7 +73,9 @@ __all__ = [
 ]
 
 #: The sections of a check, in the order they run and are reported.
-SECTIONS = ("verify", "weakest", "generated", "experiments", "properties")
+SECTIONS = ("verify", "weakest", "generated", "experiments", "properties", "mutation")
+#: The sections that run unless asked for (``mutation`` takes minutes: every mutant of every law).
+OPT_IN = ("mutation",)
 
 
 def exit_code(results: dict) -> int:
@@ -324,6 +329,29 @@ def check_properties(cases, *, draws: int = 2, seed: int = 0, progress=None) -> 
                     laws=laws, figures=figures)
 
 
+def check_mutation(cases, *, jobs: int = 1, progress=None) -> dict:
+    """The mutation score of each case with a law (:func:`dzsym.mutate.run_mutants`, every stage).
+
+    ``pass`` when every mutant that changes the loop is killed by some stage, ``unknown`` when some
+    survive: a survivor is a gap in the checks, not a fault of the law.
+    """
+    mutated = [case for case in cases if case.law is not None and case.rebuild is not None and case.loop is not None]
+    if not mutated:
+        return _skipped("no case declares a law to mutate (Case law=... and rebuild=...)")
+    started = time.perf_counter()
+    laws = []
+    for index, case in enumerate(mutated):
+        _tick(progress, "mutation", index, len(mutated), f"{case.name}: mutating")
+        report = run_mutants(case, jobs=jobs)
+        data = report.as_dict()
+        data["status"] = "pass" if not report.survivors else "unknown"
+        laws.append(data)
+    _tick(progress, "mutation", len(mutated), len(mutated), "done")
+    return _section(combine_status(law["status"] for law in laws), started, laws=laws,
+                    note="each mutant (one edit of the law) rebuilt as proof and loop and run through the input "
+                    "checks, the proof, the property checks, a short sweep and, for survivors, a harsher run")
+
+
 def section_summary(name: str, section: dict) -> str:
     """A few words on a section's outcome (``"8 / 8 claims pass"``, ``"fresh"`` ...)."""
     if section["status"] == "skipped":
@@ -340,6 +368,9 @@ def section_summary(name: str, section: dict) -> str:
         return "fresh" if not section["stale"] else f"{len(section['stale'])} stale files"
     if name == "experiments":
         return f"{sum(r['status'] == 'pass' for r in section['runs'])} / {len(section['runs'])} ran"
+    if name == "mutation":
+        return ", ".join(f"{law['case']} {100 * law['score']['any']:.0f}% killed, properties alone "
+                         f"{100 * law['properties_of_runnable']:.0f}%" for law in section["laws"])
     draws = [d for law in section["laws"] for d in law["draws"]]
     return f"{sum(d['status'] == 'pass' for d in draws)} / {len(draws)} draws hold"
 
@@ -373,7 +404,7 @@ def _assemble(sections: dict, seconds: float, *, partial: bool = False) -> dict:
 
 
 def run_checks(cases, *, experiments=(), skip=(), draws: int = 2, seed: int = 0, settings=None,
-               generated=None, progress=None, on_section=None, jobs: int = 1) -> dict:
+               generated=None, progress=None, on_section=None, jobs: int = 1, include=()) -> dict:
     """Run every section of ``dzsym check`` for ``cases`` and return the results dictionary.
 
     Parameters
@@ -384,6 +415,8 @@ def run_checks(cases, *, experiments=(), skip=(), draws: int = 2, seed: int = 0,
         (:func:`dzsym.load.bundled_experiments`).
     skip : iterable of str
         Sections (of :data:`SECTIONS`) not to run; they are reported as ``skipped``.
+    include : iterable of str
+        Sections of :data:`OPT_IN` to run too (``"mutation"``); the others are reported as skipped.
     draws, seed : int
         Random draws per case for the property checks, and their seed.
     settings : dzsym.prove.check.ProverSettings, optional
@@ -393,7 +426,7 @@ def run_checks(cases, *, experiments=(), skip=(), draws: int = 2, seed: int = 0,
     progress : callable, optional
         ``progress(section, done, total, message)``, called as the work advances.
     jobs : int
-        Processes the claims are decided in (:func:`dzsym.prove.suite.verify`).
+        Processes the claims are decided in (:func:`dzsym.prove.suite.verify`), and the mutants run in.
     on_section : callable, optional
         ``on_section(results)`` after each section, with the results so far (``"partial": True``,
         the sections not run yet ``skipped``): what an interrupted run keeps.
@@ -407,6 +440,9 @@ def run_checks(cases, *, experiments=(), skip=(), draws: int = 2, seed: int = 0,
     unknown = sorted(set(skip) - set(SECTIONS))
     if unknown:
         raise ModelError(f"cannot skip {unknown}: the sections are {', '.join(SECTIONS)}")
+    stray = sorted(set(include) - set(OPT_IN))
+    if stray:
+        raise ModelError(f"cannot include {stray}: the sections run on request are {', '.join(OPT_IN)}")
     started = time.perf_counter()
     runners = {
         "verify": lambda: check_verify(cases, settings=settings, progress=progress, jobs=jobs),
@@ -414,10 +450,14 @@ def run_checks(cases, *, experiments=(), skip=(), draws: int = 2, seed: int = 0,
         "generated": lambda: check_generated(cases, generated, progress=progress),
         "experiments": lambda: check_experiments(experiments, progress=progress),
         "properties": lambda: check_properties(cases, draws=draws, seed=seed, progress=progress),
+        "mutation": lambda: check_mutation(cases, jobs=jobs, progress=progress),
     }
     sections = {}
     for name in SECTIONS:
-        sections[name] = _skipped() if name in skip else runners[name]()
+        if name in OPT_IN and name not in include:
+            sections[name] = _skipped("not asked for (dzsym check --mutate: minutes, every mutant of every law)")
+        else:
+            sections[name] = _skipped() if name in skip else runners[name]()
         if on_section is not None and name != SECTIONS[-1]:
             pending = {later: _skipped("not run: the check was interrupted before it") for later in SECTIONS
                        if later not in sections}

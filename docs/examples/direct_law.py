@@ -94,7 +94,7 @@ CASE = Case(
     derivations=(DERIVATION,), loop=LOOP,
     bounds=DeadZoneBounds(b_r=(0.1, 0.5), b_l=(-0.5, -0.1), m=(0.8, 1.2)),
     state_box={"x": (-1.0, 1.0)},
-    properties=("bounded", "in_sets", "lyapunov", "dissipation", "energy"),
+    properties=("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate"),
     dissipation=Dissipation(rates=(("k_d", "s_eps"),), claim="D1: V' <= -k_d s_eps^2"),
     horizons=Horizons(dt=1e-4, t_final=5.0, check=1.0),
 )

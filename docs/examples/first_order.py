@@ -105,7 +105,7 @@ CASE = Case(
     derivations=(derivation(),),
     loop=closed_loop(),
     bounds=EXAMPLE.bounds, state_box=EXAMPLE.state_box, horizons=EXAMPLE.horizons,
-    properties=("bounded", "in_sets", "lyapunov", "dissipation", "energy"),
+    properties=("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate"),
     dissipation=Dissipation(rates=(("k_d", "s_eps"),), claim="F1: V' <= -k_d s_eps^2"),
     design_conditions=lambda: [check_robust_gain(DESIGN_VALUES[k_star], EXAMPLE.bounds),
                                check_plant_linear_part(EXAMPLE)],

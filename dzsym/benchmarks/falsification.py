@@ -67,9 +67,9 @@ def design_mutations(case) -> list:
     if "Phi_max" in values and "Phi_min" in values:
         edge = values["Phi_min"] + (1 / float(bounds.m[1]) - values["Phi_min"]) / 4
         out.append(("set excludes the truth", "Phi_max >= Phi = 1/m", {"Phi_max": edge}))
-    if {"gamma_inf", "h"} <= set(case.property_values) and "delta" in values:
+    if {"gamma_inf", "h"} <= set(case.hypothesis_values) and "delta" in values:
         out.append(("HJI condition", "the HJI condition (13)",
-                    {"delta": 10 * values["delta"], "k_d": float(case.property_values["h"])}))
+                    {"delta": 10 * values["delta"], "k_d": float(case.hypothesis_values["h"])}))
     return out
 
 

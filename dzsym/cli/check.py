@@ -28,7 +28,7 @@ from rich.table import Table
 from dzsym.cli.options import positive
 from dzsym.errors import ModelError
 from dzsym.load import bundled_experiments, bundled_generated_root, bundled_names, load_cases
-from dzsym.pipeline import SECTIONS, run_checks, section_summary
+from dzsym.pipeline import OPT_IN, SECTIONS, run_checks, section_summary
 from dzsym.prove.check import ProverSettings
 from dzsym.report.build import prepare_out, read_results, write_partial_results, write_report
 from dzsym.report.sweep_page import write_sweep_page
@@ -46,6 +46,8 @@ CHECK_EPILOG = f"""what it does, in order (sections, for --skip):
                with generated/; a law file: generate its C and compile it
   experiments  each paper's experiments on a short horizon (3 s and 2 s; bundled only)
   properties   the claimed closed-loop properties on a few random draws per law
+  mutation     only with --mutate: the mutation score of each law (as `dzsym mutate`;
+               minutes: every mutant of every law through every stage)
 
 It writes DIR/report.html (self-contained: MathML formulas, embedded plots, works
 offline), DIR/report.md with DIR/figures/*.png, and DIR/results.json.
@@ -85,6 +87,8 @@ def register(commands) -> None:
     _common(check)
     check.add_argument("--skip", action="append", default=[], choices=SECTIONS, metavar="SECTION",
                        help="do not run this section (repeatable): " + ", ".join(SECTIONS))
+    check.add_argument("--mutate", action="store_true",
+                       help="also run the mutation section (as `dzsym mutate` for each law; minutes)")
     check.add_argument("--draws", type=int, default=2, metavar="N",
                        help="random draws per law for the property checks (default: %(default)s)")
     check.add_argument("--seed", type=int, default=0, help="hypothesis seed of the draws (default: %(default)s)")
@@ -111,7 +115,8 @@ def register(commands) -> None:
     report.add_argument("--rerun", action="store_true", help="run every check again (as `dzsym check`) first")
     report.add_argument("--sweep", metavar="STORE", default=None,
                         help="instead: the page of a sweep's results store (dzsym sweep --store STORE) as DIR/sweep.html")
-    report.set_defaults(handler=run_report, target=None, skip=[], draws=2, seed=0, timeout=20.0, generated=None)
+    report.set_defaults(handler=run_report, target=None, skip=[], draws=2, seed=0, timeout=20.0, generated=None,
+                        mutate=False)
 
 
 def _common(parser) -> None:
@@ -236,7 +241,8 @@ def _run_all(args) -> dict:
     if args.seed < 0:
         raise ModelError(f"--seed {args.seed} must be >= 0")
     positive("--timeout", args.timeout)
-    if set(args.skip) >= set(SECTIONS):
+    include = ("mutation",) if getattr(args, "mutate", False) else ()
+    if not [n for n in SECTIONS if (n not in OPT_IN or n in include) and n not in args.skip]:
         raise ModelError("--skip names every section: nothing would run")
     cases = load_cases(args.target)
     bundled = args.target is None or args.target in bundled_names()
@@ -257,7 +263,7 @@ def _run_all(args) -> dict:
                               seed=args.seed, settings=ProverSettings(query_timeout=args.timeout,
                                                                    certify=getattr(args, "certify", False)),
                               generated=generated, progress=progress, on_section=keep,
-                              jobs=os.cpu_count() or 1)
+                              jobs=os.cpu_count() or 1, include=include)
     except KeyboardInterrupt:
         if "results" in finished:
             write_report(finished["results"], out)

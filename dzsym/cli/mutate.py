@@ -10,7 +10,7 @@ import sys
 from dzsym.errors import ModelError
 from dzsym.files import atomic_write_text
 from dzsym.load import load_case
-from dzsym.mutate import STAGES, run_mutants
+from dzsym.mutate import STAGES, default_jobs, run_mutants
 from dzsym.prove.check import ProverSettings
 from dzsym.status import EXIT_FAILED, EXIT_OK
 
@@ -34,6 +34,8 @@ def register(commands) -> None:
     parser.add_argument("--draws", type=int, default=2, help="random draws of the properties stage (default 2)")
     parser.add_argument("--samples", type=int, default=3, help="random draws of the sweep stage (default 3)")
     parser.add_argument("--timeout", type=float, default=20.0, help="seconds per z3 query (default 20)")
+    parser.add_argument("--jobs", type=int, default=default_jobs(), metavar="N",
+                        help="mutants run in N processes (default: one per core)")
     parser.add_argument("--first-kill", action="store_true", help="stop at the first stage that kills a mutant")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
     parser.add_argument("--markdown", action="store_true", help="print the report as a Markdown table")
@@ -59,6 +61,8 @@ def format_report(report) -> str:
     lines.append("")
     lines.append("  killed by: " + ", ".join(f"{s} {_percent(report.score(s))}" for s in STAGES)
                  + f"; any stage {_percent(report.score())}")
+    lines.append(f"  properties alone: {_percent(report.simulation_score)} of the {len(report.runnable)} mutants "
+                 "whose loop can run")
     for o in report.survivors:
         lines.append(f"  survivor {o.id}: {o.description} ({'; '.join(f'{k}: {v}' for k, v in o.details.items())})")
     return "\n".join(lines)
@@ -71,7 +75,8 @@ def format_markdown(report) -> str:
              f"{len(report.survivors)} surviving; killed by inputs {_percent(report.score('inputs'))}, proof "
              f"{_percent(report.score('proof'))}, properties {_percent(report.score('properties'))}, sweep "
              f"{_percent(report.score('sweep'))}, a harsher run of the survivors {_percent(report.score('harsh'))}, "
-             f"any stage {_percent(report.score())} ({report.seconds:.0f} s).", "",
+             f"any stage {_percent(report.score())} ({report.seconds:.0f} s); properties alone "
+             f"{_percent(report.simulation_score)} of the {len(report.runnable)} whose loop can run.", "",
              "| mutant | edit | inputs | proof | properties | sweep | harsh | survived |",
              "|---|---|---|---|---|---|---|---|"]
     for o in report.outcomes:
@@ -87,6 +92,8 @@ def format_markdown(report) -> str:
 def run(args) -> int:
     if args.draws < 1 or args.samples < 1:
         raise ModelError(f"--draws {args.draws} and --samples {args.samples} must be >= 1")
+    if args.jobs < 1:
+        raise ModelError(f"--jobs {args.jobs} must be >= 1")
     case = load_case(args.target)
     chosen = set(args.operator)
 
@@ -97,7 +104,8 @@ def run(args) -> int:
 
     report = run_mutants(case, draws=args.draws, samples=args.samples,
                          settings=ProverSettings(query_timeout=args.timeout), every_stage=not args.first_kill,
-                         select=(lambda m: m.operator in chosen) if chosen else None, progress=progress)
+                         select=(lambda m: m.operator in chosen) if chosen else None, progress=progress,
+                         jobs=args.jobs)
     data = report.as_dict()
     if args.write:
         atomic_write_text(args.write, json.dumps(data, indent=1))

@@ -34,7 +34,7 @@ __all__ = ["Benchmark", "Case", "DesignCheck", "Dissipation", "Preset", "Study",
 
 #: The claimed properties a case may name (see :mod:`dzsym.testing.properties`): each follows from
 #: the case's proved rate inequality (:class:`Dissipation`) and the form of ``V``.
-PROPERTY_NAMES = ("bounded", "in_sets", "lyapunov", "dissipation", "energy", "dissipation_windows")
+PROPERTY_NAMES = ("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate", "dissipation_windows")
 
 
 @dataclass(frozen=True)
@@ -336,6 +336,50 @@ class Case:
                 rows.append(DesignCheck(hypothesis.name, derivation.name, str(hypothesis.relation),
                                         bool(decided == sp.true), {str(k): float(v) for k, v in numbers.items()}))
         return rows
+
+    def design_extremes(self, parameters: dict | None = None, *, preset: str | None = None) -> dict:
+        """``{name: value}``: each design value of the law that a hypothesis bounds, moved to that bound.
+
+        The claims hold for every design value their hypotheses allow, so the edge of that set is
+        where a property test has the least slack to hide a mistake in (``k* = rho/m_min`` for the
+        robust gain). Hypotheses are taken in order, each design value solved for with the others at
+        their current values (the loop's defaults, ``preset`` and ``parameters``, then the edges
+        already found); the bound nearest the current value is used. A design value no hypothesis
+        bounds, or one whose bound is not a finite number, is left out.
+        """
+        if self.loop is None or self.law is None:
+            return {}
+        loop = self.loop
+        values = dict(zip(loop.parameters, loop.parameter_vector({**self.preset_values(preset).parameters,
+                                                                   **(parameters or {})})))
+        by_name = {str(k): v for k, v in values.items()}
+        by_name.update(self.hypothesis_values)
+        design = [str(d) for d in self.law.design if d in loop.parameters]
+        edges = {}
+        for derivation in self.realized:
+            for hypothesis in derivation.hypotheses:
+                relation = sp.sympify(hypothesis.relation).xreplace(loop.realization)
+                for name in design:
+                    symbol = next((s for s in relation.free_symbols if str(s) == name), None)
+                    if symbol is None:
+                        continue
+                    others = {s: sp.nsimplify(by_name[str(s)], rational=True) for s in relation.free_symbols
+                              if s is not symbol and str(s) in by_name}
+                    alone = relation.xreplace(others)
+                    if alone.free_symbols != {symbol}:
+                        continue
+                    try:
+                        allowed = sp.solve_univariate_inequality(alone, symbol, relational=False)
+                    except (NotImplementedError, ValueError, TypeError):
+                        continue
+                    ends = [e for e in (allowed.inf, allowed.sup) if e.is_finite and e.is_real]
+                    if not ends:
+                        continue
+                    current = float(by_name[name])
+                    edge = float(min(ends, key=lambda e: abs(float(e) - current)))
+                    edges[name] = edge
+                    by_name[name] = edge
+        return edges
 
     def require_loop(self, stage: str) -> ClosedLoop:
         """The closed loop, or a clear error saying the case has none for ``stage``."""

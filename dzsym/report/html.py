@@ -72,6 +72,7 @@ _TITLES = {
     "generated": "Generated code",
     "experiments": "Experiments (short horizon)",
     "properties": "Property checks",
+    "mutation": "Mutation score",
 }
 
 
@@ -268,8 +269,35 @@ def _properties(section) -> str:
     return "".join(parts)
 
 
+def _percent(value) -> str:
+    return "&ndash;" if value is None or value != value else f"{100 * value:.0f}%"
+
+
+def _mutation(section) -> str:
+    parts = [f'<p class="note">{escape(section.get("note", ""))}. Scores are of the mutants that change the loop; '
+             "&ldquo;properties alone&rdquo; is of those whose loop can run.</p>"]
+    stages = ("inputs", "proof", "properties", "sweep", "harsh")
+    rows = []
+    for law in section["laws"]:
+        score = law["score"]
+        rows.append([_td(law["case"]), _td(str(law["mutants"]), num=True), _td(str(law["equivalent"]), num=True),
+                     *[_td(_percent(score[s]), raw=True, num=True) for s in stages],
+                     _td(_percent(score["any"]), raw=True, num=True),
+                     _td(_percent(law["properties_of_runnable"]), raw=True, num=True),
+                     _td(", ".join(law["survivors"]) or "none"), _td(_pill(law["status"]), raw=True)])
+    parts.append(_table(["law", "mutants", "equivalent", *stages, "any stage", "properties alone", "survivors",
+                         "status"], rows))
+    for law in section["laws"]:
+        survivors = [o for o in law["outcomes"] if o["id"] in law["survivors"]]
+        if survivors:
+            items = "".join(f'<li><b>{escape(o["id"])}</b>: {escape(o["description"])} '
+                            f'<span class="note">({escape(o["details"].get("harsh", ""))})</span></li>' for o in survivors)
+            parts.append(f'<h3>{escape(law["case"])}: survivors</h3><ul>{items}</ul>')
+    return "".join(parts)
+
+
 _RENDER = {"verify": _verify, "weakest": _weakest, "generated": _generated, "experiments": _experiments,
-           "properties": _properties}
+           "properties": _properties, "mutation": _mutation}
 
 
 def render_html(results: dict) -> str:

@@ -100,6 +100,26 @@ def _properties(section, lines, folder):
     lines += [f"![{key}]({folder}/{key}.png)" for key in section.get("figures", {})] + [""]
 
 
+def _percent(value) -> str:
+    return "-" if value is None or value != value else f"{100 * value:.0f}%"
+
+
+def _mutation(section, lines):
+    stages = ("inputs", "proof", "properties", "sweep", "harsh")
+    lines += [f"{section.get('note', '')}. Scores are of the mutants that change the loop; \"properties alone\" is "
+              "of those whose loop can run.", ""]
+    lines += _table(["law", "mutants", "equivalent", *stages, "any stage", "properties alone", "survivors"],
+                    [[law["case"], law["mutants"], law["equivalent"], *[_percent(law["score"][s]) for s in stages],
+                      _percent(law["score"]["any"]), _percent(law["properties_of_runnable"]),
+                      ", ".join(law["survivors"]) or "none"] for law in section["laws"]])
+    for law in section["laws"]:
+        for outcome in law["outcomes"]:
+            if outcome["id"] in law["survivors"]:
+                lines.append(f"- {law['case']} {outcome['id']}: {outcome['description']} "
+                             f"({outcome['details'].get('harsh', '')})")
+    lines.append("")
+
+
 def render_markdown(results: dict, *, figures: str = "figures") -> str:
     """The report of a results dictionary as Markdown.
 
@@ -124,7 +144,8 @@ def render_markdown(results: dict, *, figures: str = "figures") -> str:
     lines += _table(["section", "status", "time"],
                     [[name, f"**{s['status']}**", f"{s.get('seconds', 0):.1f} s"] for name, s in sections.items()])
     titles = {"verify": "Claims", "weakest": "Weakest conditions", "generated": "Generated code",
-              "experiments": "Experiments (short horizon)", "properties": "Property checks"}
+              "experiments": "Experiments (short horizon)", "properties": "Property checks",
+              "mutation": "Mutation score"}
     for name, section in sections.items():
         lines += [f"## {titles[name]}: {section['status']}", ""]
         if section["status"] == "skipped":
@@ -132,7 +153,8 @@ def render_markdown(results: dict, *, figures: str = "figures") -> str:
         elif name in ("experiments", "properties"):
             {"experiments": _experiments, "properties": _properties}[name](section, lines, figures)
         else:
-            {"verify": _verify, "weakest": _weakest, "generated": _generated}[name](section, lines)
+            {"verify": _verify, "weakest": _weakest, "generated": _generated, "mutation": _mutation}[name](
+                section, lines)
     env = results.get("environment", {})
     lines += ["---", "", ", ".join(f"{k} {v}" for k, v in env.items()), ""]
     return "\n".join(lines)

@@ -91,7 +91,7 @@ def falsification_rows(case, mutants, *, seeds: int, budget: int, t_final: float
     spend the whole budget and so cost the most.
     """
     variants = [("correct", "nothing", case, correct_seeds or seeds)]
-    variants += [(m.name, m.breaks, m.case, seeds) for m in mutants]
+    variants += [(m.id, m.breaks, m.case, seeds) for m in mutants]
     rows = []
     for variant, breaks, law, count in variants:
         for method in SEARCHES:

@@ -1,48 +1,167 @@
-"""Mutant laws: a case's closed loop transformed so that a hypothesis of its proof fails.
+"""Edits of a law, the one catalogue of mutants: what ``dzsym mutate`` scores and the falsification study hunts.
 
-Each mutant is built from the case's own loop (``dataclasses.replace`` of its right-hand side,
-projection or defaults), never by retyping a law, so it applies to any case with the structure it
-needs. The falsification study (``docs/FALSIFICATION.md``, :mod:`dzsym.sweep.falsification`)
-counts the simulations each search needs to find the violation; the property tests' teeth check
-that the properties catch them.
+A mutant is an edit of a case's law declaration (``case.law``) rebuilt with ``case.rebuild``, so one
+edit reaches the proof and the simulated loop alike and the two cannot drift apart. A case that
+declares no law (a loop written by hand, ``docs/examples/direct_law.py``) can still take the
+whole-law transformations below, applied to its loop alone (the mutant then carries no derivations:
+they would no longer be its loop's).
 
-Mutations
----------
+Single edits (:func:`mutants`, scored one by one by :mod:`dzsym.mutate`):
+
+- ``flip``: the sign of each update law (estimates, observer) and of each additive term of the command;
+- ``scale``: each design gain of the law multiplied by 1/2 and by 2, in one law at a time (the
+  command, or one update law): "eps changed in one place" is one of them;
+- ``swap``: ``s`` for ``s_eps`` in each update law;
+- ``drop``: each additive term of an update law, one at a time;
+- ``unproject``: each projection removed (the rate without its switch, the set dropped);
+- ``zero``: each design value of the loop set to 0.
+
+Whole-law transformations (:func:`standard_mutants`, the falsification study's and the teeth tests'):
+
 - ``adaptation sign``: every update law's rate negated (the proof's cancellation of the cross terms
-  ``s_eps (theta_hat - theta)^T Y`` needs the sign).
-- ``adaptation frozen``: every update law's rate zero (the cross terms stay).
-- ``robust gain``: the design values below the weakest condition (``k* + k_d eps < max(b_r, -b_l)``,
-  dzsym's weakest-condition finding), or for an adaptive robust gain a projection set excluding its
-  true value; the values are the caller's (:func:`with_defaults`).
-- ``set excludes the truth``: a projection set whose upper edge is below the true value
-  (``Phi_max < Phi``), the hypothesis ``Phi_max >= Phi`` of theorems 1 and 2 broken (values from
-  the caller). Removing the projection altogether is not a mutant of the Lyapunov claim: the
-  unprojected update laws satisfy the same ``V'`` bound, and the property it breaks, ``in_sets``, is
-  measured against the sets the loop clips to, which a loop without projection does not have.
+  ``s_eps (theta_hat - theta)^T Y`` needs the sign);
+- ``adaptation frozen``: every update law's rate zero (the cross terms stay);
 - ``observer correction removed``: the observer's ``s_eps`` injection dropped (``sat(c) -> c`` in the
-  observer's rates makes ``s_eps = s - eps sat(s/eps)`` vanish), so ``Z_tilde``'s cross term stays.
+  observer's rates makes ``s_eps = s - eps sat(s/eps)`` vanish), so ``Z_tilde``'s cross term stays;
+- design values that break a hypothesis (:func:`with_defaults`: below the weakest robust gain, a
+  projection set excluding the truth; the values are the caller's).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import sympy as sp
 
-from dzsym.errors import ModelError
+from dzsym.errors import DzsymError, ModelError
 from dzsym.model.filtered_error import sat
 
-__all__ = ["Mutant", "flip_adaptation_sign", "freeze_adaptation", "remove_observer_correction",
+__all__ = ["Mutant", "mutants", "flip_adaptation_sign", "freeze_adaptation", "remove_observer_correction",
            "with_defaults", "standard_mutants"]
 
 
 @dataclass(frozen=True)
 class Mutant:
-    """A transformed case and what it breaks."""
+    """One edit of a law: its id, its operator, what it changes, and the mutated case.
 
-    name: str
-    breaks: str
+    ``case`` is the rebuilt case (or the :class:`~dzsym.errors.DzsymError` the builders refused the
+    edit with); ``defaults`` the loop parameters a ``zero`` edit changes; ``breaks`` what a whole-law
+    transformation breaks in the proof.
+    """
+
+    id: str
+    operator: str
+    description: str
     case: object
+    defaults: dict = field(default_factory=dict)
+    breaks: str = ""
+
+
+def _terms(expr) -> tuple:
+    return sp.Add.make_args(sp.sympify(expr))
+
+
+def _unprojected(rate):
+    """``Piecewise((r, inside), (0, True))`` -> ``r``; anything else unchanged."""
+    rate = sp.sympify(rate)
+    if isinstance(rate, sp.Piecewise) and len(rate.args) == 2 and rate.args[1].expr == 0:
+        return rate.args[0].expr
+    return None
+
+
+def _tuning_errors(expr) -> dict:
+    """``{s - eps sat(s/eps): s}`` for every tuning error in ``expr``."""
+    found = {}
+    for node in sp.preorder_traversal(sp.sympify(expr)):
+        if isinstance(node, sat):
+            numerator, denominator = sp.fraction(sp.together(node.args[0]))
+            found[numerator - denominator * node] = numerator
+    return found
+
+
+def _laws(law) -> dict:
+    """The pieces of a law that can be edited: ``{label: expression}``."""
+    pieces = {"command": law.command}
+    pieces.update({f"rate of {e}": r for e, r in law.estimates.items()})
+    pieces.update({f"rate of {z}": r for z, r in law.observer.items()})
+    return pieces
+
+
+def _with_piece(law, label, expr):
+    if label == "command":
+        return replace(law, command=expr)
+    for group in ("estimates", "observer"):
+        rates = dict(getattr(law, group))
+        for state in rates:
+            if label == f"rate of {state}":
+                rates[state] = expr
+                return replace(law, **{group: rates})
+    raise ModelError(f"the law has no piece {label!r}")
+
+
+def _law_mutants(case) -> list:
+    law = case.law
+    edits = []  # (operator, description, law)
+    pieces = _laws(law)
+    for label, expr in pieces.items():
+        if label != "command":
+            edits.append(("flip", f"{label} with the wrong sign", _with_piece(law, label, -expr)))
+    terms = _terms(law.command)
+    if len(terms) > 1:
+        for index, term in enumerate(terms):
+            flipped = sp.Add(*[-t if i == index else t for i, t in enumerate(terms)])
+            edits.append(("flip", f"command term {term} with the wrong sign", _with_piece(law, "command", flipped)))
+    for gain in law.design:
+        for label, expr in pieces.items():
+            if gain in sp.sympify(expr).free_symbols:
+                for factor in (sp.Rational(1, 2), sp.Integer(2)):
+                    scaled = sp.sympify(expr).xreplace({gain: factor * gain})
+                    edits.append(("scale", f"{gain} times {factor} in the {label}", _with_piece(law, label, scaled)))
+    for label, expr in pieces.items():
+        if label == "command":
+            continue
+        swapped = sp.sympify(expr).xreplace(_tuning_errors(expr))
+        if _tuning_errors(expr):
+            edits.append(("swap", f"s instead of s_eps in the {label}", _with_piece(law, label, swapped)))
+        inner = _unprojected(expr) if _unprojected(expr) is not None else sp.sympify(expr)
+        factors = _terms(inner)
+        if len(factors) > 1:
+            for index, term in enumerate(factors):
+                kept = sp.Add(*[t for i, t in enumerate(factors) if i != index])
+                dropped = expr.func(*[(kept, c) if e == inner else (e, c) for e, c in expr.args]) \
+                    if isinstance(expr, sp.Piecewise) else kept
+                edits.append(("drop", f"term {term} dropped from the {label}", _with_piece(law, label, dropped)))
+    for state, rate in law.estimates.items():
+        plain = _unprojected(rate)
+        if plain is not None:
+            sets = {k: v for k, v in law.estimate_sets.items() if k != state}
+            edited = replace(_with_piece(law, f"rate of {state}", plain), estimate_sets=sets)
+            edits.append(("unproject", f"the projection of {state} removed", edited))
+    found = []
+    for index, (operator, description, mutated) in enumerate(edits):
+        try:
+            rebuilt = case.rebuild(mutated)
+        except DzsymError as error:  # a mutant the builders refuse: report it, never crash the harness
+            rebuilt = error
+        found.append(Mutant(f"{operator}-{index + 1}", operator, description, rebuilt))
+    return found
+
+
+def mutants(case) -> list:
+    """Every mutant of the catalogue (see the module notes) for a case with a law and a rebuild."""
+    if case.law is None or case.rebuild is None or case.loop is None:
+        raise ModelError(f"case {case.name!r} declares no law to mutate: give its Case law=... and rebuild=... "
+                         "(the class A and B builders make both; see docs/examples/first_order.py)")
+    found = _law_mutants(case)
+    for parameter in case.law.design:
+        if parameter in case.loop.defaults and float(case.loop.defaults[parameter]) != 0.0:
+            found.append(Mutant(f"zero-{len(found) + 1}", "zero", f"design value {parameter} = 0", case,
+                                defaults={str(parameter): 0.0}))
+    return found
+
+
+
+# -- whole-law transformations ------------------------------------------------------------------
 
 
 def _with_rhs(case, label, rates: dict, **loop_changes):
@@ -55,40 +174,53 @@ def _with_rhs(case, label, rates: dict, **loop_changes):
     return replace(case, name=f"{case.name}~{label.replace(' ', '-')}", loop=new_loop, derivations=(), studies=())
 
 
-def _adaptation(case):
+def _whole_law(case, label: str, breaks: str, edit) -> Mutant:
+    """``edit(group, {state: rate}) -> {state: rate}`` applied to the law's update laws (``group`` is
+    ``"estimates"`` or ``"observer"``) and rebuilt, or to the loop's rates for a case without a law."""
+    if case.law is not None and case.rebuild is not None:
+        law = case.law
+        edited = replace(law, estimates=edit("estimates", dict(law.estimates)),
+                         observer=edit("observer", dict(law.observer)))
+        rebuilt = case.rebuild(edited)
+        return Mutant(label, "whole law", breaks, replace(rebuilt, name=f"{case.name}~{label.replace(' ', '-')}"),
+                      breaks=breaks)
     loop = case.require_loop("mutated")
-    return {name: loop.rhs[loop.state_index(name)] for name in loop.laws["adaptation"]}
+    groups = {"estimates": "adaptation", "observer": "observer"}
+    rates = {}
+    for group, role in groups.items():
+        current = {name: loop.rhs[loop.state_index(name)] for name in loop.laws.get(role) or {}}
+        rates.update({str(k): v for k, v in edit(group, current).items()})
+    return Mutant(label, "whole law", breaks, _with_rhs(case, label, rates), breaks=breaks)
 
 
 def flip_adaptation_sign(case) -> Mutant:
     """Every estimate's rate negated."""
-    rates = {k: -v for k, v in _adaptation(case).items()}
-    return Mutant("adaptation sign", "the sign of the update laws that cancels the cross terms of V'",
-                  _with_rhs(case, "adaptation sign", rates))
+    return _whole_law(case, "adaptation sign", "the sign of the update laws that cancels the cross terms of V'",
+                      lambda group, rates: {k: -v for k, v in rates.items()} if group == "estimates" else rates)
 
 
 def freeze_adaptation(case) -> Mutant:
     """Every estimate's rate zero."""
-    rates = {k: sp.S.Zero for k in _adaptation(case)}
-    return Mutant("adaptation frozen", "the update laws that cancel the cross terms of V'",
-                  _with_rhs(case, "adaptation frozen", rates))
+    return _whole_law(case, "adaptation frozen", "the update laws that cancel the cross terms of V'",
+                      lambda group, rates: dict.fromkeys(rates, sp.S.Zero) if group == "estimates" else rates)
 
 
 def remove_observer_correction(case) -> Mutant:
     """The observer's ``s_eps`` injection dropped (``sat(c) -> c``, so ``s_eps -> 0`` in its rates)."""
-    loop = case.require_loop("mutated")
-    observers = list(loop.laws.get("observer", {}))
-    if not observers:
-        raise ModelError(f"case {case.name!r} has no observer to remove the correction of")
-    rates = {}
-    for name in observers:
-        rate = loop.rhs[loop.state_index(name)]
-        corrected = rate.replace(lambda e: isinstance(e, sat), lambda e: e.args[0])
-        if corrected == rate:
-            raise ModelError(f"the observer rate of {name} in {case.name!r} has no s_eps correction to remove")
-        rates[name] = corrected
-    return Mutant("observer correction removed", "the observer's s_eps injection that cancels Z_tilde's cross term",
-                  _with_rhs(case, "observer correction removed", rates))
+    def uncorrected(group, rates):
+        if group != "observer":
+            return rates
+        if not rates:
+            raise ModelError(f"case {case.name!r} has no observer to remove the correction of")
+        out = {}
+        for name, rate in rates.items():
+            out[name] = sp.sympify(rate).replace(lambda e: isinstance(e, sat), lambda e: e.args[0])
+            if out[name] == rate:
+                raise ModelError(f"the observer rate of {name} in {case.name!r} has no s_eps correction to remove")
+        return out
+
+    return _whole_law(case, "observer correction removed",
+                      "the observer's s_eps injection that cancels Z_tilde's cross term", uncorrected)
 
 
 def with_defaults(case, label: str, breaks: str, **values) -> Mutant:
@@ -100,7 +232,8 @@ def with_defaults(case, label: str, breaks: str, **values) -> Mutant:
         raise ModelError(f"case {case.name!r} has no parameters {unknown}")
     defaults = {**loop.defaults, **{by_name[k]: float(v) for k, v in values.items()}}
     new_loop = replace(loop, defaults=defaults, name=f"{loop.name}_{label.replace(' ', '_')}")
-    return Mutant(label, breaks, replace(case, name=f"{case.name}~{label.replace(' ', '-')}", loop=new_loop))
+    return Mutant(label, "design values", breaks, replace(case, name=f"{case.name}~{label.replace(' ', '-')}",
+                                                          loop=new_loop), breaks=breaks)
 
 
 def standard_mutants(case, *, design=()) -> list:

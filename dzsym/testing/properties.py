@@ -21,6 +21,11 @@ Write ``D(t) = int_0^t sum_i rate_i signal_i^2`` (dissipated) and ``S(t) = gain^
 - **energy**: ``D(T) <= V(0) + S(T)``, i.e. ``int_0^T s_eps^2 <= V(0)/k_d``: the finite-horizon
   consequence of ``s_eps -> 0`` (Barbalat) and so of ``x_tilde -> Omega_eps``;
 - **in_sets**: every projected estimate inside its set (projection is exact: the RK4 step clips).
+- **rate**: the claim itself at every sample, ``V'(t, x(t)) <= -sum_i rate_i signal_i^2 + supply``,
+  with ``V'`` by the chain rule through the loop's own right-hand side (:mod:`dzsym.testing.rate`):
+  no step-size error, only rounding (bounded there), so it holds on a correct law to the last
+  digit and sees any cross term a mistyped law leaves in ``V'`` at the first sample where it
+  outweighs the claim's slack. The integrated forms above are its consequences along the run.
 - **dissipation_windows**: the same over every window, ``V(t2) + int_t1^t2 ... <= V(t1)`` (so ``V``
   nonincreasing). It follows from the claim too, but it is attained with equality wherever the
   dissipated signal is zero (``s_eps = 0`` in the boundary layer: ``V`` constant), so a fixed-step
@@ -63,6 +68,7 @@ import sympy as sp
 from dzsym.errors import ModelError, SimulationError
 from dzsym.model.filtered_error import omega_eps_bounds
 from dzsym.simulate.integrate import simulate
+from dzsym.testing.rate import UNIT_ROUNDOFF, rate_along_run
 
 __all__ = [
     "PropertyResult",
@@ -88,7 +94,7 @@ __all__ = [
 HOLDS, INCONCLUSIVE, VIOLATED = "holds", "inconclusive", "violated"
 #: Every check :func:`check_draw` knows: a case's claimed ones (PROPERTY_NAMES of dzsym.derive.case)
 #: and ``dissipation_windows``, the windowed form, which no bundled case claims (see the notes).
-CHECKS = ("bounded", "in_sets", "lyapunov", "dissipation", "energy", "dissipation_windows")
+CHECKS = ("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate", "dissipation_windows")
 #: The three outcomes, best first.
 OUTCOMES = (HOLDS, INCONCLUSIVE, VIOLATED)
 #: Tolerance = SAFETY_FACTOR x the estimated numerical error (see the module notes for the reason).
@@ -348,11 +354,40 @@ def _cumulative_trapezoid(t, y):
 
 
 def _value(case, run, name) -> float:
+    """A rate or gain of the dissipation inequality along ``run``: a loop parameter, or a property value.
+
+    A property value may be an expression of the loop's parameters and the other (numeric) property
+    values (law S's ``h`` at the largest value its HJI condition allows): it is evaluated at the run's.
+    """
     if name in run.parameters:
         return float(run.parameters[name])
     if name in case.property_values:
-        return float(case.property_values[name])
+        value = sp.sympify(case.property_values[name])
+        if value.free_symbols:
+            numbers = {k: v for k, v in case.property_values.items() if not sp.sympify(v).free_symbols}
+            numbers.update(run.parameters)
+            value = value.xreplace({s: numbers[str(s)] for s in value.free_symbols if str(s) in numbers})
+        if value.free_symbols:
+            raise ModelError(f"case {case.name!r}: property value {name} = {case.property_values[name]} "
+                             f"depends on {sorted(map(str, value.free_symbols))}, which the run does not carry")
+        return float(value)
     raise ModelError(f"case {case.name!r}: {name!r} is neither a parameter of the run nor in property_values")
+
+
+def _claimed_rate(case, run):
+    """``(bound, magnitude)``: the claim's right-hand side ``-sum rate_i signal_i^2 + gain^2 supply^2`` at
+    every sample, and the sum of its terms' magnitudes (for the rounding bound)."""
+    law = case.dissipation
+    bound = np.zeros_like(run.t)
+    size = np.zeros_like(run.t)
+    for rate, signal in law.rates:
+        term = _value(case, run, rate) * np.asarray(run[signal], dtype=float) ** 2
+        bound, size = bound - term, size + np.abs(term)
+    if law.supply:
+        gain, signal = law.supply
+        term = _value(case, run, gain) ** 2 * np.asarray(run[signal], dtype=float) ** 2
+        bound, size = bound + term, size + np.abs(term)
+    return bound, size
 
 
 def _integrals(case, run):
@@ -374,8 +409,9 @@ def _rounding(scale, samples) -> float:
     return ROUNDING_ULPS * np.finfo(float).eps * max(scale, 1.0) * (samples + 16)
 
 
-def _profiles(case, run, properties) -> dict:
-    """``{property: _Profile}`` for ``properties`` along ``run``."""
+def _profiles(case, run, properties, loop=None) -> dict:
+    """``{property: _Profile}`` for ``properties`` along ``run`` (a run of ``loop``, the case's by default)."""
+    loop = case.loop if loop is None else loop
     law = case.dissipation
     claim = law.claim if law is not None else ""
     t = run.t
@@ -418,14 +454,23 @@ def _profiles(case, run, properties) -> dict:
                                  f"<= V(t1){' + supply' if law.supply else ''}", scale,
                                  f"V(0) = {V0:.6g}; attained with equality where {law.rates[0][1]} = 0, so a "
                                  "fixed-step run can refute it but not confirm it")
+        elif name == "rate":
+            along = rate_along_run(loop, run)
+            bound, size = _claimed_rate(case, run)
+            rounding = along.rounding + (along.operations + 4 * len(law.rates) + 4) * UNIT_ROUNDOFF * size
+            out[name] = _Profile(name, t, {"V'": (along.rate, bound + rounding)},
+                                 f"{claim}, at every sample: V'(t, x(t)) by the chain rule through the loop's "
+                                 "right-hand side", max(float(np.max(np.abs(along.rate))), 1e-300),
+                                 f"V' exact up to rounding ({along.operations} operations; allowed includes "
+                                 f"n u M, at most {float(np.max(rounding)):.3g})", exact=True, from_first=0)
         elif name == "energy":
             out[name] = _Profile(name, t[-1:], {f"int_0^T({text})": (D[-1:], V0 + S[-1:] + floor)},
                                  f"{claim}, integrated over the run: int_0^T({text}) <= V(0){supply} "
                                  "(the finite-horizon form of s_eps -> 0)", scale,
                                  f"T = {t[-1]:g} s, V(0) = {V0:.6g}", from_first=0)
         elif name == "bounded":
-            terms = _term_values(case.loop, run)
-            bounds = _level_bounds(case.loop, run, V0 + float(S[-1]))
+            terms = _term_values(loop, run)
+            bounds = _level_bounds(loop, run, V0 + float(S[-1]))
             out[name] = _Profile(name, t, {label: (value, V0 + S + floor) for label, value in terms.items()},
                                  f"{claim}, so V(t) <= V(0){supply}, and every term of V is >= 0: each term "
                                  "<= V(0) (level sets)", scale,
@@ -476,19 +521,23 @@ def _paired(coarse: _Profile, fine: _Profile, dt: float) -> PropertyResult:
 
 
 # -- entry points -------------------------------------------------------------------------------
-def check_run(case, run, *, properties=None) -> dict:
+def check_run(case, run, *, properties=None, loop=None) -> dict:
     """The case's claimed properties (or ``properties``) on one run, without a numerical-error estimate.
 
     Every failure is ``violated`` here (one run has no error estimate): use :func:`check_draw` to
     rerun at ``dt/2`` and tell numerical error from a violation.
     """
     wanted = case.properties if properties is None else properties
-    return {name: _single(profile, run.dt) for name, profile in _profiles(case, run, wanted).items()}
+    return {name: _single(profile, run.dt) for name, profile in _profiles(case, run, wanted, loop).items()}
 
 
-def check_case(case, run, *, properties=None) -> dict:
-    """The case's claimed properties along one run: :func:`check_run` (``{name: PropertyResult}``)."""
-    return check_run(case, run, properties=properties)
+def check_case(case, run, *, properties=None, loop=None) -> dict:
+    """The case's claimed properties along one run: :func:`check_run` (``{name: PropertyResult}``).
+
+    ``loop`` is the loop the run came from when it is not the case's own (a mutant's, checked
+    against the case's claims).
+    """
+    return check_run(case, run, properties=properties, loop=loop)
 
 
 @dataclass(frozen=True)

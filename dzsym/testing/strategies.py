@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from dzsym.model.deadzone import DeadZone, DeadZoneBounds
 
 __all__ = ["finite_floats", "dead_zone_bounds", "dead_zones", "commands", "LoopDraw", "loop_draws", "case_draws", "case_samples",
-           "ESTIMATE_BOX"]
+           "edge_draws", "ESTIMATE_BOX", "EDGE_SPREAD", "EDGE_FRACTIONS"]
 
 
 def finite_floats(min_value, max_value):
@@ -49,6 +49,12 @@ def commands(*, largest=50.0):
 
 #: Where unprojected estimates start unless a case says otherwise (paper 001's two cases span it).
 ESTIMATE_BOX = (0.35, 0.85)
+#: How many times wider than the estimate box the edge draws start unprojected estimates (see
+#: :func:`edge_draws`): law W's box, 0.5 wide, becomes (-1.9, 3.1), errors of up to about 2.7 in the
+#: estimates, enough for ``|theta_tilde_i Y_i|`` to exceed the robust term's slack ``k* - |d|/m``.
+EDGE_SPREAD = 10.0
+#: Where in its box or set :func:`edge_draws` starts each state and estimate: the two ends, and 0.9.
+EDGE_FRACTIONS = (0.0, 1.0, 0.9)
 
 
 @dataclass(frozen=True)
@@ -148,3 +154,53 @@ def case_samples(case, count: int, *, seed: int = 0) -> list:
 
     collect()
     return drawn[:count]
+
+
+def edge_draws(case, *, preset: str | None = None) -> list:
+    """Three draws at the edges of what the claims cover, where they have the least slack.
+
+    All take the dead zone at its largest disturbance (``b_r`` and ``-b_l`` at their upper bounds,
+    ``m_r = m_l = m_max``: ``|d|`` reaches ``rho``) and each design value a hypothesis bounds at that
+    bound (:meth:`~dzsym.derive.case.Case.design_extremes`: ``k* = rho/m_min``). They start the
+    drawn states and the estimates at fractions :data:`EDGE_FRACTIONS` (0, 1 and 0.9) of their boxes
+    and sets (observer states at the complementary fraction, so that the observer error starts away
+    from zero: a zero one stays zero without its correction and hides a dropped one):
+
+    - at 0 and 1, a projected estimate starts on an edge of its set, and leaves it at once if its
+      projection is gone;
+    - at 0.9, a projected estimate starts inside, near the upper edge: above the truth, with room to
+      move. An update law that only increases an estimate (``eta |alpha| |s_eps|``) is held at zero
+      on the edge by the projection, mistyped or not; inside, a mistyped gain shows.
+
+    An unprojected estimate starts in the case's estimate box widened :data:`EDGE_SPREAD` times about
+    its centre: the claims hold from any initial estimate, the box is only where the papers' cases
+    start, and an estimate far from the truth leaves a cross term ``theta_tilde Y s_eps`` in ``V'``
+    (from a mistyped update law) larger than the slack of the robust term that hides it.
+    """
+    loop = case.require_loop("drawn")
+    chosen = case.preset_values(preset)
+    b_r, b_l, m = (float(case.bounds.b_r[1]), float(case.bounds.b_l[0]), float(case.bounds.m[1]))
+    parameters = {**chosen.parameters, "b_r": b_r, "b_l": b_l, "m_r": m, "m_l": m}
+    parameters.update(case.design_extremes(parameters, preset=preset))
+    names = [str(x) for x in loop.states]
+    sets = _set_values(loop, parameters)
+    observers = set(loop.laws.get("observer") or ())
+    low, high = map(float, case.estimate_box)
+    centre, half = (low + high) / 2, EDGE_SPREAD * (high - low) / 2
+    wide = (centre - half, centre + half)
+
+    def at(box, fraction):
+        return float(box[0]) + fraction * (float(box[1]) - float(box[0]))
+
+    draws = []
+    for fraction in EDGE_FRACTIONS:
+        initial = dict(chosen.initial_state)
+        initial.update({k: at(box, 1 - fraction if k in observers else fraction)
+                        for k, box in case.state_box.items() if k in names})
+        for copy, original in case.tied_states.items():
+            if original in initial:
+                initial[copy] = initial[original]
+        for estimate in loop.laws["adaptation"]:
+            initial[estimate] = at(sets[estimate], fraction) if estimate in sets else at(wide, fraction)
+        draws.append(LoopDraw(dict(parameters), initial))
+    return draws

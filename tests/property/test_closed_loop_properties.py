@@ -11,7 +11,9 @@ The default profile is derandomized; the dead-zone corners are pinned with ``@ex
 ``b_l`` and ``m`` at their bounds, opposite corners, equal slopes) with one draw of unequal slopes
 ``m_r = m_min``, ``m_l = m_max``: the papers' decomposition ``u = m v + d(v)`` assumes one slope, so
 the claims do not cover it, but the properties (with ``V`` built on ``m_r``) held there when measured
-(docs/FINDINGS.md), and a change shows here. ``target()`` steers hypothesis
+(docs/FINDINGS.md), and a change shows here. The two edge draws are pinned too: the largest
+disturbance, each design value at its hypothesis' bound (``k* = rho/m_min``), estimates at the ends of
+their sets, where the claims have the least slack. ``target()`` steers hypothesis
 towards the smallest relative margin of each property (in the thorough profile's random search).
 """
 
@@ -26,7 +28,7 @@ from hypothesis import example, given, note, settings, target
 from dzsym.load import load_case
 from dzsym.sweep.search import DrawSpace
 from dzsym.testing.properties import HOLDS, check_draw, relative_margin
-from dzsym.testing.strategies import LoopDraw, case_draws
+from dzsym.testing.strategies import LoopDraw, case_draws, edge_draws
 
 pytestmark = [pytest.mark.property, pytest.mark.simulation]
 
@@ -81,8 +83,10 @@ def assert_all_hold(name, found, draw):
 
 
 def with_corners(name):
+    """The dead-zone corners and the two edge draws (design values at their hypotheses' bounds,
+    estimates at the ends of their sets, :func:`~dzsym.testing.strategies.edge_draws`) as examples."""
     def decorate(test):
-        for draw in reversed(corners(name)):
+        for draw in reversed(corners(name) + edge_draws(case(name))):
             test = example(draw=draw)(test)
         return test
     return decorate

@@ -9,7 +9,12 @@ import pytest
 
 from dzsym.cli import main
 from dzsym.load import load_case
-from dzsym.mutate import mutants, run_mutants
+from dzsym.mutate import held_to_sets, mutants, run_mutants
+from dzsym.pipeline import run_checks
+from dzsym.report.html import render_html
+from dzsym.report.markdown import render_markdown
+from dzsym.simulate.integrate import simulate
+from dzsym.testing.properties import check_run
 
 pytestmark = [pytest.mark.solver, pytest.mark.simulation]
 
@@ -42,6 +47,9 @@ def test_every_non_equivalent_mutant_is_killed_and_the_equivalents_say_why(repor
     assert all(r.startswith(("the loop's right-hand side is unchanged", "every claim is proved")) for r in
                reasons.values())
     assert report.score("proof") > 0.6 and 0 < report.score("properties") < 1
+    # The zeroed gains the loop refuses cannot run at all; of the mutants that can, the properties
+    # alone (the claim's rate at every sample, the edge draws) kill at least 90% (issue 17).
+    assert len(report.runnable) < len(report.scored) and report.simulation_score >= 0.9
 
 
 def test_a_flipped_update_is_killed_by_the_proof_with_a_counterexample(report):
@@ -66,9 +74,6 @@ def test_a_case_without_a_law_cannot_be_mutated(capsys):
 
 def test_a_removed_projection_is_held_to_the_laws_set_not_its_own():
     """Theorem 1 without Phihat's projection: the estimate leaves the law's set, whatever the mutant declares."""
-    from dzsym.mutate import held_to_sets
-    from dzsym.simulate.integrate import simulate
-    from dzsym.testing.properties import check_run
 
     def check_in_sets(run):
         return check_run(law, run, properties=["in_sets"])["in_sets"]
@@ -82,3 +87,30 @@ def test_a_removed_projection_is_held_to_the_laws_set_not_its_own():
     assert check_in_sets(run).holds  # against its own (fewer) sets, the mutant looks fine
     held = check_in_sets(held_to_sets(law, run, parameters))
     assert not held.holds and "Phihat" in held.signal
+
+
+def test_mutants_run_in_parallel_give_the_serial_outcomes_in_catalogue_order():
+    case = load_case(FIRST_ORDER)
+    flips = lambda m: m.operator in ("flip", "zero")  # noqa: E731
+    serial = run_mutants(case, select=flips, jobs=1)
+    parallel = run_mutants(case, select=flips, jobs=2)
+    assert [o.id for o in parallel.outcomes] == [o.id for o in serial.outcomes]
+    assert [(o.stages, o.details, o.equivalent) for o in parallel.outcomes] == \
+        [(o.stages, o.details, o.equivalent) for o in serial.outcomes]
+
+
+def test_the_mutation_section_of_the_report(tmp_path):
+    case = load_case(FIRST_ORDER)
+    results = run_checks([case], skip=("verify", "weakest", "generated", "experiments", "properties"),
+                         include=("mutation",), jobs=2)
+    section = results["sections"]["mutation"]
+    law = section["laws"][0]
+    assert section["status"] == "pass" and law["case"] == "first_order" and law["survivors"] == []
+    assert law["properties_of_runnable"] >= 0.9 and law["runnable"] < law["mutants"] - law["equivalent"]
+    markdown, html = render_markdown(results), render_html(results)
+    assert "## Mutation score: pass" in markdown and "| first_order | 28 |" in markdown
+    assert "Mutation score" in html and "properties alone" in html
+    # Not asked for, it is skipped and says how to ask.
+    quick = run_checks([case], skip=("verify", "weakest", "generated", "experiments"))
+    assert quick["sections"]["mutation"]["status"] == "skipped"
+    assert "dzsym check --mutate" in quick["sections"]["mutation"]["note"]

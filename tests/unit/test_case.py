@@ -13,6 +13,7 @@ from dzsym.derive.assumptions import matrix_inequality, positive_definite, posit
 from dzsym.derive.case import Case, Preset, check_agreement
 from dzsym.errors import DerivationError, ModelError
 from dzsym.load import bundled_cases, bundled_names, load_case, load_cases
+from dzsym.testing.strategies import EDGE_FRACTIONS, edge_draws
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "docs" / "examples"
 
@@ -187,3 +188,33 @@ def test_design_values_are_checked_against_the_claims_hypotheses(cases):
     paper = {row.name: row for row in cases["jasim_t1"].design_check(preset="paper")}
     consistent = {row.name: row for row in cases["jasim_t1"].design_check()}
     assert not paper["Psi_1 projection"].holds and consistent["Psi_1 projection"].holds
+
+
+def test_design_extremes_move_each_bounded_design_value_to_its_hypothesis_bound():
+    wang = load_case("wang2004")
+    edges = wang.design_extremes()
+    values = wang.hypothesis_values
+    assert edges == {"k_star": pytest.approx(values["rho"] / values["m_min"])}  # robust gain k* >= rho/m_min
+    # The bound moves with the values it is read at, and stays a bound the hypothesis allows.
+    assert all(row.holds for row in wang.design_check(edges))
+    sato = load_case("sato2005")
+    edges = sato.design_extremes()
+    assert set(edges) == {"k_d", "delta"}
+    assert all(row.holds for row in sato.design_check(edges))
+    assert not all(row.holds for row in sato.design_check({"k_d": 0.99 * edges["k_d"]}))  # past the edge: broken
+
+
+def test_edge_draws_start_at_the_edges_of_the_sets_and_boxes():
+    case = load_case("jasim_t1")
+    draws = edge_draws(case)
+    assert len(draws) == len(EDGE_FRACTIONS)
+    low, high, inside = draws
+    for draw in draws:
+        assert draw.parameters["b_r"] == case.bounds.b_r[1] and draw.parameters["b_l"] == case.bounds.b_l[0]
+        assert draw.parameters["m_r"] == draw.parameters["m_l"] == case.bounds.m[1]
+        case.loop.parameter_vector(draw.parameters)  # admissible values
+    assert low.initial_state["Phihat"] == case.loop.defaults[next(p for p in case.loop.parameters
+                                                                   if str(p) == "Phi_min")]
+    assert high.initial_state["Phihat"] == 2.0 and low.initial_state["Phihat"] < inside.initial_state["Phihat"] < 2.0
+    # The observer starts at the other end from the state it estimates.
+    assert low.initial_state["Zhat_1"] == -low.initial_state["z_1"] != 0

@@ -1,5 +1,6 @@
 """The house has one direction: model -> derive -> (prove | codegen) -> simulate -> testing -> sweep ->
-experiments -> load -> (pipeline | benchmarks) -> report -> cli, with no cycle and no import that dodges one.
+experiments -> load -> (benchmarks | mutate) -> pipeline -> report -> cli, with no cycle and no import that dodges
+one.
 
 Walks every module's ``import`` statements (module level and inside functions) with :mod:`ast`.
 """
@@ -23,9 +24,10 @@ LAYERS = {
     "sweep": 5,
     "experiments": 6,
     "load": 7,
-    "pipeline": 8, "benchmarks": 8, "mutate": 8,
-    "report": 9,
-    "cli": 10,
+    "benchmarks": 8, "mutate": 8,
+    "pipeline": 9,
+    "report": 10,
+    "cli": 11,
 }
 
 
