@@ -265,24 +265,43 @@ def design_conditions() -> list:
                                    psi_upper=[PAPER_SETS[p] for p in Psi_max])]
 
 
+def observer_rates(loop) -> dict:
+    """``{name: -D_jj P_j B_j(x)}`` in the loop's names: T1's observer term ``1/2 D_jj Q_j Z_tilde_j^2`` at
+    the largest ``Q_j = -2 P_j B_j(x)`` that A3 allows at each point (``B`` diagonal), so that the property
+    checks read the tightest claim the proof covers (the design's ``Q_z = 0`` would drop the term)."""
+    return {f"observer_rate_{j + 1}": sp.sympify(-weight(j) * P_z[j] * SIGNALS.B[j, j]).xreplace(loop.realization)
+            for j in range(P_COUNT)}
+
+
+def claimed_dissipation(claim_id: str, loop) -> tuple:
+    """``(Dissipation, property values)`` of T1 or T2 (the same rate inequality) along ``loop``."""
+    rates = observer_rates(loop)
+    return (Dissipation(rates=(("k_d", "s_eps"), *[(name, f"Ztilde_{j + 1}") for j, name in enumerate(rates)]),
+                        claim=f"{claim_id}: V' <= -k_d s_eps^2 - Z_tilde^T D Q_z Z_tilde/2, Q_z = -2 P_z B(x) "
+                        "(the largest A3 allows)"), rates)
+
+
 def rebuild(the_law: AdaptiveLaw) -> Case:
     """The case with its derivation and loop built from ``the_law`` (a mutant of theorem 1's law)."""
     return replace(CASE, derivations=(derivation(the_law=the_law),), loop=closed_loop(the_law=the_law),
                    law=the_law)
 
 
+LOOP = closed_loop()
+DISSIPATION, OBSERVER_RATES = claimed_dissipation("T1", LOOP)
+
 CASE = Case(
     name="jasim_t1",
     title=LAW.title,
     source=LAW.source,
     derivations=derivations(),
-    loop=closed_loop(),
+    loop=LOOP,
     bounds=EXAMPLE.bounds,
     state_box=EXAMPLE.state_box,
     tied_states=EXAMPLE.tied_states,
     properties=("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate"),
-    dissipation=Dissipation(rates=(("k_d", "s_eps"),),
-                            claim="T1: V' <= -k_d s_eps^2 - Z_tilde^T D Q_z Z_tilde/2 <= -k_d s_eps^2"),
+    dissipation=DISSIPATION,
+    property_values=OBSERVER_RATES,
     horizons=EXAMPLE.horizons,
     presets=PRESETS,
     preset="consistent",

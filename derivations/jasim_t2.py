@@ -17,7 +17,7 @@ from pathlib import Path
 
 import sympy as sp
 
-from dzsym.derive.case import Benchmark, Case, Dissipation
+from dzsym.derive.case import Benchmark, Case
 from dzsym.derive.class_a import DEAD_ZONE_SYMBOLS
 from dzsym.derive.class_b import class_b_signals
 from dzsym.derive.closed_loop import AdaptiveLaw
@@ -112,18 +112,21 @@ def rebuild(the_law: AdaptiveLaw) -> Case:
     return replace(CASE, derivations=(derivation(the_law=the_law),), loop=closed_loop(the_law), law=the_law)
 
 
+LOOP = closed_loop()
+DISSIPATION, OBSERVER_RATES = t1.claimed_dissipation("T2", LOOP)
+
 CASE = Case(
     name="jasim_t2",
     title=LAW.title,
     source=LAW.source,
     derivations=derivations(),
-    loop=closed_loop(),
+    loop=LOOP,
     bounds=t1.EXAMPLE.bounds,
     state_box=t1.EXAMPLE.state_box,
     tied_states=t1.EXAMPLE.tied_states,
     properties=("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate"),
-    dissipation=Dissipation(rates=(("k_d", "s_eps"),),
-                            claim="T2: V' <= -k_d s_eps^2 - Z_tilde^T D Q_z Z_tilde/2 <= -k_d s_eps^2"),
+    dissipation=DISSIPATION,
+    property_values=OBSERVER_RATES,
     horizons=t1.EXAMPLE.horizons,
     presets=t1.PRESETS,
     preset="consistent",

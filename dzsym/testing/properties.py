@@ -353,25 +353,34 @@ def _cumulative_trapezoid(t, y):
     return out
 
 
-def _value(case, run, name) -> float:
+def _value(case, run, name):
     """A rate or gain of the dissipation inequality along ``run``: a loop parameter, or a property value.
 
-    A property value may be an expression of the loop's parameters and the other (numeric) property
-    values (law S's ``h`` at the largest value its HJI condition allows): it is evaluated at the run's.
+    A property value may be an expression of the loop's parameters, the other (numeric) property
+    values and the run's signals (law S's ``h`` at the largest value its HJI condition allows;
+    theorem 1's observer rate ``-|Psi_k| P_j B_j(x)``, which depends on the state): it is evaluated at
+    the run's parameters, sample by sample where it depends on a signal (an array then).
     """
     if name in run.parameters:
         return float(run.parameters[name])
-    if name in case.property_values:
-        value = sp.sympify(case.property_values[name])
-        if value.free_symbols:
-            numbers = {k: v for k, v in case.property_values.items() if not sp.sympify(v).free_symbols}
-            numbers.update(run.parameters)
-            value = value.xreplace({s: numbers[str(s)] for s in value.free_symbols if str(s) in numbers})
-        if value.free_symbols:
-            raise ModelError(f"case {case.name!r}: property value {name} = {case.property_values[name]} "
-                             f"depends on {sorted(map(str, value.free_symbols))}, which the run does not carry")
+    if name not in case.property_values:
+        raise ModelError(f"case {case.name!r}: {name!r} is neither a parameter of the run nor in property_values")
+    value = sp.sympify(case.property_values[name])
+    if not value.free_symbols:
         return float(value)
-    raise ModelError(f"case {case.name!r}: {name!r} is neither a parameter of the run nor in property_values")
+    numbers = {k: v for k, v in case.property_values.items() if not sp.sympify(v).free_symbols}
+    numbers.update(run.parameters)
+    value = value.xreplace({s: numbers[str(s)] for s in value.free_symbols if str(s) in numbers})
+    signals = sorted(value.free_symbols, key=str)
+    unknown = [str(s) for s in signals if str(s) not in run.names and str(s) != "t"]
+    if unknown:
+        raise ModelError(f"case {case.name!r}: property value {name} = {case.property_values[name]} depends on "
+                         f"{unknown}, which are neither parameters nor signals of the run")
+    if not signals:
+        return float(value)
+    function = sp.lambdify(signals, value, modules=_NUMERIC)
+    arrays = [run.t if str(s) == "t" else np.asarray(run[str(s)], dtype=float) for s in signals]
+    return np.broadcast_to(np.asarray(function(*arrays), dtype=float), run.t.shape)
 
 
 def _claimed_rate(case, run):

@@ -43,9 +43,12 @@ def test_output_monotone(dz, v1, v2):
 
 @given(dead_zones(equal_slopes=False), st.lists(commands(), min_size=1, max_size=20))
 def test_numpy_agrees_with_symbolic(dz, vs):
-    symbolic = sp.lambdify(V, dz.output(V), modules="math")
+    # sympy evaluates the symbolic output in its own 53-bit arithmetic; lambdify would print each
+    # parameter with 15 significant digits first, an error of up to 5e-16 relative per parameter that
+    # m (v - b) amplifies past the few ulps this comparison is about.
+    output = dz.output(V)
     numeric = dz.evaluate(np.array(vs))
-    expected = np.array([symbolic(v) for v in vs])
+    expected = np.array([float(output.subs(V, sp.Float(v))) for v in vs])
     np.testing.assert_allclose(numeric, expected, rtol=1e-14, atol=1e-14)
     assert np.allclose(dead_zone_numpy(vs, dz.b_r, dz.b_l, dz.m_r, dz.m_l), numeric)
 
