@@ -1,6 +1,6 @@
 """Where a law fails: one offline HTML page of a sweep's results store (``dzsym report --sweep STORE``).
 
-Per claimed property: the margin ``measured - allowed`` (positive: violated) against the dead
+Per claimed property: the margin ``allowed - measured`` (negative: violated) against the dead
 zone's parameters (``b_r`` against ``b_l``, ``m_r`` against ``m_l``, coloured by the margin, the
 ten worst draws circled), the margin's histogram, and the ten worst draws with the
 ``dzsym simulate`` command that replays each. Blow-ups are listed with their time and signal.
@@ -57,7 +57,7 @@ def sweep_status(table, properties) -> str:
 def _scatter_figure(identity, table, margins, worst, name) -> str:
     pairs = [(x, y) for x, y in PAIRS if x in identity.parameters and y in identity.parameters]
     fig, axes = figure(1, max(1, len(pairs)), figsize=(6.4 * max(1, len(pairs)), 4.6), squeeze=False)
-    finite = ~np.isnan(margins)
+    finite = np.isfinite(margins)
     for ax, (x, y) in zip(axes.flat, pairs):
         xs, ys = _column(table, f"set_{x}"), _column(table, f"set_{y}")
         points = ax.scatter(xs[finite], ys[finite], c=margins[finite], cmap="viridis", s=9, linewidths=0)
@@ -66,7 +66,7 @@ def _scatter_figure(identity, table, margins, worst, name) -> str:
         ax.set_xlabel(x)
         ax.set_ylabel(y)
         ax.legend(loc="best", fontsize=8)
-        fig.colorbar(points, ax=ax, label=f"{name} margin (measured - allowed)")
+        fig.colorbar(points, ax=ax, label=f"{name} margin (allowed - measured)")
     for ax in list(axes.flat)[len(pairs):]:
         ax.set_axis_off()
     fig.suptitle(f"{name}: margin over the dead zone's parameters ({int(finite.sum())} draws)", fontsize=10)
@@ -76,10 +76,10 @@ def _scatter_figure(identity, table, margins, worst, name) -> str:
 def _histogram_figure(margins, name) -> str:
     fig, axes = figure(1, 1, figsize=(5.2, 3.4), squeeze=False)
     ax = axes[0, 0]
-    values = margins[~np.isnan(margins)]
+    values = margins[np.isfinite(margins)]
     ax.hist(values, bins=min(60, max(5, int(np.sqrt(values.size)))), color="#2747a8")
     ax.axvline(0.0, color="#b42318", lw=1, ls="--", label="violated beyond 0")
-    ax.set_xlabel(f"{name} margin (measured - allowed)")
+    ax.set_xlabel(f"{name} margin (allowed - measured)")
     ax.set_ylabel("draws")
     ax.legend(loc="best", fontsize=8)
     return figure_png(fig, dpi=80)
@@ -92,12 +92,16 @@ def _img(data: str, caption: str) -> str:
 
 def _property_section(identity, table, name) -> str:
     margins = _column(table, f"margin_{name}")
-    finite = ~np.isnan(margins)
+    finite = np.isfinite(margins)
     if not finite.any():
+        if (margins == np.inf).any():  # checked, with nothing to bound (no projected estimates for in_sets)
+            return (f'<section id="property-{escape(name)}"><h2>{escape(name)} {_pill("pass")}</h2>'
+                    f'<p class="note">{int((margins == np.inf).sum())} draws checked: nothing to bound on this '
+                    "law, so no margin (infinite).</p></section>")
         return ""
-    order = np.argsort(np.where(finite, margins, -np.inf))[::-1]
+    order = np.argsort(np.where(finite, margins, np.inf))
     worst = [int(i) for i in order[:WORST_SHOWN] if finite[i]]
-    violated = int((margins[finite] > 0).sum())
+    violated = int((margins[finite] < 0).sum())
     status = "FAIL" if violated else "pass"
     rows = []
     for rank, i in enumerate(worst, 1):
@@ -161,7 +165,7 @@ source hash {escape(identity.source_hash[:12])} &middot; dzsym {escape(identity.
 <div class="cards">{card_html}</div>
 {sections or '<p class="note">No draw was checked yet.</p>'}
 {_blow_ups(identity, table)}
-<footer>margin = measured - allowed: positive means violated. Replay a draw with its command.</footer>
+<footer>margin = allowed - measured: negative means violated. Replay a draw with its command.</footer>
 </main>
 </body>
 </html>

@@ -175,7 +175,7 @@ def run_draws(ready: Prepared, spec: SweepSpec, chunk: int, indices, *, worker: 
         else:
             results = check_run(case, run)
             for name, result in results.items():
-                row.update({f"margin_{name}": result.measured - result.allowed, f"measured_{name}": result.measured,
+                row.update({f"margin_{name}": result.margin, f"measured_{name}": result.measured,
                             f"allowed_{name}": result.allowed, f"holds_{name}": bool(result.holds)})
             row["verdict"] = "pass" if all(r.holds for r in results.values()) else "FAIL"
         row.update(wall_seconds=time.perf_counter() - started, worker=worker, compiled=ready.compiled,

@@ -131,7 +131,7 @@ class SweepOutcome:
     @property
     def worst_margin(self) -> float:
         margins = [m for m, _ in self.worst.values()]
-        return max(margins) if margins else float("-inf")
+        return min(margins) if margins else float("inf")
 
     def draw_of(self, row: dict) -> Draw:
         """The :class:`~dzsym.sweep.local.Draw` of a stored row (for its replay command)."""
@@ -155,8 +155,8 @@ class SweepOutcome:
             holds = table.column(f"holds_{name}")
             self.violations[name] = self.violations.get(name, 0) + int(pc.sum(pc.invert(holds.fill_null(True))).as_py()
                                                                      or 0)
-            i = int(np.nanargmax(margins))
-            if name not in self.worst or margins[i] > self.worst[name][0]:
+            i = int(np.nanargmin(margins))
+            if name not in self.worst or margins[i] < self.worst[name][0]:
                 self.worst[name] = (float(margins[i]), table.slice(i, 1).to_pylist()[0])
         blown = pc.equal(table.column("verdict"), "blow-up")
         count = int(pc.sum(blown).as_py() or 0)
@@ -362,7 +362,7 @@ def _live(outcome, row: dict, spec) -> None:
     """Fold one row's margins into the worst margins (its counts come with its chunk)."""
     for name in spec.properties:
         value = row.get(f"margin_{name}")
-        if value is not None and (name not in outcome.worst or value > outcome.worst[name][0]):
+        if value is not None and (name not in outcome.worst or value < outcome.worst[name][0]):
             outcome.worst[name] = (float(value), dict(row))
 
 

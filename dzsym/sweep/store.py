@@ -15,7 +15,7 @@ Reading the store is reading the folder: ``pyarrow.dataset.dataset(STORE)`` (fil
 Columns of a row: ``draw`` (its index), ``seed``, ``chunk``; ``set_<name>`` for every parameter
 the draw sets (the dead zone's ``b_r``, ``b_l``, ``m_r``, ``m_l`` and the preset's) and
 ``init_<state>`` for every initial state it sets; for every claimed property ``p``:
-``margin_<p>`` (``measured - allowed``; positive: violated), ``measured_<p>``, ``allowed_<p>``,
+``margin_<p>`` (``allowed - measured``, as every property result's margin; negative: violated), ``measured_<p>``, ``allowed_<p>``,
 ``holds_<p>`` (null where the property was not checked, as after a blow-up); ``verdict``
 (``pass``, ``FAIL``, or ``blow-up``), ``blowup_time``, ``blowup_signal`` and ``error`` (the
 blow-up's message), ``wall_seconds`` (the draw's simulation and checks), ``worker``,

@@ -63,15 +63,17 @@ def test_the_page_has_each_property_its_pictures_and_the_worst_draws_with_replay
     parsed.feed(text)
     assert parsed.scripts == 0 and "http://" not in text and "https://" not in text  # offline
     assert parsed.sections == [f"property-{name}" for name in identity.properties]
-    assert parsed.images == 2 * len(identity.properties)  # a scatter pair and a histogram each
-    worst = max(table.to_pylist(), key=lambda r: r["margin_bounded"])
+    # A scatter pair and a histogram each, but in_sets: the tour's law has no projected estimates,
+    # so nothing to bound and no margin to plot.
+    assert parsed.images == 2 * (len(identity.properties) - 1)
+    worst = min(table.to_pylist(), key=lambda r: r["margin_bounded"])
     assert f"dzsym simulate {FIRST_ORDER} --set b_r={worst['set_b_r']!r}" in text
 
 
 def test_a_replay_command_of_the_page_reruns_its_draw(page, capsys):
     store, html = page
     _, table = read_store(store)
-    worst = max(table.to_pylist(), key=lambda r: r["margin_bounded"])
+    worst = min(table.to_pylist(), key=lambda r: r["margin_bounded"])
     text = html.read_text(encoding="utf-8")
     start = text.index(f"dzsym simulate {FIRST_ORDER} --set b_r={worst['set_b_r']!r}")
     command = text[start:text.index("</code>", start)]
@@ -95,6 +97,7 @@ def test_the_sweep_page_renders_in_headless_chromium(chromium, page, tmp_path):
     result = chromium.run(tmp_path, "--virtual-time-budget=5000", "--dump-dom", probed.as_uri())
     dom = _Page()
     dom.feed(result.stdout)
-    assert dom.body["data-decoded"] == str(2 * len(identity.properties))  # every PNG decoded
-    assert dom.body["data-worst-tables"] == str(len(identity.properties))
-    assert dom.body["data-worst-rows"] == str(len(identity.properties) * min(10, table.num_rows))
+    plotted = len(identity.properties) - 1  # all but in_sets, which has nothing to bound on this law
+    assert dom.body["data-decoded"] == str(2 * plotted)  # every PNG decoded
+    assert dom.body["data-worst-tables"] == str(plotted)
+    assert dom.body["data-worst-rows"] == str(plotted * min(10, table.num_rows))
