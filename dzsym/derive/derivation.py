@@ -11,11 +11,12 @@ satisfy the hypotheses.
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import sympy as sp
 from mpmath import libmp
 
+from dzsym.derive.coordinates import ChangeOfVariables, change_of_variables
 from dzsym.derive.notebook import derivation_latex
 from dzsym.errors import DerivationError, DerivationWarning
 from dzsym.model.filtered_error import sat
@@ -176,6 +177,11 @@ class Derivation:
     hypotheses : tuple of Assumption
         The facts every claim may use (sign facts come from the symbols' assumptions too).
     claims : tuple of Claim
+    coordinates : dict, optional
+        Proof coordinates: ``{new symbol: its value in the declared variables}``, an invertible affine
+        change the claims are decided in (:func:`~dzsym.derive.coordinates.change_of_variables`
+        says which variable each replaces and checks the Jacobian determinant is provably nonzero).
+        Counterexamples are still reported, and confirmed, in the declared variables.
     """
 
     name: str
@@ -188,6 +194,7 @@ class Derivation:
     design: tuple = ()
     hypotheses: tuple = ()
     claims: tuple = ()
+    coordinates: dict = field(default_factory=dict)
 
     def __post_init__(self):
         if isinstance(self.lyapunov, sp.MatrixBase | list | tuple) or (
@@ -200,6 +207,10 @@ class Derivation:
         object.__setattr__(self, "lyapunov", exact(self.lyapunov))
         for role in ("signals", "unknowns", "design", "hypotheses", "claims"):
             object.__setattr__(self, role, tuple(getattr(self, role)))
+        if not isinstance(self.coordinates, dict):
+            raise DerivationError(f"derivation {self.name!r}: coordinates={self.coordinates!r} must be a dict "
+                                  "{new symbol: its value in the declared variables}")
+        object.__setattr__(self, "coordinates", {k: exact(v) for k, v in self.coordinates.items()})
         self.validate()
 
     # -- declaration checks ------------------------------------------------------------------
@@ -298,9 +309,19 @@ class Derivation:
             self._check_functions(where, expr)
         self._check_assumptions()
         self._check_premises()
+        for value in self.coordinates.values():
+            self._check_symbols("coordinates", value)
+        self.change_of_coordinates()
         ids = [claim.id for claim in self.claims]
         if len(ids) != len(set(ids)):
             raise DerivationError(f"derivation {self.name!r} has duplicate claim ids {ids}")
+
+    def change_of_coordinates(self) -> ChangeOfVariables | None:
+        """The declared proof coordinates, checked invertible; ``None`` when none are declared."""
+        if not self.coordinates:
+            return None
+        variables = (*self.states, *self.signals, *self.unknowns, *self.design)
+        return change_of_variables(self.coordinates, variables, field=f"derivation {self.name!r}: coordinates")
 
     # -- the chain rule --------------------------------------------------------------------
     def _repr_latex_(self) -> str:
@@ -384,4 +405,5 @@ class Derivation:
             design=drop(self.design),
             hypotheses=tuple(hypotheses),
             claims=tuple(claims),
+            coordinates={k: sub(v) for k, v in self.coordinates.items()},
         )
