@@ -40,6 +40,7 @@ import z3
 
 from dzsym.derive.derivation import ERROR, PROVED, REFUTED, UNKNOWN, VACUOUS, Claim, Derivation
 from dzsym.model.semantics import holds_for, sign_assumptions
+from dzsym.prove.coordinates import ClaimFrame, claim_frame
 from dzsym.prove.falsify import falsify
 from dzsym.prove.regions import RegionExplosion, conjuncts, split_blocks, split_regions
 from dzsym.prove.to_cvc5 import CVC5Printer
@@ -70,6 +71,9 @@ class ProverSettings:
         The most regions the nonsmooth split may make before the claim is unknown.
     retries : int
         How often a region is asked again when a model sits where a denominator vanishes.
+    coordinates : bool
+        Look for a change of variables that makes the claim simpler (:mod:`dzsym.prove.coordinates`)
+        when the derivation declares none.
     """
 
     query_timeout: float = 20.0
@@ -79,6 +83,7 @@ class ProverSettings:
     fallback: bool = True
     max_regions: int = 1024
     retries: int = 3
+    coordinates: bool = True
 
 
 def _positive(expr) -> bool:
@@ -250,6 +255,13 @@ def confirm_counterexample(residual, hypotheses, point: dict):
     return value
 
 
+def _confirm_in_frame(frame: ClaimFrame, point: dict):
+    """``point`` mapped back to the claim's own coordinates and re-evaluated on its original residual
+    and hypotheses: ``(original point, exact residual value or None)``."""
+    original = frame.original_point(point)
+    return original, confirm_counterexample(frame.original_residual, frame.original_relations, original)
+
+
 def _facts(derivation: Derivation, claim: Claim) -> tuple:
     return tuple(c for h in derivation.hypotheses_for(claim) for c in conjuncts(h.relation))
 
@@ -325,9 +337,10 @@ class _RegionOutcome:
 class _ClaimProver:
     """The state of one claim's decision: contexts, facts, the exact re-evaluation."""
 
-    def __init__(self, settings, residual, relations, facts, symbols):
+    def __init__(self, settings, residual, relations, facts, symbols, frame: ClaimFrame | None = None):
         self.settings = settings
         self.residual, self.relations, self.facts, self.symbols = residual, relations, facts, symbols
+        self.frame = frame or ClaimFrame(residual, tuple(relations), tuple(facts), residual, tuple(relations))
         self.z3 = _SolverContext(Z3Printer(), settings.query_timeout, "z3")
         self._cvc5 = None
         self.dens = denominators(residual, *relations)
@@ -339,7 +352,8 @@ class _ClaimProver:
         return self._cvc5
 
     def confirm(self, point):
-        return confirm_counterexample(self.residual, self.relations, point)
+        """``(point in the claim's own coordinates, exact residual there or None)``."""
+        return _confirm_in_frame(self.frame, point)
 
     def _ask(self, context, local, residual):
         """Ask one solver with retries past vanishing denominators: an outcome."""
@@ -355,9 +369,9 @@ class _ClaimProver:
             if point is None:
                 return _RegionOutcome(UNKNOWN, f"{context.name} model with irrational values", solver=context.name,
                                       note=f"{context.name} found a model that could not be read as rationals")
-            value = self.confirm(point)
+            original, value = self.confirm(point)
             if value is not None:
-                return _RegionOutcome(REFUTED, f"{context.name} model", point=point, value=value,
+                return _RegionOutcome(REFUTED, f"{context.name} model", point=original, value=value,
                                       solver=context.name)
             vanishing = _vanishing(self.dens | denominators(residual), point)
             if not vanishing or attempt == self.settings.retries:
@@ -486,6 +500,18 @@ def _prove(derivation, claim, settings, started, state) -> Verdict:
         return verdict(VACUOUS, "z3 (the premises are unsatisfiable)",
                        note=f"the premises contradict each other, so the claim holds vacuously: {'; '.join(conflict)}")
 
+    # Decided in the derivation's proof coordinates or ones found for the claim; reported in its own.
+    frame = claim_frame(residual, relations, facts, declared=derivation.change_of_coordinates(),
+                        find=settings.coordinates)
+    residual, relations, facts, symbols = frame.residual, list(frame.relations), frame.facts, frame.symbols
+    frame_extras = {"coordinates": frame.describe()} if frame.change is not None else {}
+
+    def verdict(*args, **kw):
+        if frame.change is not None and args:
+            args = (args[0], f"{args[1]}; in coordinates {frame.describe()}", *args[2:])
+        kw["extras"] = {**frame_extras, **(kw.get("extras") or {})}
+        return _verdict(derivation, claim, started, state, *args, **kw)
+
     expanded = sp.expand(residual)
     if expanded == 0 or expanded.is_nonpositive:
         return verdict(PROVED, "sympy (sign reasoning on the whole residual)",
@@ -495,8 +521,7 @@ def _prove(derivation, claim, settings, started, state) -> Verdict:
         found = falsify(residual, relations, max_examples=settings.falsify_examples)
         if found is None:
             return None, None
-        point = {s: Fraction(v) for s, v in found.items()}
-        value = confirm_counterexample(residual, relations, point)
+        point, value = _confirm_in_frame(frame, {s: Fraction(v) for s, v in found.items()})
         return (point, value) if value is not None else (None, None)
 
     if claim.expect == REFUTED:
@@ -504,7 +529,7 @@ def _prove(derivation, claim, settings, started, state) -> Verdict:
         if point is not None:
             return verdict(REFUTED, "numeric falsification (hypothesis), confirmed exactly", point=point, value=value)
 
-    prover = _ClaimProver(settings, residual, relations, facts, symbols)
+    prover = _ClaimProver(settings, residual, relations, facts, symbols, frame)
 
     def feasible(conditions):
         answer, _ = prover.z3.check([c for cond in conditions for c in conjuncts(cond)])
