@@ -37,6 +37,8 @@ _HOMES = {
     "positive_definite": "dzsym.derive.assumptions",
     "positive_semidefinite": "dzsym.derive.assumptions",
     "matrix_inequality": "dzsym.derive.assumptions",
+    "change_of_variables": "dzsym.derive.coordinates",
+    "in_error_coordinates": "dzsym.derive.coordinates",
     "AdaptiveLaw": "dzsym.derive.closed_loop",
     "ClosedLoop": "dzsym.derive.closed_loop",
     "class_a_signals": "dzsym.derive.class_a",

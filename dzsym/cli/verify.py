@@ -55,6 +55,9 @@ def register(commands) -> None:
     parser.add_argument("--certify", action="store_true",
                         help="re-decide every region z3 proved with cvc5, the second solver (a disagreement "
                         "makes the verdict unknown)")
+    parser.add_argument("--as-written", action="store_true",
+                        help="decide each claim in the variables it is written in: no search for a change of "
+                        "variables (a derivation's declared coordinates are still used)")
     parser.set_defaults(handler=run)
 
 
@@ -84,7 +87,8 @@ def _targets(target):
 
 
 def run(args) -> int:
-    settings = ProverSettings(query_timeout=positive("--timeout", args.timeout), certify=args.certify)
+    settings = ProverSettings(query_timeout=positive("--timeout", args.timeout), certify=args.certify,
+                              coordinates=not args.as_written)
     cases, selector = _targets(args.target)
     if not any(case.claims for case in cases):
         raise DerivationError(f"{args.target} declares no claims: give a Derivation claims=(Claim(...), ...)")

@@ -89,8 +89,9 @@ class ChangeOfVariables:
         return sp.expand(sp.sympify(expr).xreplace(self.inverse))
 
     def apply_relation(self, relation):
-        """A hypothesis (a relation or a boolean combination) in the new coordinates."""
-        return sp.sympify(relation).xreplace(self.inverse)
+        """A hypothesis (a relation or a boolean combination) in the new coordinates, each side expanded."""
+        return sp.sympify(relation).xreplace(self.inverse).replace(
+            lambda node: isinstance(node, sp.core.relational.Relational), _expanded_sides)
 
     def to_original(self, point: dict, symbols=()) -> dict:
         """``point`` (values of the new coordinates and kept variables) in the original variables.
@@ -106,7 +107,7 @@ class ChangeOfVariables:
         exact = {s: sp.Rational(v.numerator, v.denominator) for s, v in point.items()}
         original = {s: v for s, v in point.items() if s not in set(self.new)}
         for variable, value in self.inverse.items():
-            number = sp.nsimplify(value.xreplace(exact))
+            number = value.xreplace(exact)  # rational: det A is nonzero wherever the assumptions hold
             original[variable] = Fraction(int(number.p), int(number.q))
         return original
 
@@ -115,6 +116,12 @@ class ChangeOfVariables:
         parts = [f"{new} = {value}" for new, value in self.definitions]
         replaced = ", ".join(map(str, self.replaced))
         return f"{'; '.join(parts)} (replacing {replaced}; Jacobian determinant {self.determinant}; {self.origin})"
+
+
+def _expanded_sides(relation):
+    """``relation`` with both sides expanded (so that a combination collapses), unless that decides it."""
+    expanded = relation.func(sp.expand(relation.lhs), sp.expand(relation.rhs))
+    return relation if isinstance(expanded, sp.logic.boolalg.BooleanAtom) else expanded
 
 
 def _fraction(value) -> Fraction:

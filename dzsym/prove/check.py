@@ -470,6 +470,10 @@ def prove_claim(derivation: Derivation, claim: Claim | str, settings: ProverSett
 def _verdict(derivation, claim, started, state, kind, method, regions=(), point=None, value=None, note="",
              extras=None):
     hypotheses = derivation.hypotheses_for(claim)
+    extras = dict(extras or {})
+    if "coordinates" in state:  # decided after a change of variables: say which
+        method = f"{method}; in coordinates {state['coordinates']}"
+        extras["coordinates"] = state["coordinates"]
     return Verdict(
         derivation=derivation.name, claim_id=claim.id, statement=claim.statement, verdict=kind,
         method=method, seconds=time.perf_counter() - started, expected=claim.expect,
@@ -477,7 +481,7 @@ def _verdict(derivation, claim, started, state, kind, method, regions=(), point=
         hypotheses=tuple(h.name for h in hypotheses), regions=tuple(regions),
         counterexample=None if point is None else _format_point(point),
         residual_value=None if value is None else str(value), note=note, premises=state.get("premises"),
-        extras=dict(extras or {}),
+        extras=extras,
     )
 
 
@@ -504,13 +508,8 @@ def _prove(derivation, claim, settings, started, state) -> Verdict:
     frame = claim_frame(residual, relations, facts, declared=derivation.change_of_coordinates(),
                         find=settings.coordinates)
     residual, relations, facts, symbols = frame.residual, list(frame.relations), frame.facts, frame.symbols
-    frame_extras = {"coordinates": frame.describe()} if frame.change is not None else {}
-
-    def verdict(*args, **kw):
-        if frame.change is not None and args:
-            args = (args[0], f"{args[1]}; in coordinates {frame.describe()}", *args[2:])
-        kw["extras"] = {**frame_extras, **(kw.get("extras") or {})}
-        return _verdict(derivation, claim, started, state, *args, **kw)
+    if frame.change is not None:
+        state["coordinates"] = frame.describe()
 
     expanded = sp.expand(residual)
     if expanded == 0 or expanded.is_nonpositive:

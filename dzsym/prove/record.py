@@ -71,6 +71,7 @@ def verdict_dict(verdict: Verdict) -> dict:
         "region_methods": [r.method for r in verdict.regions],
         "bound": str(verdict.bound),
         "note": verdict.note,
+        "coordinates": verdict.extras.get("coordinates"),
         "premises": premises_dict(verdict),
     }
 

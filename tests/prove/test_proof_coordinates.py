@@ -13,6 +13,7 @@ from dzsym import sat
 from dzsym.derive.derivation import PROVED, REFUTED, UNKNOWN, Assumption, Claim, Derivation
 from dzsym.load import load_cases
 from dzsym.prove.check import ProverSettings, confirm_counterexample, prove_claim
+from dzsym.prove.record import verdict_dict
 
 pytestmark = pytest.mark.solver
 
@@ -64,6 +65,7 @@ def test_declared_coordinates_are_used_and_named():
     verdict = prove_claim(chain, chain.claims[0], ProverSettings(coordinates=False))
     assert verdict.verdict == PROVED and "declared" in verdict.extras["coordinates"]
     assert "s = lambda**2*x1 + 2*lambda*x2 + x3" in verdict.method
+    assert verdict_dict(verdict)["coordinates"] == verdict.extras["coordinates"]
 
 
 def test_without_the_search_the_claim_is_decided_as_written():
