@@ -131,7 +131,8 @@ def _fraction(value) -> Fraction:
     return Fraction(int(rational.p), int(rational.q))
 
 
-def change_of_variables(definitions, variables, *, field="coordinates", origin="declared") -> ChangeOfVariables:
+def change_of_variables(definitions, variables, *, prefer=(), field="coordinates",
+                        origin="declared") -> ChangeOfVariables:
     """Check and build the change of variables ``{new symbol: expression in the old variables}``.
 
     Parameters
@@ -143,6 +144,8 @@ def change_of_variables(definitions, variables, *, field="coordinates", origin="
         The original variables, in declaration order. Each new coordinate replaces the last of them
         (among those its definition uses and no earlier coordinate replaced) that keeps the
         Jacobian determinant provably nonzero.
+    prefer : sequence of Symbol, optional
+        The variable each new coordinate should replace, in the order of ``definitions``, tried first.
     field : str
         The field named in an error message.
 
@@ -175,6 +178,10 @@ def change_of_variables(definitions, variables, *, field="coordinates", origin="
     for new, value in definitions.items():
         value = sp.sympify(value)
         usable = [v for v in reversed(candidates) if v in value.free_symbols and v not in replaced]
+        wanted = prefer[len(replaced)] if len(replaced) < len(prefer) else None
+        if wanted in usable:
+            usable.remove(wanted)
+            usable.insert(0, wanted)
         if not usable:
             fail(f"the value of {new} uses no real variable without sign assumptions to replace")
         chosen = None

@@ -162,21 +162,37 @@ def find_change_of_variables(residual, relations=()) -> ChangeOfVariables | None
     relations = tuple(relations)
     symbols = _symbols(residual, relations)
     taken = {s.name for s in symbols}
-    best_count, chosen, pivots, best = len(symbols), {}, [], None
-    for combination, pivot in linear_combinations(residual, *relations):
-        if pivot in pivots:
-            continue
-        new = _fresh(taken, len(chosen) + 1)
-        trial = {**chosen, new: combination}
-        # The pivots (coefficient 1) last, so that each is the variable its new coordinate replaces.
-        variables = sorted(symbols - {*pivots, pivot}, key=str) + [*pivots, pivot]
-        try:
-            change = change_of_variables(trial, variables, field="found coordinates", origin="found by the prover")
-        except DerivationError:
-            continue  # not invertible together with those kept, or no variable left to replace
-        count = len(_symbols(change.apply(residual), [change.apply_relation(r) for r in relations]))
-        if count < best_count:
-            best_count, chosen, best = count, trial, change
+    state = {"count": len(symbols), "chosen": {}, "pivots": [], "best": None}
+
+    def attempt(additions) -> bool:
+        """Keep the chosen combinations plus ``additions`` if together they leave fewer variables."""
+        trial, pivots = dict(state["chosen"]), list(state["pivots"])
+        for combination, pivot in additions:  # a pivot already replaced: another variable is chosen
+            new = _fresh(taken | {s.name for s in trial}, len(trial) + 1)
+            trial[new] = combination
             pivots.append(pivot)
-            taken.add(new.name)
+        if len(trial) == len(state["chosen"]):
+            return False
+        try:
+            change = change_of_variables(trial, sorted(symbols, key=str), prefer=pivots,
+                                         field="found coordinates", origin="found by the prover")
+        except DerivationError:
+            return False  # not invertible together with those kept, or no variable left to replace
+        count = len(_symbols(change.apply(residual), [change.apply_relation(r) for r in relations]))
+        if count >= state["count"]:
+            return False
+        state.update(count=count, chosen=trial, pivots=pivots, best=change)
+        return True
+
+    remaining = linear_combinations(residual, *relations)
+    improved = True
+    while improved:  # again after each success: a combination may only pay once another is a coordinate
+        improved = False
+        for candidate in list(remaining):
+            if attempt([candidate]):
+                remaining.remove(candidate)
+                improved = True
+    if remaining:  # combinations that pay only together (each alone leaves as many variables)
+        attempt(remaining)
+    best = state["best"]
     return best

@@ -4,6 +4,7 @@ counterexamples mapped back to the claim's own coordinates and confirmed there."
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -97,3 +98,20 @@ def test_theorem_1_in_raw_coordinates_n4_and_a_flipped_law(claim_id):
                  for symbol in derivation.residual(claim).free_symbols.union(
                      *(r.free_symbols for r in _relations(derivation, claim)))}
         assert confirm_counterexample(derivation.residual(claim), _relations(derivation, claim), point) is not None
+
+
+@pytest.mark.slow
+def test_theorem_1_with_alpha_written_in_raw_coordinates_too():
+    """``alpha = (x_d^(n) - Lambda_v^T x_tilde)/w - f0`` spelled out: a second combination, found after ``s``."""
+    derivation, claim = _example("T1-raw-3")
+    alpha = next(s for s in derivation.signals if s.name == "alpha")
+    w = next(s for s in derivation.design if s.name == "w")
+    lam_ = next(s for s in derivation.design if s.name == "lambda")
+    x_tilde = [s for s in derivation.states if s.name.startswith("xtilde")]
+    x_dn, f0 = sp.symbols("x_dn f_0", real=True)
+    spelled = {alpha: (x_dn - lam_**2 * x_tilde[1] - 2 * lam_ * x_tilde[2]) / w - f0}
+    derivation = replace(derivation, dynamics={k: v.xreplace(spelled) for k, v in derivation.dynamics.items()},
+                         signals=(*(s for s in derivation.signals if s != alpha), x_dn, f0))
+    verdict = prove_claim(derivation, derivation.claims[0])
+    assert verdict.verdict == PROVED, verdict.method + verdict.note
+    assert verdict.extras["coordinates"].count(" = ") == 2

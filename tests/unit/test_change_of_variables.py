@@ -116,6 +116,20 @@ def test_the_search_finds_a_combination_that_appears_throughout():
     assert frame.original_residual == residual and frame.original_relations == tuple(relations)
 
 
+def test_combinations_that_pay_only_once_another_is_a_coordinate_or_together():
+    y, f = sp.symbols("y f", real=True)
+    # alpha-like: s alone leaves x1, x2 in the second combination; after it, s pays too.
+    second = f + lam * x2 + x3 - y
+    residual, relation = -k * FILTERED**2 + sp.Abs(second) * sp.Abs(FILTERED), sp.Abs(second) <= 1
+    change = find_change_of_variables(residual, [relation])
+    assert len(change.new) == 2 and change.apply(residual).free_symbols == {k, *change.new}
+    assert change.apply_relation(relation).free_symbols <= set(change.new)
+    # Neither alone removes a variable; together they leave two coordinates.
+    a, b = x1 + x2 + x3, x3 + y
+    change = find_change_of_variables(-a**2 + sp.Abs(a) * sp.Abs(b))
+    assert len(change.new) == 2 and change.apply(-a**2 + sp.Abs(a) * sp.Abs(b)).free_symbols == set(change.new)
+
+
 def test_no_change_where_the_variables_appear_on_their_own():
     assert find_change_of_variables(x1 * x2 + sp.Abs(x1 + x2)) is None  # x1 stays: nothing gained
     assert find_change_of_variables(-x1**2 + sp.Abs(x1)) is None  # one variable: nothing to combine
