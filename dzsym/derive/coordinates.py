@@ -107,8 +107,9 @@ class ChangeOfVariables:
         exact = {s: sp.Rational(v.numerator, v.denominator) for s, v in point.items()}
         original = {s: v for s, v in point.items() if s not in set(self.new)}
         for variable, value in self.inverse.items():
-            number = value.xreplace(exact)  # rational: det A is nonzero wherever the assumptions hold
-            original[variable] = Fraction(int(number.p), int(number.q))
+            number = value.xreplace(exact)  # rational wherever the assumptions hold (det A is nonzero there)
+            if number.is_Rational:  # else left out: an incomplete point is never confirmed
+                original[variable] = Fraction(int(number.p), int(number.q))
         return original
 
     def describe(self) -> str:

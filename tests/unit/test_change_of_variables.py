@@ -95,6 +95,9 @@ def test_a_point_in_new_coordinates_maps_back_exactly():
     assert FILTERED.xreplace({s: sp.Rational(v.numerator, v.denominator) for s, v in point.items()}) == 3
     # A free parameter takes a value its assumptions allow.
     assert change.to_original({sigma: Fraction(1, 2)}, symbols=(x1, x2, x3, lam))[lam] == 1
+    # Outside the assumptions (lam = 0 makes the inverse undefined) the replaced variable is left out.
+    scaled = change_of_variables({sigma: lam * x1}, (x1,))
+    assert x1 not in scaled.to_original({sigma: Fraction(1), lam: Fraction(0)})
 
 
 def test_representative_values_respect_sign_assumptions():
