@@ -202,7 +202,10 @@ def local_cluster(workers: int):
         with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
             return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                                 dashboard_address="127.0.0.1:0", worker_dashboard_address="127.0.0.1:0",
-                                silence_logs=logging.ERROR)
+                                # A worker whose scheduler closes under it (Ctrl-C on a loaded machine)
+                                # logs its failed heartbeat at ERROR with a traceback; the sweep's own
+                                # errors come back through its futures, so only CRITICAL is shown.
+                                silence_logs=logging.CRITICAL)
     finally:
         if ignoring:
             signal.signal(signal.SIGINT, previous)
