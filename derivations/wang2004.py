@@ -135,6 +135,9 @@ CASE = Case(
     bounds=EXAMPLE.bounds,
     state_box=EXAMPLE.state_box,
     properties=("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate"),
+    # The claims hold for every eps > 0, and eps is where a mistyped tuning error hides: the paper's 0.1
+    # and ten times thinner (a k* = 0 slip shows at 0.01, not at 0.1).
+    design_ranges={"epsilon": (0.01, 0.1)},
     dissipation=Dissipation(rates=(("k_d", "s_eps"),), claim="W1: V' <= -k_d s_eps^2"),
     horizons=EXAMPLE.horizons,
     presets=initial_estimate_presets(LAW, EXAMPLE),

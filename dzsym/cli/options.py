@@ -38,6 +38,25 @@ def writable(option: str, path) -> Path:
     return path
 
 
+def ranges(items, case) -> dict:
+    """``--vary NAME=LOW:HIGH`` options as ``{name: (low, high)}``, each a design value of the case's loop."""
+    out = {}
+    names = {str(p) for p in case.require_loop("swept").parameters}
+    for item in items:
+        key, sep, value = item.partition("=")
+        low, colon, high = value.partition(":")
+        if not sep or not colon:
+            raise ModelError(f"--vary {item!r} must be NAME=LOW:HIGH (e.g. epsilon=0.01:0.1)")
+        if key.strip() not in names:
+            raise ModelError(f"--vary {item!r}: {key.strip()!r} is not a parameter of {case.name!r}; "
+                             f"its parameters are {', '.join(sorted(names))}")
+        try:
+            out[key.strip()] = (float(low), float(high))
+        except ValueError:
+            raise ModelError(f"--vary {item!r}: {low!r} and {high!r} must be numbers") from None
+    return out
+
+
 def pairs(items, what) -> dict:
     """``NAME=VALUE`` options as ``{name: float}``."""
     out = {}

@@ -6,14 +6,15 @@ import argparse
 import json
 import math
 import sys
+from dataclasses import replace
 
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-from dzsym.cli.options import add_preset, positive
+from dzsym.cli.options import add_preset, positive, ranges
 from dzsym.cli.sweep_cluster import EPILOG, add_options, check_options
 from dzsym.cli.sweep_cluster import run as run_chunked
-from dzsym.errors import ModelError
+from dzsym.errors import DerivationError, ModelError
 from dzsym.load import load_case
 from dzsym.status import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_UNKNOWN
 from dzsym.sweep.local import run_sweep
@@ -48,6 +49,9 @@ def register(commands) -> None:
                         help="random: uniform draws; targeted: Nelder-Mead on the smallest margin, from the "
                         "dead-zone corners and random draws")
     add_preset(parser)
+    parser.add_argument("--vary", action="append", default=[], metavar="NAME=LOW:HIGH",
+                        help="draw this design value too, in [LOW, HIGH] (repeatable; added to the law's own "
+                        "design_ranges); both ends must keep the claims' hypotheses")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON on stdout (the rest on stderr)")
     add_options(parser)
     parser.set_defaults(handler=run)
@@ -70,6 +74,11 @@ def run(args) -> int:
         raise ModelError(f"--search {args.search} runs in this process: it cannot be combined with --chunk, "
                          "--workers, --scheduler, --store or --resume")
     case = load_case(args.target)
+    if args.vary:
+        try:
+            case = replace(case, design_ranges={**case.design_ranges, **ranges(args.vary, case)})
+        except DerivationError as error:
+            raise ModelError(f"--vary: {error}") from None
     if chunked:  # chunks of draws, here or on Dask, kept in a store
         return run_chunked(args, case)
     stream = sys.stderr if args.json else sys.stdout

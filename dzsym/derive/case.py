@@ -157,6 +157,10 @@ class Case:
         ``{state name: other state name}``: a state drawn equal to another (copies of one physical state).
     estimate_box : (float, float)
         Where unprojected estimates start (projected ones start anywhere in their sets).
+    design_ranges : dict
+        ``{design value name: (low, high)}``: design values the property tests and sweeps draw too
+        (``epsilon``, a gain), each within its range; both ends must keep every hypothesis of the
+        claims at the design values (:meth:`design_check`), so a draw tests the claims, not a broken design.
     properties : tuple of str
         The claimed properties to test along runs (:data:`PROPERTY_NAMES`).
     property_values : dict
@@ -202,6 +206,7 @@ class Case:
     state_box: dict = field(default_factory=dict)
     tied_states: dict = field(default_factory=dict)
     estimate_box: tuple = (0.35, 0.85)
+    design_ranges: dict = field(default_factory=dict)
     properties: tuple = ()
     property_values: dict = field(default_factory=dict)
     dissipation: Dissipation | None = None
@@ -258,6 +263,7 @@ class Case:
             if bad:
                 raise DerivationError(f"case {self.name!r}: preset {label!r} names {bad}, which are neither "
                                       "parameters nor states of the loop")
+        self._check_design_ranges(parameters)
         if self.properties and (self.bounds is None or self.horizons is None):
             raise DerivationError(f"case {self.name!r} claims properties but has no dead-zone bounds or horizons")
         needs = sorted(set(self.properties) - {"in_sets"})
@@ -280,6 +286,29 @@ class Case:
             if "V" not in self.loop.outputs:
                 raise DerivationError(f"case {self.name!r} declares a dissipation inequality but its loop has "
                                       "no 'V' output")
+
+    def _check_design_ranges(self, parameters) -> None:
+        for name, bounds in self.design_ranges.items():
+            if name not in parameters:
+                raise DerivationError(f"case {self.name!r}: design_ranges names {name!r}, which is not a parameter "
+                                      f"of the loop")
+            try:
+                low, high = (float(b) for b in bounds)
+            except (TypeError, ValueError):
+                raise DerivationError(f"case {self.name!r}: design_ranges[{name!r}]={bounds!r} must be "
+                                      "(low, high) numbers") from None
+            if not (math.isfinite(low) and math.isfinite(high) and low < high):
+                raise DerivationError(f"case {self.name!r}: design_ranges[{name!r}]=({low!r}, {high!r}) must be "
+                                      "finite with low < high")
+            for end in (low, high):
+                try:
+                    self.loop.parameter_vector({name: end})
+                except ModelError as error:
+                    raise DerivationError(f"case {self.name!r}: design_ranges[{name!r}] end {end!r}: {error}") from None
+                broken = [row for row in self.design_check({name: end}) if not row.holds]
+                if broken:
+                    raise DerivationError(f"case {self.name!r}: design_ranges[{name!r}] end {end!r} breaks "
+                                          f"{broken[0]}")
 
     # -- what each stage asks of a case ------------------------------------------------------
     def _repr_html_(self) -> str:

@@ -2,8 +2,9 @@
 
 A draw is a point of the unit cube ``[0, 1]^k`` mapped into the case's bounds: the dead zone's
 ``b_r``, ``b_l`` and common slope ``m`` in its :class:`~dzsym.model.deadzone.DeadZoneBounds`, each
-initial state in its ``state_box`` (tied states follow their original) and each estimate in its
-projection set (or the case's ``estimate_box``). The random search draws points uniformly; the
+initial state in its ``state_box`` (tied states follow their original), each design value of the
+case's ``design_ranges`` in its range, and each estimate in its projection set (or the case's
+``estimate_box``). The random search draws points uniformly; the
 targeted search minimises the smallest relative margin (:func:`dzsym.testing.properties.relative_margin`)
 of the case's properties over the cube with Nelder-Mead (scipy), started from the best of the
 dead-zone corners and a few random draws, so it aims at the draws closest to a violation.
@@ -66,6 +67,8 @@ class DrawSpace:
         names = [str(s) for s in self.loop.states]
         dims += [(k, (float(lo), float(hi))) for k, (lo, hi) in case.state_box.items()
                  if k in names and k not in case.tied_states]
+        self.designs = [k for k in case.design_ranges if k not in self.preset.parameters]
+        dims += [(k, tuple(map(float, case.design_ranges[k]))) for k in self.designs]
         self.estimates = list(self.loop.laws["adaptation"])
         self.dimensions = dims
         self.names = tuple(name for name, _ in dims) + tuple(self.estimates)
@@ -82,6 +85,7 @@ class DrawSpace:
         values = {name: lo + float(x) * (hi - lo) for (name, (lo, hi)), x in zip(self.dimensions, u)}
         m = values.pop("m")
         params = {**self.preset.parameters, "b_r": values.pop("b_r"), "b_l": values.pop("b_l"), "m_r": m, "m_l": m}
+        params.update({k: values.pop(k) for k in self.designs})
         init = dict(self.preset.initial_state)
         init.update(values)
         for copy, original in self.case.tied_states.items():

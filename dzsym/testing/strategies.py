@@ -127,12 +127,15 @@ def loop_draws(draw, loop, *, bounds: DeadZoneBounds, state_box: dict, tied_stat
 
 
 def case_draws(case, *, preset: str | None = None, **options):
-    """:func:`loop_draws` of a case's loop, with its bounds, state box, tied states, estimate box and preset.
+    """:func:`loop_draws` of a case's loop, with its bounds, state box, tied states, estimate box, design
+    ranges (each design value drawn in its range) and preset.
 
     The preset's parameters are the base of every draw and its initial states are kept unless drawn.
     """
     loop = case.require_loop("drawn")
     chosen = case.preset_values(preset)
+    designs = {k: finite_floats(*map(float, r)) for k, r in case.design_ranges.items() if k not in chosen.parameters}
+    options["extra"] = {**designs, **(options.get("extra") or {})}
     return loop_draws(loop, bounds=case.bounds, state_box=case.state_box, tied_states=case.tied_states,
                       estimate_box=case.estimate_box, base=chosen.parameters, **options).map(
         lambda d: LoopDraw(d.parameters, {**chosen.initial_state, **d.initial_state}))

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 import sympy as sp
 
@@ -13,6 +14,7 @@ from dzsym.derive.assumptions import matrix_inequality, positive_definite, posit
 from dzsym.derive.case import Case, Preset, check_agreement
 from dzsym.errors import DerivationError, ModelError
 from dzsym.load import bundled_cases, bundled_names, load_case, load_cases
+from dzsym.sweep.search import DrawSpace
 from dzsym.testing.strategies import EDGE_FRACTIONS, edge_draws
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "docs" / "examples"
@@ -218,3 +220,18 @@ def test_edge_draws_start_at_the_edges_of_the_sets_and_boxes():
     assert high.initial_state["Phihat"] == 2.0 and low.initial_state["Phihat"] < inside.initial_state["Phihat"] < 2.0
     # The observer starts at the other end from the state it estimates.
     assert low.initial_state["Zhat_1"] == -low.initial_state["z_1"] != 0
+
+
+def test_design_ranges_are_drawn_and_must_keep_the_hypotheses():
+    wang = load_case("wang2004")
+    low, high = wang.design_ranges["epsilon"]
+    space = DrawSpace(wang)
+    assert "epsilon" in space.names
+    drawn = [space.to_draw(u).parameters["epsilon"] for u in (np.zeros(space.size), np.ones(space.size))]
+    assert drawn == [low, high]
+    with pytest.raises(DerivationError, match=r"design_ranges\['k_star'\] end 0.5 breaks 'robust gain'"):
+        replace(wang, design_ranges={"k_star": (0.5, 3.0)})
+    with pytest.raises(DerivationError, match="not a parameter of the loop"):
+        replace(wang, design_ranges={"nope": (0.1, 0.2)})
+    with pytest.raises(DerivationError, match="low < high"):
+        replace(wang, design_ranges={"epsilon": (0.1, 0.01)})
