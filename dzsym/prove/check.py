@@ -31,8 +31,9 @@ passes ``max_regions`` is ``unknown`` with the count.
 
 from __future__ import annotations
 
+import hashlib
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 
 import sympy as sp
@@ -43,11 +44,11 @@ from dzsym.model.semantics import holds_for, sign_assumptions
 from dzsym.prove.falsify import falsify
 from dzsym.prove.regions import RegionExplosion, conjuncts, split_blocks, split_regions
 from dzsym.prove.to_cvc5 import CVC5Printer
-from dzsym.prove.to_z3 import Z3Printer, z3_rational
+from dzsym.prove.to_z3 import Z3Printer
 from dzsym.prove.verdict import Premises, RegionVerdict, Verdict
 
 __all__ = ["prove_claim", "prove_derivation", "confirm_counterexample", "denominators", "ProverSettings",
-           "premise_conflict"]
+           "premise_conflict", "ClaimDecision", "RegionResult"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -85,8 +86,20 @@ def _positive(expr) -> bool:
     return bool(sp.sympify(expr).is_positive)
 
 
+def _without_denominator(expr) -> bool:
+    """No part of ``expr`` can be a denominator: powers are positive integers, numbers are integers or floats."""
+    for node in sp.preorder_traversal(expr):
+        if isinstance(node, sp.Pow) and not (node.exp.is_Integer and node.exp > 0):
+            return False
+        if isinstance(node, (sp.exp, sp.Rational)) and not isinstance(node, sp.Integer):
+            return False
+    return True
+
+
 def _clear_positive_denominator(expr):
     """``num`` with ``expr = num/den`` and ``den > 0`` provably; else ``expr`` unchanged."""
+    if _without_denominator(expr):  # ``together`` would find the denominator 1, at a cost (most blocks)
+        return expr
     numerator, denominator = sp.fraction(sp.together(expr))
     if denominator != 1 and _positive(denominator):
         return sp.expand(numerator)
@@ -111,7 +124,13 @@ class _SolverContext:
         self.backend = printer.backend
         self.name = name
         self.timeout_ms = max(1, int(timeout * 1000))
-        self.proved_blocks: set = set()
+        self._terms: dict = {}
+
+    def term(self, fact):
+        """``fact`` translated, once per context (region conditions repeat in every feasibility check)."""
+        if fact not in self._terms:
+            self._terms[fact] = self.translate(fact)
+        return self._terms[fact]
 
     def solver(self, symbols=()):
         context = self.translate.context
@@ -138,7 +157,7 @@ class _SolverContext:
             for fact in self.translate.assumption_constraints(symbol):
                 solver.add(fact)
         for fact in facts:
-            solver.add(self.translate(fact))
+            solver.add(self.term(fact))
         if goal_positive is not None:
             solver.add(self.translate(goal_positive) > 0)
         answer = solver.check()
@@ -177,7 +196,7 @@ class _SolverContext:
             for digits in (2, 4, 8, 16):
                 candidate = Fraction(round(point[symbol] * 10**digits), 10**digits)
                 solver.push()
-                solver.add(variable == z3_rational(candidate))
+                solver.add(variable == self.translate.number(candidate))
                 if solver.check() == z3.sat:
                     point[symbol] = candidate
                     break
@@ -322,15 +341,40 @@ class _RegionOutcome:
     solver: str = ""
 
 
-class _ClaimProver:
-    """The state of one claim's decision: contexts, facts, the exact re-evaluation."""
+def block_key(solver: str, expression, facts) -> str:
+    """A digest of one block's question to one solver: equal digests, the same solver asked the same query
+    (the expression and facts printed with every symbol's assumptions), so one ``unsat`` answers both."""
+    text = "\n".join([solver, sp.srepr(expression), *sorted(sp.srepr(f) for f in facts)])
+    return hashlib.sha256(text.encode()).hexdigest()
 
-    def __init__(self, settings, residual, relations, facts, symbols):
+
+class _ClaimProver:
+    """The state of one claim's decision: contexts, facts, the exact re-evaluation.
+
+    Blocks are asked in z3's main context, where only an ``unsat`` is kept (a proof does not depend
+    on what else the process asked before). A whole region, whose model may become the reported
+    counterexample, is asked in a z3 context of its own, and so in a cvc5 context of its own unless
+    one is passed: z3's and cvc5's models (and cvc5's success) depend on the terms their context has
+    met, and a fresh context makes them the same whichever process asks, after whatever.
+    ``proved_blocks`` holds the :func:`block_key` of every block proved so far, shared with whoever
+    passes the same set.
+    """
+
+    def __init__(self, settings, residual, relations, facts, symbols, proved_blocks=None, cvc5=None):
         self.settings = settings
         self.residual, self.relations, self.facts, self.symbols = residual, relations, facts, symbols
         self.z3 = _SolverContext(Z3Printer(), settings.query_timeout, "z3")
-        self._cvc5 = None
+        self._z3_alone = None
+        self._cvc5 = cvc5
         self.dens = denominators(residual, *relations)
+        self.proved_blocks = set() if proved_blocks is None else proved_blocks
+
+    @property
+    def z3_alone(self):
+        """z3 in a context of its own (creating one costs ~10 ms: only for a whole region)."""
+        if self._z3_alone is None:
+            self._z3_alone = _SolverContext(Z3Printer(context=z3.Context()), self.settings.query_timeout, "z3")
+        return self._z3_alone
 
     @property
     def cvc5(self):
@@ -383,7 +427,7 @@ class _ClaimProver:
             if self.settings.certify:
                 return self._certify_blocks(outcome, blocks, local, residual)
         if outcome is None:
-            outcome = self._ask(self.z3, local, residual)
+            outcome = self._ask(self.z3_alone, local, residual)
             outcome.blocks = len(blocks)
             if outcome.verdict == UNKNOWN and self.settings.fallback and outcome.point is None:
                 second = self._ask(self.cvc5, local, residual)
@@ -403,13 +447,13 @@ class _ClaimProver:
             if expression.is_nonpositive:
                 continue
             # Regions repeat blocks (the observer block is the same under every projection switch).
-            key = (sp.srepr(expression), frozenset(sp.srepr(f) for f in block.facts))
-            if key in context.proved_blocks:
+            key = block_key(context.name, expression, block.facts)
+            if key in self.proved_blocks:
                 continue
             answer, _ = context.check(block.facts, expression)
             if answer != "unsat":
                 return False
-            context.proved_blocks.add(key)
+            self.proved_blocks.add(key)
         return True
 
     def _certify_blocks(self, outcome, blocks, local, residual) -> _RegionOutcome:
@@ -435,30 +479,40 @@ class _ClaimProver:
         return outcome
 
 
-def prove_claim(derivation: Derivation, claim: Claim | str, settings: ProverSettings | None = None) -> Verdict:
+def prove_claim(derivation: Derivation, claim: Claim | str, settings: ProverSettings | None = None, *,
+                proved_blocks: set | None = None) -> Verdict:
     """Decide one claim of a derivation; see the module notes for the method.
 
+    The regions are decided one after the other here (:class:`ClaimDecision` for deciding them
+    elsewhere); ``proved_blocks`` is a set of :func:`block_key` digests to share between claims.
     Never raises for a failure of the provers on the claim: that is the verdict ``error`` with a
     one-line reason in ``note``. A claim id the derivation does not have raises
     :class:`~dzsym.errors.DerivationError`.
     """
     settings = settings or ProverSettings()
     claim = derivation.claim(claim) if isinstance(claim, str) else claim
-    started = time.perf_counter()
-    state = {}
+    decision = ClaimDecision(derivation, claim, settings)
+    proved_blocks = set() if proved_blocks is None else proved_blocks
     try:
-        return _prove(derivation, claim, settings, started, state)
+        decision.prepare()
+        if decision.final is not None:
+            return decision.final
+        results = []
+        for index in range(len(decision.regions)):
+            results.append(decision.decide_region(index, proved_blocks))
+            if results[-1].outcome.verdict == REFUTED:
+                break
+        return decision.conclude(results)
     except Exception as error:  # no crash loses a claim: report it and let the others go on
-        reason = " ".join(f"{type(error).__name__}: {error}".split())
-        return _verdict(derivation, claim, started, state, ERROR, "internal error", note=reason)
+        return decision.failed(" ".join(f"{type(error).__name__}: {error}".split()))
 
 
-def _verdict(derivation, claim, started, state, kind, method, regions=(), point=None, value=None, note="",
+def _verdict(derivation, claim, seconds, state, kind, method, regions=(), point=None, value=None, note="",
              extras=None):
     hypotheses = derivation.hypotheses_for(claim)
     return Verdict(
         derivation=derivation.name, claim_id=claim.id, statement=claim.statement, verdict=kind,
-        method=method, seconds=time.perf_counter() - started, expected=claim.expect,
+        method=method, seconds=seconds, expected=claim.expect,
         lhs=state.get("lhs", sp.nan), bound=claim.bound, residual=state.get("residual", sp.nan),
         hypotheses=tuple(h.name for h in hypotheses), regions=tuple(regions),
         counterexample=None if point is None else _format_point(point),
@@ -467,81 +521,200 @@ def _verdict(derivation, claim, started, state, kind, method, regions=(), point=
     )
 
 
-def _prove(derivation, claim, settings, started, state) -> Verdict:
-    hypotheses = derivation.hypotheses_for(claim)
-    relations = [h.relation for h in hypotheses]
-    facts = _facts(derivation, claim)
-    lhs = derivation.lhs(claim)
-    residual = lhs - claim.bound
-    symbols = residual.free_symbols.union(*(r.free_symbols for r in relations))
-    state.update(lhs=lhs, residual=residual)
-    state["premises"] = _premises(derivation, claim, symbols)
+@dataclass(frozen=True)
+class RegionResult:
+    """What deciding one region gave: its outcome, the seconds it took, the blocks it proved (their keys)."""
 
-    def verdict(*args, **kw):
-        return _verdict(derivation, claim, started, state, *args, **kw)
+    index: int
+    outcome: _RegionOutcome
+    seconds: float
+    proved_blocks: frozenset = frozenset()
 
-    premise_notes: list = []
-    conflict = premise_conflict(hypotheses, symbols, settings.query_timeout, premise_notes)
-    if conflict is not None:
-        return verdict(VACUOUS, "z3 (the premises are unsatisfiable)",
-                       note=f"the premises contradict each other, so the claim holds vacuously: {'; '.join(conflict)}")
 
-    expanded = sp.expand(residual)
-    if expanded == 0 or expanded.is_nonpositive:
-        return verdict(PROVED, "sympy (sign reasoning on the whole residual)",
-                       note="; ".join(f"{n}: the proof may be vacuous" for n in premise_notes))
+@dataclass(frozen=True)
+class CrossCheck:
+    """The falsifier's run after a proof: a confirmed point (or ``None``) and the seconds it took."""
 
-    def numeric_candidate():
-        found = falsify(residual, relations, max_examples=settings.falsify_examples)
+    point: dict | None
+    value: object
+    seconds: float
+
+
+@dataclass
+class ClaimDecision:
+    """One claim's decision in stages, so that its regions can be decided in any process, in any order.
+
+    :meth:`prepare` runs the premises, sympy, the numeric first pass of an expected refutation and
+    the region split: :attr:`final` is then the verdict when the claim was decided there, else
+    :attr:`regions` is what is left. :meth:`decide_region` decides one region on its own (its own
+    z3 context), :meth:`cross_check` runs the falsifier after a proof, and :meth:`conclude` reads the
+    regions' results in region order, stopping at the first refuted one as a serial decision would:
+    the verdict, its regions and its counterexample do not depend on who decided which region when.
+    The object pickles (without its solver state), for a worker process; ``seconds`` is the time its
+    stages took, wherever they ran.
+
+    Under ``settings.certify`` the regions share one cvc5 context, as they did when regions were
+    only decided in series: cvc5's answers depend on the terms its context has met (8 of theorem 1's
+    33 regions are certified only after earlier regions), so such a claim's regions must be decided
+    in one process, in order, for its verdict not to depend on the schedule
+    (:mod:`dzsym.prove.parallel` does so).
+    """
+
+    derivation: Derivation
+    claim: Claim
+    settings: ProverSettings
+    final: Verdict | None = None
+    regions: tuple = ()
+    seconds: float = 0.0
+    state: dict = field(default_factory=dict)
+    premise_notes: list = field(default_factory=list)
+    _cvc5: object = field(default=None, repr=False, compare=False)
+
+    def __getstate__(self):
+        return {**self.__dict__, "_cvc5": None}  # solver terms do not pickle
+
+    def _verdict(self, *args, **kw) -> Verdict:
+        return _verdict(self.derivation, self.claim, self.seconds, self.state, *args, **kw)
+
+    def failed(self, reason: str) -> Verdict:
+        """The verdict ``error`` with ``reason``."""
+        return self._verdict(ERROR, "internal error", note=reason)
+
+    def _inputs(self):
+        return (self.state["residual"], self.state["relations"], self.state["facts"], self.state["symbols"])
+
+    def prepare(self) -> None:
+        started = time.perf_counter()
+        try:
+            self._prepare()
+        finally:
+            self.seconds += time.perf_counter() - started
+        if self.final is not None:  # its seconds were read before the stage ended
+            self.final = replace(self.final, seconds=self.seconds)
+
+    def _prepare(self) -> None:
+        derivation, claim, settings, state = self.derivation, self.claim, self.settings, self.state
+        hypotheses = derivation.hypotheses_for(claim)
+        relations = [h.relation for h in hypotheses]
+        facts = _facts(derivation, claim)
+        lhs = derivation.lhs(claim)
+        residual = lhs - claim.bound
+        symbols = residual.free_symbols.union(*(r.free_symbols for r in relations))
+        state.update(lhs=lhs, residual=residual, relations=relations, facts=facts, symbols=symbols)
+        state["premises"] = _premises(derivation, claim, symbols)
+        verdict = self._verdict
+
+        conflict = premise_conflict(hypotheses, symbols, settings.query_timeout, self.premise_notes)
+        if conflict is not None:
+            self.final = verdict(VACUOUS, "z3 (the premises are unsatisfiable)",
+                                 note="the premises contradict each other, so the claim holds vacuously: "
+                                 f"{'; '.join(conflict)}")
+            return
+
+        expanded = sp.expand(residual)
+        if expanded == 0 or expanded.is_nonpositive:
+            self.final = verdict(PROVED, "sympy (sign reasoning on the whole residual)",
+                                 note="; ".join(f"{n}: the proof may be vacuous" for n in self.premise_notes))
+            return
+
+        if claim.expect == REFUTED:
+            point, value = self._numeric_candidate()
+            if point is not None:
+                self.final = verdict(REFUTED, "numeric falsification (hypothesis), confirmed exactly",
+                                     point=point, value=value)
+                return
+
+        prover = _ClaimProver(settings, residual, relations, facts, symbols)
+
+        def feasible(conditions):
+            answer, _ = prover.z3.check([c for cond in conditions for c in conjuncts(cond)])
+            return answer != "unsat"
+
+        try:
+            self.regions = tuple(split_regions(residual, feasible=feasible, max_regions=settings.max_regions))
+        except RegionExplosion as explosion:
+            self.final = verdict(UNKNOWN, f"region split stopped at {explosion.count} regions", note=str(explosion))
+
+    def _numeric_candidate(self):
+        residual, relations, _, _ = self._inputs()
+        found = falsify(residual, relations, max_examples=self.settings.falsify_examples)
         if found is None:
             return None, None
         point = {s: Fraction(v) for s, v in found.items()}
         value = confirm_counterexample(residual, relations, point)
         return (point, value) if value is not None else (None, None)
 
-    if claim.expect == REFUTED:
-        point, value = numeric_candidate()
-        if point is not None:
-            return verdict(REFUTED, "numeric falsification (hypothesis), confirmed exactly", point=point, value=value)
+    def decide_region(self, index: int, proved_blocks: set) -> RegionResult:
+        """Decide region ``index``; the keys of the blocks it proves are added to ``proved_blocks`` too."""
+        started = time.perf_counter()
+        before = set(proved_blocks)
+        if self.settings.certify and self._cvc5 is None:
+            self._cvc5 = _cvc5_context(self.settings.query_timeout)
+        prover = _ClaimProver(self.settings, *self._inputs(), proved_blocks=proved_blocks, cvc5=self._cvc5)
+        outcome = prover.region(self.regions[index])
+        return RegionResult(index, outcome, time.perf_counter() - started, frozenset(proved_blocks - before))
 
-    prover = _ClaimProver(settings, residual, relations, facts, symbols)
+    def cross_check(self) -> CrossCheck:
+        started = time.perf_counter()
+        point, value = self._numeric_candidate()
+        return CrossCheck(point, value, time.perf_counter() - started)
 
-    def feasible(conditions):
-        answer, _ = prover.z3.check([c for cond in conditions for c in conjuncts(cond)])
-        return answer != "unsat"
+    def conclude(self, results, cross_check: CrossCheck | None = None) -> Verdict:
+        """The verdict from the regions' results (any order; none after the first refuted region is needed).
 
-    try:
-        regions = split_regions(residual, feasible=feasible, max_regions=settings.max_regions)
-    except RegionExplosion as explosion:
-        return verdict(UNKNOWN, f"region split stopped at {explosion.count} regions", note=str(explosion))
-    records, unknown, notes = [], [], []
-    for index, region in enumerate(regions, 1):
-        tick = time.perf_counter()
-        outcome = prover.region(region)
-        records.append(RegionVerdict(region.label, outcome.verdict, outcome.method, time.perf_counter() - tick,
-                                     outcome.blocks))
-        if outcome.note:
-            (notes if outcome.verdict != UNKNOWN else unknown).append(f"region '{region.label}': {outcome.note}")
-        if outcome.verdict == REFUTED:
-            return verdict(REFUTED, f"{outcome.method} on region {index}/{len(regions)}, confirmed exactly",
-                           records, outcome.point, outcome.value)
-        if outcome.verdict == UNKNOWN and not outcome.note:
-            unknown.append(f"region '{region.label}': {outcome.method}")
-    extras = {"certified": settings.certify and all("certified by cvc5" in r.method or r.method.startswith("sympy")
-                                                   or r.method.startswith("cvc5") for r in records)}
-    if unknown:
-        return verdict(UNKNOWN, f"{len(regions)} region(s), {len(unknown)} undecided", records,
-                       note="; ".join(unknown + notes), extras=extras)
-    methods = sorted({r.method for r in records})
-    method = f"{len(regions)} region{'s' if len(regions) != 1 else ''}: " + ", ".join(
-        f"{m} x{sum(1 for r in records if r.method == m)}" for m in methods)
-    if settings.cross_check:
-        point, value = numeric_candidate()
-        if point is not None:
-            return verdict(UNKNOWN, method, records, point, value,
-                           note="the falsifier found a confirmed counterexample to a proved claim: prover bug")
-    notes += [f"{n}: the proof may be vacuous" for n in premise_notes]
-    return verdict(PROVED, method, records, note="; ".join(notes), extras=extras)
+        A refuted region's counterexample is re-evaluated here, on the original residual, before it is
+        reported. ``cross_check`` is the falsifier's run if it was made elsewhere; it is run here otherwise
+        (only when every region was proved and ``settings.cross_check``).
+        """
+        started = time.perf_counter()
+        try:
+            return self._conclude(sorted(results, key=lambda r: r.index), cross_check)
+        finally:
+            self.seconds += time.perf_counter() - started
+
+    def _conclude(self, results, cross) -> Verdict:
+        residual, relations, _, _ = self._inputs()
+        regions, settings = self.regions, self.settings
+        records, unknown, notes = [], [], []
+        for expected, result in enumerate(results):
+            if result.index != expected:
+                raise ValueError(f"region {expected + 1}/{len(regions)} has no result")
+            self.seconds += result.seconds
+            outcome, region = result.outcome, regions[result.index]
+            value = None
+            if outcome.verdict == REFUTED:  # again here: the region may have been decided in another process
+                value = confirm_counterexample(residual, relations, outcome.point)
+                if value is None:
+                    outcome = _RegionOutcome(UNKNOWN, f"unconfirmed {outcome.method}", outcome.blocks,
+                                             note="its counterexample did not confirm on the original residual")
+            records.append(RegionVerdict(region.label, outcome.verdict, outcome.method, result.seconds,
+                                         outcome.blocks))
+            if outcome.note:
+                (notes if outcome.verdict != UNKNOWN else unknown).append(f"region '{region.label}': {outcome.note}")
+            if outcome.verdict == REFUTED:
+                return self._verdict(REFUTED, f"{outcome.method} on region {result.index + 1}/{len(regions)}, "
+                                     "confirmed exactly", records, outcome.point, value)
+            if outcome.verdict == UNKNOWN and not outcome.note:
+                unknown.append(f"region '{region.label}': {outcome.method}")
+        if len(results) != len(regions):
+            raise ValueError(f"{len(results)} results for {len(regions)} regions, none refuted")
+        extras = {"certified": settings.certify and all("certified by cvc5" in r.method or r.method.startswith("sympy")
+                                                       or r.method.startswith("cvc5") for r in records)}
+        if unknown:
+            return self._verdict(UNKNOWN, f"{len(regions)} region(s), {len(unknown)} undecided", records,
+                                 note="; ".join(unknown + notes), extras=extras)
+        methods = sorted({r.method for r in records})
+        method = f"{len(regions)} region{'s' if len(regions) != 1 else ''}: " + ", ".join(
+            f"{m} x{sum(1 for r in records if r.method == m)}" for m in methods)
+        if settings.cross_check:
+            cross = cross or self.cross_check()
+            self.seconds += cross.seconds
+            value = None if cross.point is None else confirm_counterexample(residual, relations, cross.point)
+            if value is not None:
+                return self._verdict(UNKNOWN, method, records, cross.point, value,
+                                     note="the falsifier found a confirmed counterexample to a proved claim: prover bug")
+        notes += [f"{n}: the proof may be vacuous" for n in self.premise_notes]
+        return self._verdict(PROVED, method, records, note="; ".join(notes), extras=extras)
 
 
 def prove_derivation(derivation: Derivation, settings: ProverSettings | None = None) -> list:
