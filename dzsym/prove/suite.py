@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import concurrent.futures
 import multiprocessing
-
-import sympy as sp
 
 from dzsym.errors import DerivationError
 from dzsym.prove.check import ProverSettings, prove_claim
+from dzsym.prove.parallel import decide_in_pool
 from dzsym.status import UNKNOWN, combine_status, exit_code
 
 __all__ = ["claims_of", "select_claims", "verify", "verify_case", "summary_exit_code"]
@@ -34,47 +32,25 @@ def select_claims(cases, selector: str | None = None) -> list:
     return chosen
 
 
-#: The claims a forked worker decides: set in the parent before the pool forks, read by index.
-_PENDING: list = []
-
-
-def _decide(index: int):
-    derivation, claim, settings = _PENDING[index]
-    return index, prove_claim(derivation, claim, settings)
-
-
 def verify(pairs, *, settings: ProverSettings | None = None, progress=None, jobs: int = 1) -> list:
     """Decide each ``(derivation, claim)``; ``progress(verdict)`` is called after each.
 
     Each claim is decided on its own: one that the provers fail on is the verdict ``error``
-    (see :func:`~dzsym.prove.check.prove_claim`) and the others go on. With ``jobs > 1`` the claims
-    are decided in that many forked processes, the longest first (each claim's work is independent:
-    its own solver contexts), and the verdicts come back in the order of ``pairs``.
+    (see :func:`~dzsym.prove.check.prove_claim`) and the others go on. With ``jobs > 1`` the claims'
+    regions are decided in that many forked processes (:mod:`dzsym.prove.parallel`), with the same
+    verdicts; they come back in the order of ``pairs``. Proved blocks are shared between claims.
     """
     pairs = list(pairs)
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise DerivationError(f"jobs={jobs!r} must be an integer >= 1")
-    if jobs == 1 or len(pairs) < 2 or "fork" not in multiprocessing.get_all_start_methods():
-        verdicts = []
-        for derivation, claim in pairs:
-            verdict = prove_claim(derivation, claim, settings)
-            verdicts.append(verdict)
-            if progress is not None:
-                progress(verdict)
-        return verdicts
-    _PENDING[:] = [(d, c, settings) for d, c in pairs]
-    # Larger residuals take longer: start them first so that the pool does not wait on one at the end.
-    order = sorted(range(len(pairs)), key=lambda i: -sp.count_ops(pairs[i][0].residual(pairs[i][1])))
-    verdicts = [None] * len(pairs)
-    try:
-        with concurrent.futures.ProcessPoolExecutor(max_workers=min(jobs, len(pairs)),
-                                                    mp_context=multiprocessing.get_context("fork")) as pool:
-            for index, verdict in pool.map(_decide, order):
-                verdicts[index] = verdict
-                if progress is not None:
-                    progress(verdict)
-    finally:
-        _PENDING.clear()
+    if jobs > 1 and pairs and "fork" in multiprocessing.get_all_start_methods():
+        return decide_in_pool(pairs, settings, jobs=jobs, progress=progress)
+    verdicts, proved_blocks = [], set()
+    for derivation, claim in pairs:
+        verdict = prove_claim(derivation, claim, settings, proved_blocks=proved_blocks)
+        verdicts.append(verdict)
+        if progress is not None:
+            progress(verdict)
     return verdicts
 
 
