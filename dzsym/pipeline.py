@@ -33,7 +33,6 @@ import time
 from importlib import metadata
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from dzsym.codegen.build import CompilerNotFound, build_shared_library, find_c_compiler
@@ -80,6 +79,8 @@ def exit_code(results: dict) -> int:
 
 def figure_png(fig, *, dpi: int = 80) -> str:
     """A matplotlib figure as base64-encoded PNG text (the figure is closed afterwards)."""
+    import matplotlib.pyplot as plt  # deferred: matplotlib is 0.4 s of every dzsym command's start-up
+
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
     plt.close(fig)

@@ -56,13 +56,12 @@ import subprocess
 import sys
 import time
 from dataclasses import asdict, dataclass, replace
+from importlib import metadata
 from pathlib import Path
 
 import casadi
 import numpy as np
-import scipy
 import sympy as sp
-from scipy.integrate import solve_ivp
 
 from dzsym.benchmarks.events import events_study
 from dzsym.benchmarks.generated import compiled_trajectory
@@ -256,6 +255,8 @@ def lambdified_rhs(loop):
 
 
 def _solve_ivp_run(f, x0, p, t_final):
+    from scipy.integrate import solve_ivp  # deferred: scipy is 0.3 s of every dzsym command's start-up
+
     solution = solve_ivp(lambda t, y: f(t, y, p), (0.0, t_final), x0, method="RK45", rtol=1e-6, atol=1e-8)
     if solution.status != 0:
         return np.full_like(x0, np.nan), int(solution.nfev)
@@ -720,7 +721,7 @@ def machine_info() -> dict:
             version = None
     return {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
             "cpu_count": os.cpu_count(), "python": platform.python_version(), "casadi": casadi.__version__,
-            "numpy": np.__version__, "scipy": scipy.__version__, "sympy": sp.__version__,
+            "numpy": np.__version__, "scipy": metadata.version("scipy"), "sympy": sp.__version__,
             "compiler": version, "compiler_flags": list(COMPILER_FLAGS),
             "load_average_at_start": list(os.getloadavg()) if hasattr(os, "getloadavg") else None}
 

@@ -31,7 +31,6 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from dzsym.codegen.adaptive import ADAPTIVE_CODES, compiled_adaptive
 from dzsym.codegen.build import CompilerNotFound
@@ -514,6 +513,8 @@ def _adaptive(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol
 def _adaptive_fallback(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol):
     """Without a C compiler: scipy's RK45 (the same Dormand-Prince pair) on the in-memory rhs, the
     estimates clipped onto their sets where the rhs is evaluated and at the samples (no event location)."""
+    from scipy.integrate import solve_ivp  # deferred: scipy is 0.3 s of every dzsym command's start-up
+
     index = np.array(list(bounds), dtype=int)
     lower = np.array([b[0] for b in bounds.values()])
     upper = np.array([b[1] for b in bounds.values()])

@@ -8,16 +8,16 @@ from __future__ import annotations
 
 import io
 
-from matplotlib.figure import Figure
-
 __all__ = ["SIGNALS", "plot_run", "run_png"]
 
 #: The signals a run's picture shows, those the run has, top to bottom.
 SIGNALS = ("x_tilde_1", "s", "v", "V")
 
 
-def plot_run(run, signals=SIGNALS) -> Figure:
+def plot_run(run, signals=SIGNALS) -> "matplotlib.figure.Figure":  # noqa: F821
     """A figure with one panel per signal of ``signals`` that ``run`` has."""
+    from matplotlib.figure import Figure  # deferred: matplotlib is 0.4 s of every dzsym command's start-up
+
     keys = [key for key in signals if key in run]
     fig = Figure(figsize=(7, 1.8 * len(keys)))
     axes = fig.subplots(len(keys), 1, sharex=True, squeeze=False)

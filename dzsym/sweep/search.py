@@ -19,7 +19,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import minimize
 
 from dzsym.errors import ModelError, SimulationError
 from dzsym.simulate.integrate import projection_bounds
@@ -183,6 +182,8 @@ def search(case, *, budget: int, seed: int = 0, method: str = "random", t_final:
     progress : callable, optional
         ``progress(evaluation)`` after each simulation.
     """
+    from scipy.optimize import minimize  # deferred: scipy is 0.3 s of every dzsym command's start-up
+
     if method not in SEARCHES:
         raise ModelError(f"search={method!r} must be one of {SEARCHES}")
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
