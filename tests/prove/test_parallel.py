@@ -14,7 +14,7 @@ import sympy as sp
 
 from dzsym.derive.derivation import Claim, Derivation
 from dzsym.load import bundled_cases
-from dzsym.prove.check import ClaimDecision, ProverSettings
+from dzsym.prove.check import ClaimDecision, ProverSettings, _clear_positive_denominator
 from dzsym.prove.suite import claims_of, verify
 
 pytestmark = pytest.mark.solver
@@ -132,3 +132,13 @@ def test_ctrl_c_exits_130_and_leaves_no_worker_behind():
     time.sleep(0.2)
     assert not [pid for pid in workers if Path(f"/proc/{pid}").exists()
                 and "Z" not in Path(f"/proc/{pid}/stat").read_text().split()[2]]
+
+
+@pytest.mark.parametrize("expr", [
+    x / 2 + y / 3, 2 * x / 3 + 4 * y / 3, x + y, sp.Abs(x / 2) * y + x / 2, x**2 / 6 - x * y / 4 + sp.Rational(1, 3),
+    x / (2 * (y**2 + 1)) + 1, 3 * x * y,
+])
+def test_clearing_number_denominators_gives_what_together_gives(expr):
+    numerator, denominator = sp.fraction(sp.together(expr))
+    expected = sp.expand(numerator) if denominator != 1 and denominator.is_positive else expr
+    assert _clear_positive_denominator(expr) == expected
