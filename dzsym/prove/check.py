@@ -536,6 +536,12 @@ def _verdict(derivation, claim, seconds, state, kind, method, regions=(), point=
     )
 
 
+#: Whether a region's conditions can hold, by the conditions (sympy objects: with their symbols' assumptions)
+#: and the timeout: claims with one switching structure (theorem 1 and its findings) ask the same ones.
+_FEASIBLE: dict = {}
+_FEASIBLE_LIMIT = 4096
+
+
 @dataclass(frozen=True)
 class RegionResult:
     """What deciding one region gave: its outcome, the seconds it took, the blocks it proved (their keys)."""
@@ -642,8 +648,13 @@ class ClaimDecision:
         prover = _ClaimProver(settings, residual, relations, facts, symbols)
 
         def feasible(conditions):
-            answer, _ = prover.z3.check([c for cond in conditions for c in conjuncts(cond)])
-            return answer != "unsat"
+            facts = tuple(c for cond in conditions for c in conjuncts(cond))
+            key = (facts, prover.z3.timeout_ms)
+            if key not in _FEASIBLE:
+                if len(_FEASIBLE) >= _FEASIBLE_LIMIT:
+                    _FEASIBLE.clear()
+                _FEASIBLE[key] = prover.z3.check(list(facts))[0] != "unsat"
+            return _FEASIBLE[key]
 
         try:
             self.regions = tuple(split_regions(residual, feasible=feasible, max_regions=settings.max_regions))
