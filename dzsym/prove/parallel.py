@@ -4,7 +4,7 @@ Notes
 -----
 Each claim is a :class:`~dzsym.prove.check.ClaimDecision`: a worker prepares it (premises, sympy,
 the region split), then every region is a task of its own, and the falsifier's cross-check after a
-proof is one more, so that a long claim spreads over every core. Tasks go out longest claim first,
+proof is one more, so that a long claim spreads over every core. Tasks go out longest claim first (most switches, then largest residual),
 in region order within a claim (one at a time for a claim expected to be refuted), at most one per
 worker at a time: each carries the digests of the
 blocks proved so far (:func:`~dzsym.prove.check.block_key`) and brings back those it proved, so no
@@ -34,6 +34,7 @@ from concurrent.futures.process import BrokenProcessPool
 import sympy as sp
 
 from dzsym.derive.derivation import REFUTED
+from dzsym.model.semantics import SPLITTABLE
 from dzsym.prove.check import ClaimDecision, ProverSettings, prove_claim
 
 __all__ = ["decide_in_pool"]
@@ -159,6 +160,13 @@ class _Schedule:
         return bool(self._heap)
 
 
+def _expected_work(derivation, claim):
+    """A sort key, longest first: the regions grow with the switches (sat, sign, projections), then the size."""
+    residual = derivation.residual(claim)
+    switches = {node for node in sp.preorder_traversal(residual) if isinstance(node, SPLITTABLE)}
+    return -len(switches), -sp.count_ops(residual)
+
+
 def decide_in_pool(pairs, settings: ProverSettings | None = None, *, jobs: int, progress=None) -> list:
     """The verdict of each ``(derivation, claim)``, decided in ``jobs`` forked processes; in the order of ``pairs``.
 
@@ -168,8 +176,7 @@ def decide_in_pool(pairs, settings: ProverSettings | None = None, *, jobs: int, 
     """
     settings = settings or ProverSettings()
     pairs = list(pairs)
-    # Larger residuals take longer: their tasks go first so that the pool does not wait on one at the end.
-    order = sorted(range(len(pairs)), key=lambda i: -sp.count_ops(pairs[i][0].residual(pairs[i][1])))
+    order = sorted(range(len(pairs)), key=lambda i: _expected_work(*pairs[i]))
     claims = [None] * len(pairs)
     schedule = _Schedule()
     for rank, index in enumerate(order):
