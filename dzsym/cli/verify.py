@@ -51,7 +51,7 @@ def register(commands) -> None:
                         help="also run the law's weakest-condition studies")
     parser.add_argument("--timeout", type=float, default=20.0, help="seconds per z3 query (default 20)")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, metavar="N",
-                        help="decide the claims in N processes (default: one per core)")
+                        help="decide the claims, region by region, in N processes (default: one per core)")
     parser.add_argument("--certify", action="store_true",
                         help="re-decide every region z3 proved with cvc5, the second solver (a disagreement "
                         "makes the verdict unknown)")
