@@ -4,17 +4,18 @@ Notes
 -----
 Each claim is a :class:`~dzsym.prove.check.ClaimDecision`: a worker prepares it (premises, sympy,
 the region split), then every region is a task of its own, and the falsifier's cross-check after a
-proof is one more, so that a long claim spreads over every core. Tasks go out longest claim first (most switches, then largest residual),
-in region order within a claim (one at a time for a claim expected to be refuted), at most one per
-worker at a time: each carries the digests of the
-blocks proved so far (:func:`~dzsym.prove.check.block_key`) and brings back those it proved, so no
-block is proved twice once its proof is known. The claim's decision travels pickled once and is
-kept by each worker that meets it.
+proof is one more, so that a long claim spreads over every core. Tasks go out longest claim first
+(most switches, then largest residual), in region order within a claim (one at a time for a claim
+expected to be refuted), at most one per worker at a time: each carries the digests of the blocks
+proved so far (:func:`~dzsym.prove.check.block_key`) and brings back those it proved, so no block is
+proved twice once its proof is known. The claim's decision travels pickled once and is kept by each
+worker that meets it.
 
 The verdicts are the serial ones: each region is decided in its own solver contexts whichever
-worker takes it (a claim under ``certify``, whose regions share a cvc5 context, is one task), and :meth:`~dzsym.prove.check.ClaimDecision.conclude` reads the results in region order
-up to the first refuted region, re-evaluating its counterexample on the original residual in this
-process; regions after it are not waited for (pending ones are dropped).
+worker takes it (a claim under ``certify``, whose regions share a cvc5 context, is one task), and
+:meth:`~dzsym.prove.check.ClaimDecision.conclude` reads the results in region order up to the first
+refuted region, re-evaluating its counterexample on the original residual in this process; regions
+after it are not waited for (pending ones are dropped).
 
 Workers are forked, ignore Ctrl-C, and are ended by this process when it is interrupted (the
 interrupt is raised again once they are gone). When a worker dies, the tasks it may have held are
