@@ -160,7 +160,8 @@ class Case:
     design_ranges : dict
         ``{design value name: (low, high)}``: design values the property tests and sweeps draw too
         (``epsilon``, a gain), each within its range; both ends must keep every hypothesis of the
-        claims at the design values (:meth:`design_check`), so a draw tests the claims, not a broken design.
+        claims that the design values keep (:meth:`design_check`), so a draw tests the claims, not a
+        broken design.
     properties : tuple of str
         The claimed properties to test along runs (:data:`PROPERTY_NAMES`).
     property_values : dict
@@ -305,7 +306,9 @@ class Case:
                     self.loop.parameter_vector({name: end})
                 except ModelError as error:
                     raise DerivationError(f"case {self.name!r}: design_ranges[{name!r}] end {end!r}: {error}") from None
-                broken = [row for row in self.design_check({name: end}) if not row.holds]
+                # A hypothesis the design values already break (a mutant's) is not the range's doing.
+                kept = {row.name for row in self.design_check() if row.holds}
+                broken = [row for row in self.design_check({name: end}) if not row.holds and row.name in kept]
                 if broken:
                     raise DerivationError(f"case {self.name!r}: design_ranges[{name!r}] end {end!r} breaks "
                                           f"{broken[0]}")

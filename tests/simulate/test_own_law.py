@@ -42,7 +42,7 @@ def test_every_stage_from_the_file(law, tmp_path, capsys, monkeypatch):
 
     assert main(["sweep", path, "--samples", "3", "--t-final", "0.5", "--json"]) == 0
     worst = json.loads(capsys.readouterr().out)["worst"]
-    assert set(worst) == {"bounded", "in_sets", "lyapunov", "dissipation", "energy"}
+    assert set(worst) == {"bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate"}
     assert all(w["source"] and w["error"] is not None for k, w in worst.items() if k != "in_sets")
     assert all(w["replay"].startswith(f"dzsym simulate {path} --set b_r=") for w in worst.values())
 
