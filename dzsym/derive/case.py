@@ -34,6 +34,9 @@ __all__ = ["Benchmark", "Case", "DesignCheck", "Dissipation", "Preset", "Study",
 
 #: The claimed properties a case may name (see :mod:`dzsym.testing.properties`): each follows from
 #: the case's proved rate inequality (:class:`Dissipation`) and the form of ``V``.
+#: ``{(loop id, ranges, values, preset, derivation count): loop}`` of design ranges already checked.
+_RANGES_CHECKED: dict = {}
+
 PROPERTY_NAMES = ("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate", "dissipation_windows")
 
 
@@ -289,6 +292,17 @@ class Case:
                                       "no 'V' output")
 
     def _check_design_ranges(self, parameters) -> None:
+        # A case is rebuilt with dataclasses.replace often (presets, mutants' rebuilds) around one loop:
+        # the same ranges on the same loop and values are checked once.
+        key = (id(self.loop), tuple(sorted((k, tuple(v)) for k, v in self.design_ranges.items())),
+               tuple(sorted(self.hypothesis_values.items())), self.preset, len(self.derivations))
+        hit = _RANGES_CHECKED.get(key)
+        if hit is not None and hit is self.loop:
+            return
+        self._check_design_ranges_now(parameters)
+        _RANGES_CHECKED[key] = self.loop
+
+    def _check_design_ranges_now(self, parameters) -> None:
         for name, bounds in self.design_ranges.items():
             if name not in parameters:
                 raise DerivationError(f"case {self.name!r}: design_ranges names {name!r}, which is not a parameter "
@@ -307,8 +321,9 @@ class Case:
                 except ModelError as error:
                     raise DerivationError(f"case {self.name!r}: design_ranges[{name!r}] end {end!r}: {error}") from None
                 # A hypothesis the design values already break (a mutant's) is not the range's doing.
-                kept = {row.name for row in self.design_check() if row.holds}
-                broken = [row for row in self.design_check({name: end}) if not row.holds and row.name in kept]
+                kept = {row.name for row in self.design_check(names={name}) if row.holds}
+                broken = [row for row in self.design_check({name: end}, names={name})
+                          if not row.holds and row.name in kept]
                 if broken:
                     raise DerivationError(f"case {self.name!r}: design_ranges[{name!r}] end {end!r} breaks "
                                           f"{broken[0]}")
@@ -337,7 +352,7 @@ class Case:
             return []
         return [check_agreement(d, self.loop, **options) for d in self.realized]
 
-    def design_check(self, parameters: dict | None = None, *, preset: str | None = None) -> list:
+    def design_check(self, parameters: dict | None = None, *, preset: str | None = None, names=None) -> list:
         """Each hypothesis of the realized derivations evaluated at the loop's design values.
 
         The loop's defaults (with ``preset``, the case's own by default, and ``parameters`` over
@@ -345,7 +360,8 @@ class Case:
         realization (``m`` is the true slope, ``Phi = 1/m`` ...) and :attr:`hypothesis_values` are
         substituted; a hypothesis left with no free symbol is ``holds`` or ``violated``, one that still
         depends on a state or signal (``|d| <= rho``) is not a condition on the design values and is
-        left out. Returns :class:`DesignCheck` rows.
+        left out. With ``names``, only the hypotheses that mention one of them are read. Returns
+        :class:`DesignCheck` rows.
         """
         if self.loop is None:
             return []
@@ -358,6 +374,8 @@ class Case:
         for derivation in self.realized:
             for hypothesis in derivation.hypotheses:
                 if hypothesis.name in seen:
+                    continue
+                if names is not None and not {str(x) for x in sp.sympify(hypothesis.relation).free_symbols} & names:
                     continue
                 seen.add(hypothesis.name)
                 relation = sp.sympify(hypothesis.relation).xreplace(loop.realization)
