@@ -51,13 +51,10 @@ class ExperimentResult:
         return paths
 
 
-def figure(rows=1, cols=1, **kwargs):
-    """A matplotlib figure on the Agg backend (no display needed)."""
-    import matplotlib
+def figure(rows=1, cols=1, *, figsize=None, **kwargs):
+    """A matplotlib figure made without pyplot: no display needed, and the user's backend is left alone."""
+    from matplotlib.figure import Figure  # deferred: matplotlib is 0.4 s of every dzsym command's start-up
 
-    matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(rows, cols, **kwargs)
-    return fig, axes
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(rows, cols, **kwargs)
 
