@@ -37,7 +37,6 @@ from __future__ import annotations
 import concurrent.futures
 import math
 import multiprocessing
-import os
 import random
 import time
 from dataclasses import dataclass, replace
@@ -53,13 +52,18 @@ from dzsym.testing.mutants import Mutant, mutants
 from dzsym.testing.properties import check_case
 from dzsym.testing.strategies import case_samples, edge_draws
 
-__all__ = ["Mutant", "MutantOutcome", "MutationReport", "STAGES", "NOT_RUNNABLE", "default_jobs", "held_to_sets",
+__all__ = ["Mutant", "MutantOutcome", "MutationReport", "STAGES", "NOT_RUNNABLE", "held_to_sets", "percent",
            "mutants", "run_mutants"]
 
 #: The stages, in the order they run on a mutant (a later stage runs only on survivors of ``--all``).
 STAGES = ("inputs", "proof", "properties", "sweep", "harsh")
 #: The detail of a simulation stage skipped because the mutant's loop refuses its values.
 NOT_RUNNABLE = "the loop cannot run these values"
+
+
+def percent(score) -> str:
+    """A score as a whole percentage, ``"-"`` where there is none (no scored mutant: NaN)."""
+    return "-" if score is None or math.isnan(score) else f"{100 * score:.0f}%"
 
 
 @dataclass(frozen=True)
@@ -289,11 +293,6 @@ _PENDING: list = []
 def _run_pending(index: int) -> MutantOutcome:
     case, mutant, options = _PENDING[index]
     return _run_one(case, mutant, **options)
-
-
-def default_jobs() -> int:
-    """One worker per core this process may use."""
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
 
 
 def run_mutants(case, *, draws: int = 2, samples: int = 3, settings=None, every_stage: bool = True,

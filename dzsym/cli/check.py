@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from pathlib import Path
 
@@ -25,7 +24,7 @@ from rich.progress import (
 )
 from rich.table import Table
 
-from dzsym.cli.options import positive
+from dzsym.cli.options import default_jobs, positive
 from dzsym.errors import ModelError
 from dzsym.load import bundled_experiments, bundled_generated_root, bundled_names, load_cases
 from dzsym.pipeline import OPT_IN, SECTIONS, run_checks, section_summary
@@ -263,7 +262,7 @@ def _run_all(args) -> dict:
                               seed=args.seed, settings=ProverSettings(query_timeout=args.timeout,
                                                                    certify=getattr(args, "certify", False)),
                               generated=generated, progress=progress, on_section=keep,
-                              jobs=os.cpu_count() or 1, include=include)
+                              jobs=default_jobs(), include=include)
     except KeyboardInterrupt:
         if "results" in finished:
             write_report(finished["results"], out)

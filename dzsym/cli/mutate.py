@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 
+from dzsym.cli.options import default_jobs
 from dzsym.errors import ModelError
 from dzsym.files import atomic_write_text
 from dzsym.load import load_case
-from dzsym.mutate import STAGES, default_jobs, run_mutants
+from dzsym.mutate import STAGES, percent, run_mutants
 from dzsym.prove.check import ProverSettings
 from dzsym.status import EXIT_FAILED, EXIT_OK
 
@@ -43,10 +43,6 @@ def register(commands) -> None:
     parser.set_defaults(handler=run)
 
 
-def _percent(value) -> str:
-    return "-" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{100 * value:.0f}%"
-
-
 def format_report(report) -> str:
     """The table of a :class:`~dzsym.mutate.MutationReport`: one row a mutant, then the scores."""
     lines = [f"{report.case}: {len(report.outcomes)} mutants, {len(report.outcomes) - len(report.scored)} "
@@ -59,9 +55,9 @@ def format_report(report) -> str:
         lines.append(f"  {o.id:<12} {o.stages['inputs']:<9} {o.stages['proof']:<9} {o.stages['properties']:<11} "
                      f"{o.stages['sweep']:<9} {o.stages['harsh']:<9} {o.description}")
     lines.append("")
-    lines.append("  killed by: " + ", ".join(f"{s} {_percent(report.score(s))}" for s in STAGES)
-                 + f"; any stage {_percent(report.score())}")
-    lines.append(f"  properties alone: {_percent(report.simulation_score)} of the {len(report.runnable)} mutants "
+    lines.append("  killed by: " + ", ".join(f"{s} {percent(report.score(s))}" for s in STAGES)
+                 + f"; any stage {percent(report.score())}")
+    lines.append(f"  properties alone: {percent(report.simulation_score)} of the {len(report.runnable)} mutants "
                  "whose loop can run")
     for o in report.survivors:
         lines.append(f"  survivor {o.id}: {o.description} ({'; '.join(f'{k}: {v}' for k, v in o.details.items())})")
@@ -72,11 +68,11 @@ def format_markdown(report) -> str:
     """The report as a Markdown section: one row a mutant (stages and edit), then the scores and survivors."""
     lines = [f"### {report.case}", "",
              f"{len(report.outcomes)} mutants, {len(report.outcomes) - len(report.scored)} equivalent, "
-             f"{len(report.survivors)} surviving; killed by inputs {_percent(report.score('inputs'))}, proof "
-             f"{_percent(report.score('proof'))}, properties {_percent(report.score('properties'))}, sweep "
-             f"{_percent(report.score('sweep'))}, a harsher run of the survivors {_percent(report.score('harsh'))}, "
-             f"any stage {_percent(report.score())} ({report.seconds:.0f} s); properties alone "
-             f"{_percent(report.simulation_score)} of the {len(report.runnable)} whose loop can run.", "",
+             f"{len(report.survivors)} surviving; killed by inputs {percent(report.score('inputs'))}, proof "
+             f"{percent(report.score('proof'))}, properties {percent(report.score('properties'))}, sweep "
+             f"{percent(report.score('sweep'))}, a harsher run of the survivors {percent(report.score('harsh'))}, "
+             f"any stage {percent(report.score())} ({report.seconds:.0f} s); properties alone "
+             f"{percent(report.simulation_score)} of the {len(report.runnable)} whose loop can run.", "",
              "| mutant | edit | inputs | proof | properties | sweep | harsh | survived |",
              "|---|---|---|---|---|---|---|---|"]
     for o in report.outcomes:

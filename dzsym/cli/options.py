@@ -38,6 +38,11 @@ def writable(option: str, path) -> Path:
     return path
 
 
+def default_jobs() -> int:
+    """The default of ``--jobs``: one process per core this process may use."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
 def ranges(items, case) -> dict:
     """``--vary NAME=LOW:HIGH`` options as ``{name: (low, high)}``, each a design value of the case's loop."""
     out = {}

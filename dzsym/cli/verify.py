@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import time
 
-from dzsym.cli.options import positive
+from dzsym.cli.options import default_jobs, positive
 from dzsym.errors import DerivationError
 from dzsym.load import bundled_names, is_law_file, load_cases
 from dzsym.prove.check import ProverSettings
@@ -50,7 +49,7 @@ def register(commands) -> None:
     parser.add_argument("--weakest", action="store_true",
                         help="also run the law's weakest-condition studies")
     parser.add_argument("--timeout", type=float, default=20.0, help="seconds per z3 query (default 20)")
-    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, metavar="N",
+    parser.add_argument("--jobs", type=int, default=default_jobs(), metavar="N",
                         help="decide the claims, region by region, in N processes (default: one per core)")
     parser.add_argument("--certify", action="store_true",
                         help="re-decide every region z3 proved with cvc5, the second solver (a disagreement "

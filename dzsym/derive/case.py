@@ -34,7 +34,8 @@ __all__ = ["Benchmark", "Case", "DesignCheck", "Dissipation", "Preset", "Study",
 
 #: The claimed properties a case may name (see :mod:`dzsym.testing.properties`): each follows from
 #: the case's proved rate inequality (:class:`Dissipation`) and the form of ``V``.
-#: ``{(loop id, ranges, values, preset, derivation count): loop}`` of design ranges already checked.
+#: ``{(loop id, derivations id, ranges, values, preset): (loop, derivations)}``: design ranges already checked
+#: (the objects kept, so an id reused by another object is never taken for it).
 _RANGES_CHECKED: dict = {}
 
 PROPERTY_NAMES = ("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate", "dissipation_windows")
@@ -294,13 +295,13 @@ class Case:
     def _check_design_ranges(self, parameters) -> None:
         # A case is rebuilt with dataclasses.replace often (presets, mutants' rebuilds) around one loop:
         # the same ranges on the same loop and values are checked once.
-        key = (id(self.loop), tuple(sorted((k, tuple(v)) for k, v in self.design_ranges.items())),
-               tuple(sorted(self.hypothesis_values.items())), self.preset, len(self.derivations))
+        ranges = tuple(sorted((k, tuple(v)) for k, v in self.design_ranges.items()))
+        key = (id(self.loop), id(self.derivations), ranges, tuple(sorted(self.hypothesis_values.items())), self.preset)
         hit = _RANGES_CHECKED.get(key)
-        if hit is not None and hit is self.loop:
+        if hit is not None and hit[0] is self.loop and hit[1] is self.derivations:
             return
         self._check_design_ranges_now(parameters)
-        _RANGES_CHECKED[key] = self.loop
+        _RANGES_CHECKED[key] = (self.loop, self.derivations)
 
     def _check_design_ranges_now(self, parameters) -> None:
         for name, bounds in self.design_ranges.items():

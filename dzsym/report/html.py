@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from html import escape
 
+from dzsym.mutate import percent
 from dzsym.pipeline import section_summary
 
 __all__ = ["STYLE", "render_html"]
@@ -269,10 +270,6 @@ def _properties(section) -> str:
     return "".join(parts)
 
 
-def _percent(value) -> str:
-    return "&ndash;" if value is None or value != value else f"{100 * value:.0f}%"
-
-
 def _mutation(section) -> str:
     parts = [f'<p class="note">{escape(section.get("note", ""))}. Scores are of the mutants that change the loop; '
              "&ldquo;properties alone&rdquo; is of those whose loop can run.</p>"]
@@ -281,9 +278,9 @@ def _mutation(section) -> str:
     for law in section["laws"]:
         score = law["score"]
         rows.append([_td(law["case"]), _td(str(law["mutants"]), num=True), _td(str(law["equivalent"]), num=True),
-                     *[_td(_percent(score[s]), raw=True, num=True) for s in stages],
-                     _td(_percent(score["any"]), raw=True, num=True),
-                     _td(_percent(law["properties_of_runnable"]), raw=True, num=True),
+                     *[_td(percent(score[s]), raw=True, num=True) for s in stages],
+                     _td(percent(score["any"]), raw=True, num=True),
+                     _td(percent(law["properties_of_runnable"]), raw=True, num=True),
                      _td(", ".join(law["survivors"]) or "none"), _td(_pill(law["status"]), raw=True)])
     parts.append(_table(["law", "mutants", "equivalent", *stages, "any stage", "properties alone", "survivors",
                          "status"], rows))

@@ -6,6 +6,8 @@ are referenced as ``<figures>/<key>.png`` (written by :func:`dzsym.report.build.
 
 from __future__ import annotations
 
+from dzsym.mutate import percent
+
 __all__ = ["figure_files", "render_markdown"]
 
 
@@ -100,17 +102,13 @@ def _properties(section, lines, folder):
     lines += [f"![{key}]({folder}/{key}.png)" for key in section.get("figures", {})] + [""]
 
 
-def _percent(value) -> str:
-    return "-" if value is None or value != value else f"{100 * value:.0f}%"
-
-
 def _mutation(section, lines):
     stages = ("inputs", "proof", "properties", "sweep", "harsh")
     lines += [f"{section.get('note', '')}. Scores are of the mutants that change the loop; \"properties alone\" is "
               "of those whose loop can run.", ""]
     lines += _table(["law", "mutants", "equivalent", *stages, "any stage", "properties alone", "survivors"],
-                    [[law["case"], law["mutants"], law["equivalent"], *[_percent(law["score"][s]) for s in stages],
-                      _percent(law["score"]["any"]), _percent(law["properties_of_runnable"]),
+                    [[law["case"], law["mutants"], law["equivalent"], *[percent(law["score"][s]) for s in stages],
+                      percent(law["score"]["any"]), percent(law["properties_of_runnable"]),
                       ", ".join(law["survivors"]) or "none"] for law in section["laws"]])
     for law in section["laws"]:
         for outcome in law["outcomes"]:

@@ -383,35 +383,26 @@ def _value(case, run, name):
     return np.broadcast_to(np.asarray(function(*arrays), dtype=float), run.t.shape)
 
 
-def _claimed_rate(case, run):
-    """``(bound, magnitude)``: the claim's right-hand side ``-sum rate_i signal_i^2 + gain^2 supply^2`` at
-    every sample, and the sum of its terms' magnitudes (for the rounding bound)."""
+def _rate_terms(case, run):
+    """``(dissipated, supplied, magnitude)`` at every sample: ``sum rate_i signal_i^2``, ``gain^2 supply^2``
+    and the sum of the terms' magnitudes (for a rounding bound) of the case's rate inequality."""
     law = case.dissipation
-    bound = np.zeros_like(run.t)
-    size = np.zeros_like(run.t)
+    dissipated, magnitude = np.zeros_like(run.t), np.zeros_like(run.t)
     for rate, signal in law.rates:
         term = _value(case, run, rate) * np.asarray(run[signal], dtype=float) ** 2
-        bound, size = bound - term, size + np.abs(term)
+        dissipated, magnitude = dissipated + term, magnitude + np.abs(term)
+    supplied = np.zeros_like(run.t)
     if law.supply:
         gain, signal = law.supply
-        term = _value(case, run, gain) ** 2 * np.asarray(run[signal], dtype=float) ** 2
-        bound, size = bound + term, size + np.abs(term)
-    return bound, size
+        supplied = _value(case, run, gain) ** 2 * np.asarray(run[signal], dtype=float) ** 2
+    return dissipated, supplied, magnitude + supplied
 
 
 def _integrals(case, run):
     """``(D(t), S(t), rates text)``: dissipated and supplied integrals of the case's rate inequality."""
-    law = case.dissipation
-    t = run.t
-    dissipated = np.zeros_like(t)
-    for rate, signal in law.rates:
-        dissipated = dissipated + _value(case, run, rate) * np.asarray(run[signal], dtype=float) ** 2
-    supplied = np.zeros_like(t)
-    if law.supply:
-        gain, signal = law.supply
-        supplied = _value(case, run, gain) ** 2 * np.asarray(run[signal], dtype=float) ** 2
-    text = " + ".join(f"{rate} {signal}^2" for rate, signal in law.rates)
-    return _cumulative_trapezoid(t, dissipated), _cumulative_trapezoid(t, supplied), text
+    dissipated, supplied, _ = _rate_terms(case, run)
+    text = " + ".join(f"{rate} {signal}^2" for rate, signal in case.dissipation.rates)
+    return _cumulative_trapezoid(run.t, dissipated), _cumulative_trapezoid(run.t, supplied), text
 
 
 def _rounding(scale, samples) -> float:
@@ -465,7 +456,8 @@ def _profiles(case, run, properties, loop=None) -> dict:
                                  "fixed-step run can refute it but not confirm it")
         elif name == "rate":
             along = rate_along_run(loop, run)
-            bound, size = _claimed_rate(case, run)
+            dissipated, supplied, size = _rate_terms(case, run)
+            bound = supplied - dissipated
             rounding = along.rounding + (along.operations + 4 * len(law.rates) + 4) * UNIT_ROUNDOFF * size
             out[name] = _Profile(name, t, {"V'": (along.rate, bound + rounding)},
                                  f"{claim}, at every sample: V'(t, x(t)) by the chain rule through the loop's "
