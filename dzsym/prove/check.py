@@ -43,6 +43,7 @@ import z3
 from dzsym.derive.derivation import ERROR, PROVED, REFUTED, UNKNOWN, VACUOUS, Claim, Derivation
 from dzsym.model.semantics import holds_for, sign_assumptions
 from dzsym.prove.coordinates import ClaimFrame, claim_frame
+from dzsym.prove.deadline import DeadlineMissed, within_deadline
 from dzsym.prove.falsify import falsify
 from dzsym.prove.regions import RegionExplosion, conjuncts, split_blocks, split_regions
 from dzsym.prove.to_cvc5 import CVC5Printer
@@ -442,6 +443,20 @@ class _ClaimProver:
             extras += [sp.Ne(d, 0) for d in vanishing if sp.Ne(d, 0) not in extras]
         raise AssertionError("unreachable")
 
+    def _ask_within_deadline(self, context, local, residual) -> _RegionOutcome:
+        """:meth:`_ask` in a child killed at twice the query timeout plus 5 s of wall clock
+        (:mod:`dzsym.prove.deadline`: cvc5's own limit can slip by minutes); past it, ``unknown``. Twice
+        leaves room for one retry past a vanishing denominator, which is rare (the first answer is
+        almost always final)."""
+        seconds = 2 * self.settings.query_timeout + 5.0
+        try:
+            return within_deadline(lambda: self._ask(context, local, residual), seconds)
+        except DeadlineMissed:
+            return _RegionOutcome(UNKNOWN, f"{context.name} past its {self.settings.query_timeout:g} s limit, "
+                                  f"ended at {seconds:g} s", solver=context.name)
+        except RuntimeError as error:
+            return _RegionOutcome(UNKNOWN, f"{context.name} failed: {error}", solver=context.name)
+
     def region(self, region) -> _RegionOutcome:
         residual = sp.expand(region.residual)
         if residual == 0:
@@ -460,7 +475,7 @@ class _ClaimProver:
             outcome = self._ask(self.z3_alone, local, residual)
             outcome.blocks = len(blocks)
             if outcome.verdict == UNKNOWN and self.settings.fallback and outcome.point is None:
-                second = self._ask(self.cvc5, local, residual)
+                second = self._ask_within_deadline(self.cvc5, local, residual)
                 if second.verdict != UNKNOWN:
                     second.method = f"{second.method} (z3: {outcome.method})"
                     second.blocks = len(blocks)
