@@ -388,7 +388,8 @@ class Case:
                                         bool(decided == sp.true), {str(k): float(v) for k, v in numbers.items()}))
         return rows
 
-    def design_extremes(self, parameters: dict | None = None, *, preset: str | None = None) -> dict:
+    def design_extremes(self, parameters: dict | None = None, *, preset: str | None = None,
+                        hypothesis_values: dict | None = None) -> dict:
         """``{name: value}``: each design value of the law that a hypothesis bounds, moved to that bound.
 
         The claims hold for every design value their hypotheses allow, so the edge of that set is
@@ -396,7 +397,8 @@ class Case:
         robust gain). Hypotheses are taken in order, each design value solved for with the others at
         their current values (the loop's defaults, ``preset`` and ``parameters``, then the edges
         already found); the bound nearest the current value is used. A design value no hypothesis
-        bounds, or one whose bound is not a finite number, is left out.
+        bounds, or one whose bound is not a finite number, is left out. ``hypothesis_values`` replaces
+        :attr:`hypothesis_values` (tighter known bounds than the case declares, say).
         """
         if self.loop is None or self.law is None:
             return {}
@@ -404,7 +406,7 @@ class Case:
         values = dict(zip(loop.parameters, loop.parameter_vector({**self.preset_values(preset).parameters,
                                                                    **(parameters or {})})))
         by_name = {str(k): v for k, v in values.items()}
-        by_name.update(self.hypothesis_values)
+        by_name.update(self.hypothesis_values if hypothesis_values is None else hypothesis_values)
         design = [str(d) for d in self.law.design if d in loop.parameters]
         edges = {}
         for derivation in self.realized:

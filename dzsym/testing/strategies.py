@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import seed as fix_seed
 from hypothesis import strategies as st
@@ -14,7 +15,8 @@ from hypothesis import strategies as st
 from dzsym.model.deadzone import DeadZone, DeadZoneBounds
 
 __all__ = ["finite_floats", "dead_zone_bounds", "dead_zones", "commands", "LoopDraw", "loop_draws", "case_draws", "case_samples",
-           "edge_draws", "ESTIMATE_BOX", "EDGE_SPREAD", "EDGE_FRACTIONS"]
+           "edge_draws", "tight_hypothesis_values", "state_ranges", "state_points", "ESTIMATE_BOX", "EDGE_SPREAD",
+           "EDGE_FRACTIONS", "STATE_SPREADS"]
 
 
 def finite_floats(min_value, max_value):
@@ -55,6 +57,11 @@ ESTIMATE_BOX = (0.35, 0.85)
 EDGE_SPREAD = 10.0
 #: Where in its box or set :func:`edge_draws` starts each state and estimate: the two ends, and 0.9.
 EDGE_FRACTIONS = (0.0, 1.0, 0.9)
+#: How many times its box :func:`state_points` widens each state's, a decade in three steps: a pointwise
+#: claim holds at every state, and far from the papers' boxes a small regressor (theorem 1's
+#: ``Z_hat_1``, within 0.02 in the box) grows large enough for a mistyped term beside it to outweigh
+#: the claim's slack.
+STATE_SPREADS = (1.0, 3.0, EDGE_SPREAD)
 
 
 @dataclass(frozen=True)
@@ -159,12 +166,29 @@ def case_samples(case, count: int, *, seed: int = 0) -> list:
     return drawn[:count]
 
 
+def tight_hypothesis_values(case, parameters: dict) -> dict:
+    """The case's :attr:`~dzsym.derive.case.Case.hypothesis_values` with the known dead-zone bounds among them
+    (``m_min``, ``m_max``, ``rho``: :meth:`~dzsym.model.deadzone.DeadZoneBounds.named_values` of its
+    ``bounds``) replaced by the bounds of a designer who knew the drawn dead zone exactly.
+
+    Those bounds still hold the truth, so every claim still covers the draw, and they leave the robust
+    gain no conservatism: ``k* = rho/m_min`` becomes the dead zone's own ``|d|/m`` (0.7 for theorem 1's
+    edge, against 1.03 at the declared bounds, whose ``m_max/m_min`` leaves 0.33 of slack).
+    """
+    declared, values = case.bounds.named_values(), dict(case.hypothesis_values)
+    slopes = sorted((float(parameters["m_r"]), float(parameters["m_l"])))
+    exact = DeadZoneBounds(b_r=(parameters["b_r"],) * 2, b_l=(parameters["b_l"],) * 2, m=tuple(slopes)).named_values()
+    values.update({k: exact[k] for k, v in declared.items() if values.get(k) == v})
+    return values
+
+
 def edge_draws(case, *, preset: str | None = None) -> list:
     """Three draws at the edges of what the claims cover, where they have the least slack.
 
     All take the dead zone at its largest disturbance (``b_r`` and ``-b_l`` at their upper bounds,
     ``m_r = m_l = m_max``: ``|d|`` reaches ``rho``) and each design value a hypothesis bounds at that
-    bound (:meth:`~dzsym.derive.case.Case.design_extremes`: ``k* = rho/m_min``). They start the
+    bound (:meth:`~dzsym.derive.case.Case.design_extremes`), at the known bounds of a designer who knew
+    that dead zone exactly (:func:`tight_hypothesis_values`: ``k* = |d|/m``). They start the
     drawn states and the estimates at fractions :data:`EDGE_FRACTIONS` (0, 1 and 0.9) of their boxes
     and sets (observer states at the complementary fraction, so that the observer error starts away
     from zero: a zero one stays zero without its correction and hides a dropped one):
@@ -183,27 +207,76 @@ def edge_draws(case, *, preset: str | None = None) -> list:
     loop = case.require_loop("drawn")
     chosen = case.preset_values(preset)
     b_r, b_l, m = (float(case.bounds.b_r[1]), float(case.bounds.b_l[0]), float(case.bounds.m[1]))
-    parameters = {**chosen.parameters, "b_r": b_r, "b_l": b_l, "m_r": m, "m_l": m}
-    parameters.update(case.design_extremes(parameters, preset=preset))
+    zone = {**chosen.parameters, "b_r": b_r, "b_l": b_l, "m_r": m, "m_l": m}
     names = [str(x) for x in loop.states]
-    sets = _set_values(loop, parameters)
     observers = set(loop.laws.get("observer") or ())
-    low, high = map(float, case.estimate_box)
-    centre, half = (low + high) / 2, EDGE_SPREAD * (high - low) / 2
-    wide = (centre - half, centre + half)
-
-    def at(box, fraction):
-        return float(box[0]) + fraction * (float(box[1]) - float(box[0]))
+    wide = _widened(case.estimate_box, EDGE_SPREAD)
 
     draws = []
     for fraction in EDGE_FRACTIONS:
+        parameters = {**zone, **{k: _at(r, fraction) for k, r in case.design_ranges.items() if k not in chosen.parameters}}
+        parameters.update(case.design_extremes(parameters, preset=preset,
+                                               hypothesis_values=tight_hypothesis_values(case, parameters)))
+        sets = _set_values(loop, parameters)
         initial = dict(chosen.initial_state)
-        initial.update({k: at(box, 1 - fraction if k in observers else fraction)
+        initial.update({k: _at(box, 1 - fraction if k in observers else fraction)
                         for k, box in case.state_box.items() if k in names})
         for copy, original in case.tied_states.items():
             if original in initial:
                 initial[copy] = initial[original]
         for estimate in loop.laws["adaptation"]:
-            initial[estimate] = at(sets[estimate], fraction) if estimate in sets else at(wide, fraction)
+            initial[estimate] = _at(sets[estimate], fraction) if estimate in sets else _at(wide, fraction)
         draws.append(LoopDraw(dict(parameters), initial))
     return draws
+
+
+def _at(box, fraction) -> float:
+    return float(box[0]) + fraction * (float(box[1]) - float(box[0]))
+
+
+def _widened(box, spread) -> tuple:
+    """``box`` widened ``spread`` times about its centre."""
+    low, high = map(float, box)
+    centre, half = (low + high) / 2, spread * (high - low) / 2
+    return (centre - half, centre + half)
+
+
+def state_ranges(case, parameters: dict, *, spread: float = 1.0) -> dict:
+    """``{state name: (low, high)}``: where :func:`state_points` draws each state of the case's loop.
+
+    A state of the case's state box, and an unprojected estimate (the estimate box), take that box
+    widened ``spread`` times about its centre; a projected estimate takes its set at ``parameters``
+    (the projection keeps the law's estimate there whatever the spread). A tied state copies its
+    original and is not listed; a state with no box is not listed either (it keeps its initial value).
+    """
+    loop = case.require_loop("drawn")
+    names = [str(x) for x in loop.states]
+    sets = _set_values(loop, parameters)
+    ranges = {k: _widened(box, spread) for k, box in case.state_box.items() if k in names and k not in case.tied_states}
+    for estimate in loop.laws["adaptation"]:
+        ranges[estimate] = sets[estimate] if estimate in sets else _widened(case.estimate_box, spread)
+    return ranges
+
+
+def state_points(case, draw: LoopDraw, count: int, *, spread: float = 1.0, seed: int = 0) -> tuple:
+    """``(t, X)``: ``count`` points of the case's loop drawn uniformly in :func:`state_ranges` and in time
+    over the check horizon, the same for one ``seed`` on every machine.
+
+    ``t`` has shape ``(count,)`` (sorted), ``X`` shape ``(n_states, count)`` in the loop's state order;
+    a state with no range keeps ``draw``'s initial value (or the loop's), a tied state its original's.
+    Where a pointwise claim (the rate inequality) is read between the states a run visits.
+    """
+    loop = case.require_loop("drawn")
+    rng = np.random.default_rng(seed)
+    names = [str(x) for x in loop.states]
+    ranges = state_ranges(case, draw.parameters, spread=spread)
+    X = np.empty((len(names), count))
+    for i, (name, start) in enumerate(zip(names, loop.initial_state)):
+        if name in ranges:
+            X[i] = rng.uniform(*ranges[name], count)
+        else:
+            X[i] = float(draw.initial_state.get(name, start))
+    for copy, original in case.tied_states.items():
+        if copy in names and original in names:
+            X[names.index(copy)] = X[names.index(original)]
+    return np.sort(rng.uniform(0.0, float(case.horizons.check), count)), X

@@ -235,3 +235,10 @@ def test_design_ranges_are_drawn_and_must_keep_the_hypotheses():
         replace(wang, design_ranges={"nope": (0.1, 0.2)})
     with pytest.raises(DerivationError, match="low < high"):
         replace(wang, design_ranges={"epsilon": (0.1, 0.01)})
+
+
+def test_edge_draws_take_declared_design_ranges_at_their_fractions():
+    wang = load_case("wang2004")
+    low, high = wang.design_ranges["epsilon"]
+    drawn = [d.parameters["epsilon"] for d in edge_draws(wang)]
+    assert drawn == pytest.approx([low + f * (high - low) for f in EDGE_FRACTIONS])
