@@ -49,7 +49,7 @@ from dzsym.prove.suite import claims_of, verify
 from dzsym.prove.weakest import run_weakest_studies
 from dzsym.status import STATUSES, combine_status
 from dzsym.status import exit_code as status_exit_code
-from dzsym.testing.properties import HOLDS, INCONCLUSIVE, check_draw
+from dzsym.testing.properties import HOLDS, INCONCLUSIVE, check_draw, check_rate_at_states, combine_outcomes
 from dzsym.testing.strategies import case_samples
 
 __all__ = [
@@ -308,12 +308,14 @@ def check_properties(cases, *, draws: int = 2, seed: int = 0, progress=None) -> 
             except SimulationError as error:
                 row.update(status="FAIL", error=str(error))
             else:
-                run, results = found.run, found.results
+                run, results, outcome = found.run, found.results, found.outcome
+                if "rate" in wanted:  # the pointwise claim between the states the run visits, too
+                    results = {**results, "rate at states": check_rate_at_states(case, draw)}
+                    outcome = combine_outcomes(r.outcome for r in results.values())
                 row["results"] = {k: {"holds": r.holds, "outcome": r.outcome, "measured": r.measured,
                                       "allowed": r.allowed, "margin": r.margin, "error": r.error,
                                       "tolerance": r.tolerance, "source": r.source, "signal": r.signal,
                                       "detail": r.detail} for k, r in results.items()}
-                outcome = found.outcome
                 row["status"] = "pass" if outcome == HOLDS else "unknown" if outcome == INCONCLUSIVE else "FAIL"
                 if "V" in run:
                     traces[name].append((run.t, np.maximum(run["V"], 1e-12)))

@@ -40,7 +40,8 @@ from dzsym.codegen.functions import compiled_loop_functions, loop_functions
 from dzsym.errors import ModelError, SimulationError
 from dzsym.simulate.plots import run_png
 
-__all__ = ["DEFAULT_LIMIT", "MEMORY_LIMIT", "METHODS", "Trajectory", "adaptive_for", "functions_for", "simulate"]
+__all__ = ["DEFAULT_LIMIT", "MEMORY_LIMIT", "METHODS", "Trajectory", "adaptive_for", "at_states", "functions_for",
+           "simulate"]
 
 #: The magnitude above which any state or output counts as a blow-up, unless ``limits`` says otherwise.
 DEFAULT_LIMIT = 1e6
@@ -263,6 +264,25 @@ def _outputs_block(functions, times, X, p, mapped_cache=None):
             mapped_cache[count] = mapped
     (Y,) = evaluate(mapped, times, X, np.tile(np.asarray(p, dtype=float)[:, None], (1, count)))
     return Y
+
+
+def at_states(loop, t, states, *, parameters: Mapping | None = None) -> Trajectory:
+    """The loop's outputs at given points, not integrated: a :class:`Trajectory` of method ``"states"``.
+
+    ``t`` has shape ``(N,)`` and ``states`` shape ``(n_states, N)`` in ``loop.states`` order; every
+    output (``s``, ``s_eps``, ``V`` ...) is evaluated at each ``(t_k, x_k)``. What a pointwise claim is
+    read on between the states a run visits (:func:`dzsym.testing.strategies.state_points`).
+    """
+    t = np.asarray(t, dtype=float).ravel()
+    X = np.asarray(states, dtype=float)
+    if X.shape != (len(loop.states), t.size):
+        raise ModelError(f"states have shape {X.shape}; closed loop {loop.name!r} needs ({len(loop.states)}, {t.size})")
+    p = loop.parameter_vector(parameters)
+    Y = _outputs_block(functions_for(loop, compiled=False), t[None, :], X, p) if t.size else np.empty((0, 0))
+    signals = {str(s): X[i] for i, s in enumerate(loop.states)}
+    signals.update({name: np.asarray(Y[i]).ravel() for i, name in enumerate(loop.outputs)})
+    return Trajectory(loop.name, t, signals, dict(zip(map(str, loop.parameters), p)), 0.0, "states",
+                      tuple(map(str, loop.states)), tuple(loop.outputs))
 
 
 def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = None,

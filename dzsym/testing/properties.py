@@ -67,8 +67,9 @@ import sympy as sp
 
 from dzsym.errors import ModelError, SimulationError
 from dzsym.model.filtered_error import omega_eps_bounds
-from dzsym.simulate.integrate import simulate
+from dzsym.simulate.integrate import at_states, simulate
 from dzsym.testing.rate import UNIT_ROUNDOFF, rate_along_run
+from dzsym.testing.strategies import STATE_SPREADS, state_points
 
 __all__ = [
     "PropertyResult",
@@ -86,6 +87,8 @@ __all__ = [
     "check_draw",
     "DrawCheck",
     "check_run",
+    "check_rate_at_states",
+    "STATE_COUNT",
     "combine_outcomes",
     "omega_eps_entry",
     "relative_margin",
@@ -101,6 +104,9 @@ OUTCOMES = (HOLDS, INCONCLUSIVE, VIOLATED)
 SAFETY_FACTOR = 4.0
 #: Rounding floor of ``allowed``: this many ulps of the scale, per sample of the run.
 ROUNDING_ULPS = 4.0
+#: Points per spread that :func:`check_rate_at_states` reads the rate at: one evaluation of the
+#: mapped CasADi rate each, about 5 ms per thousand on the bundled loops, so thousands are cheap.
+STATE_COUNT = 4000
 
 
 @dataclass(frozen=True)
@@ -530,6 +536,35 @@ def check_run(case, run, *, properties=None, loop=None) -> dict:
     """
     wanted = case.properties if properties is None else properties
     return {name: _single(profile, run.dt) for name, profile in _profiles(case, run, wanted, loop).items()}
+
+
+def check_rate_at_states(case, draw, *, loop=None, count: int = STATE_COUNT, spreads=STATE_SPREADS,
+                         seed: int = 0) -> PropertyResult:
+    """The case's ``rate`` claim read at ``count`` points per spread of ``draw``'s state space, the worst.
+
+    The rate inequality is pointwise: a proof of it covers every state, not only those a run visits,
+    and a run of an adaptive law with a boundary layer spends most of its time inside the layer
+    (``s_eps = 0``), where every term a mistyped update law or observer correction adds to ``V'``
+    vanishes. Here ``V'`` is read, exactly as along a run (the chain rule through the loop's own
+    right-hand side, :mod:`dzsym.testing.rate`), at points drawn by
+    :func:`~dzsym.testing.strategies.state_points`: the states in their boxes widened by each of
+    ``spreads``, estimates in their sets, any time in the check horizon, at ``draw``'s parameters.
+    ``loop`` is the loop to read (a mutant's) when it is not the case's own; the claim is the case's.
+    The worst point's state is in the result's detail, so a violation can be re-evaluated.
+    """
+    loop = case.loop if loop is None else loop
+    worst = None
+    for k, spread in enumerate(spreads):
+        t, X = state_points(case, draw, count, spread=spread, seed=seed + k)
+        points = at_states(loop, t, X, parameters=draw.parameters)
+        result = check_run(case, points, properties=("rate",), loop=loop)["rate"]
+        if worst is None or result.margin < worst[0].margin:
+            index = int(np.argmin(np.abs(t - result.time))) if math.isfinite(result.time) else 0
+            where = ", ".join(f"{name}={X[i, index]:.6g}" for i, name in enumerate(map(str, loop.states)))
+            worst = (result, spread, where)
+    result, spread, where = worst
+    return replace(result, detail=f"{result.detail}; worst of {count} points at each of the spreads "
+                   f"{', '.join(f'{x:g}' for x in spreads)}: spread {spread:g}, at t = {result.time:.6g}, {where}")
 
 
 def check_case(case, run, *, properties=None, loop=None) -> dict:
