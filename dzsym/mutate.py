@@ -25,6 +25,11 @@ through the stages; a stage kills a mutant when
   loop (``rate``), and the estimates are held to the *law's* projection sets, so removing a
   projection does not remove what it is checked against. It runs on every mutant whose loop can
   run, those the input checks refuse included, so its score stands on its own;
+- ``states``: the claimed rate fails at one of the states sampled about the same draws' parameters
+  (:func:`~dzsym.testing.properties.check_rate_at_states`: the state boxes widened 1, 3 and 10
+  times, estimates in their sets, any time). The rate inequality is pointwise, and a run spends most
+  of its time in the boundary layer, where every term a mistyped update law adds to ``V'`` vanishes;
+  like ``properties`` it tests the simulated loop alone, and "properties alone" counts both;
 - ``sweep``: a claimed property fails on one of a few seeded random draws of the sweep;
 - ``harsh``: only for a mutant every earlier stage let through: the properties stage again over the
   law's full horizon, under the law's own values and each preset whose values keep the claims'
@@ -49,14 +54,17 @@ from dzsym.prove.suite import verify
 from dzsym.simulate.integrate import projection_bounds, simulate
 from dzsym.sweep.local import run_sweep
 from dzsym.testing.mutants import Mutant, mutants
-from dzsym.testing.properties import check_case
-from dzsym.testing.strategies import case_samples, edge_draws
+from dzsym.testing.properties import STATE_COUNT, check_case, check_rate_at_states
+from dzsym.testing.strategies import STATE_SPREADS, LoopDraw, case_samples, edge_draws
 
-__all__ = ["Mutant", "MutantOutcome", "MutationReport", "STAGES", "NOT_RUNNABLE", "held_to_sets", "percent",
+__all__ = ["Mutant", "MutantOutcome", "MutationReport", "STAGES", "SIMULATION_STAGES", "NOT_RUNNABLE", "held_to_sets",
+           "percent",
            "mutants", "run_mutants"]
 
 #: The stages, in the order they run on a mutant (a later stage runs only on survivors of ``--all``).
-STAGES = ("inputs", "proof", "properties", "sweep", "harsh")
+STAGES = ("inputs", "proof", "properties", "states", "sweep", "harsh")
+#: The stages that test the simulated loop alone, without the proof: what "properties alone" counts.
+SIMULATION_STAGES = ("properties", "states")
 #: The detail of a simulation stage skipped because the mutant's loop refuses its values.
 NOT_RUNNABLE = "the loop cannot run these values"
 
@@ -100,19 +108,22 @@ class MutationReport:
         """The scored mutants whose loop can run at all (a value the loop refuses cannot be simulated)."""
         return [o for o in self.scored if o.details.get("properties") != NOT_RUNNABLE]
 
-    def score(self, stage: str | None = None, *, runnable: bool = False) -> float:
-        """The fraction of non-equivalent mutants killed (by ``stage``, or by any stage); with ``runnable``,
-        of those whose loop can run (the share a simulation stage can be asked to kill)."""
+    def score(self, stage=None, *, runnable: bool = False) -> float:
+        """The fraction of non-equivalent mutants killed (by ``stage``, by any of the stages ``stage`` names
+        when it is a tuple, or by any stage); with ``runnable``, of those whose loop can run (the share
+        a simulation stage can be asked to kill)."""
         scored = self.runnable if runnable else self.scored
         if not scored:
             return math.nan
-        killed = [o for o in scored if (o.killed if stage is None else o.stages.get(stage) == "killed")]
+        stages = (stage,) if isinstance(stage, str) else stage
+        killed = [o for o in scored if (o.killed if stages is None else any(o.stages.get(s) == "killed" for s in stages))]
         return len(killed) / len(scored)
 
     @property
     def simulation_score(self) -> float:
-        """What the properties stage kills alone, of the mutants whose loop can run."""
-        return self.score("properties", runnable=True)
+        """What the property checks kill alone (along runs, or at sampled states), of the mutants whose loop
+        can run: :data:`SIMULATION_STAGES`."""
+        return self.score(SIMULATION_STAGES, runnable=True)
 
     @property
     def survivors(self) -> list:
@@ -123,6 +134,7 @@ class MutationReport:
                 "mutants": len(self.outcomes), "equivalent": len(self.outcomes) - len(self.scored),
                 "score": {stage: self.score(stage) for stage in STAGES} | {"any": self.score()},
                 "runnable": len(self.runnable), "properties_of_runnable": self.simulation_score,
+                "runs_of_runnable": self.score("properties", runnable=True),
                 "survivors": [o.id for o in self.survivors],
                 "outcomes": [{"id": o.id, "operator": o.operator, "description": o.description,
                               "equivalent": o.equivalent, "stages": o.stages, "details": o.details,
@@ -189,6 +201,20 @@ def _properties(original, mutant: Mutant, draws: int, *, t_final=None, preset=No
         if failed:
             return "killed", failed[0]
     return "survived", f"{len(chosen)} draws ({len(chosen) - draws} at the edges), every property held"
+
+
+def _states(original, mutant: Mutant, draws: int) -> tuple:
+    """The claimed rate at sampled states of the mutant's loop (:func:`check_rate_at_states`), at the
+    parameters of the properties stage's draws."""
+    if "rate" not in original.properties:
+        return "skipped", "the case claims no rate inequality"
+    chosen = [*edge_draws(original), *case_samples(original, draws, seed=0)]
+    for index, draw in enumerate(chosen):
+        result = check_rate_at_states(original, LoopDraw({**draw.parameters, **mutant.defaults}, draw.initial_state),
+                                      loop=mutant.case.loop, seed=10 * index)
+        if not result.holds:
+            return "killed", str(result)
+    return "survived", f"the rate held at {len(chosen)} x {len(STATE_SPREADS)} x {STATE_COUNT} sampled states"
 
 
 def _covered_presets(original) -> list:
@@ -260,6 +286,7 @@ def _run_one(original, mutant: Mutant, *, draws, samples, settings, every_stage)
                              {s: "skipped" for s in STAGES}, {}, time.perf_counter() - started)
     runners = {"inputs": lambda: _inputs(mutant), "proof": lambda: _proof(original, mutant, settings),
                "properties": lambda: _properties(original, mutant, draws),
+               "states": lambda: _states(original, mutant, draws),
                "sweep": lambda: _sweep(original, mutant, samples),
                "harsh": lambda: _harsh(original, mutant, draws)}
     for stage in STAGES:

@@ -16,13 +16,17 @@ from dzsym.status import EXIT_FAILED, EXIT_OK
 
 __all__ = ["register", "run", "format_report", "format_markdown"]
 
+#: Column widths of the text table: each stage's name or its longest outcome (``survived``).
+WIDTHS = {stage: max(len(stage), 8) for stage in STAGES}
+
 
 def register(commands) -> None:
     parser = commands.add_parser(
         "mutate", help="mutation score: which stage kills each plausible edit of the law",
         description="Apply a catalogue of plausible edits to a law (flipped signs, gains scaled by 1/2 and 2,\n"
         "s for s_eps, dropped terms, removed projections, zeroed design values), rebuild proof and loop\n"
-        "from each edited law, and run the proof, the property checks and a short sweep on it.",
+        "from each edited law, and run the proof, the property checks along runs, the claimed rate at\n"
+        "sampled states, and a short sweep on it.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="examples:\n  dzsym mutate first_order.py\n  dzsym mutate wang2004 --operator flip --json\n\n"
         "exit codes: 0 every mutant that changes the loop is killed by some stage, 1 some survive, 64 bad input.",
@@ -31,9 +35,10 @@ def register(commands) -> None:
     parser.add_argument("--operator", action="append", default=[],
                         choices=("flip", "scale", "swap", "drop", "unproject", "zero"),
                         help="only mutants of this operator (repeatable)")
-    parser.add_argument("--draws", type=int, default=2, help="random draws of the properties stage (default 2)")
+    parser.add_argument("--draws", type=int, default=2, help="random draws of the properties and states stages, besides the 3 edge draws "
+                        "(default 2)")
     parser.add_argument("--samples", type=int, default=3, help="random draws of the sweep stage (default 3)")
-    parser.add_argument("--timeout", type=float, default=20.0, help="seconds per z3 query (default 20)")
+    parser.add_argument("--timeout", type=float, default=20.0, help="seconds per solver query (default 20)")
     parser.add_argument("--jobs", type=int, default=default_jobs(), metavar="N",
                         help="mutants run in N processes (default: one per core)")
     parser.add_argument("--first-kill", action="store_true", help="stop at the first stage that kills a mutant")
@@ -47,18 +52,18 @@ def format_report(report) -> str:
     """The table of a :class:`~dzsym.mutate.MutationReport`: one row a mutant, then the scores."""
     lines = [f"{report.case}: {len(report.outcomes)} mutants, {len(report.outcomes) - len(report.scored)} "
              f"equivalent, in {report.seconds:.0f} s", "",
-             f"  {'mutant':<12} {'inputs':<9} {'proof':<9} {'properties':<11} {'sweep':<9} {'harsh':<9} edit"]
+             f"  {'mutant':<12} " + " ".join(f"{s:<{WIDTHS[s]}}" for s in STAGES) + " edit"]
     for o in report.outcomes:
         if o.equivalent:
             lines.append(f"  {o.id:<12} equivalent ({o.equivalent}): {o.description}")
             continue
-        lines.append(f"  {o.id:<12} {o.stages['inputs']:<9} {o.stages['proof']:<9} {o.stages['properties']:<11} "
-                     f"{o.stages['sweep']:<9} {o.stages['harsh']:<9} {o.description}")
+        lines.append(f"  {o.id:<12} " + " ".join(f"{o.stages[s]:<{WIDTHS[s]}}" for s in STAGES) + f" {o.description}")
     lines.append("")
     lines.append("  killed by: " + ", ".join(f"{s} {percent(report.score(s))}" for s in STAGES)
                  + f"; any stage {percent(report.score())}")
-    lines.append(f"  properties alone: {percent(report.simulation_score)} of the {len(report.runnable)} mutants "
-                 "whose loop can run")
+    lines.append(f"  properties alone (runs or sampled states): {percent(report.simulation_score)} of the "
+                 f"{len(report.runnable)} mutants whose loop can run; runs alone "
+                 f"{percent(report.score('properties', runnable=True))}")
     for o in report.survivors:
         lines.append(f"  survivor {o.id}: {o.description} ({'; '.join(f'{k}: {v}' for k, v in o.details.items())})")
     return "\n".join(lines)
@@ -69,19 +74,20 @@ def format_markdown(report) -> str:
     lines = [f"### {report.case}", "",
              f"{len(report.outcomes)} mutants, {len(report.outcomes) - len(report.scored)} equivalent, "
              f"{len(report.survivors)} surviving; killed by inputs {percent(report.score('inputs'))}, proof "
-             f"{percent(report.score('proof'))}, properties {percent(report.score('properties'))}, sweep "
+             f"{percent(report.score('proof'))}, properties along runs {percent(report.score('properties'))}, "
+             f"the rate at sampled states {percent(report.score('states'))}, sweep "
              f"{percent(report.score('sweep'))}, a harsher run of the survivors {percent(report.score('harsh'))}, "
-             f"any stage {percent(report.score())} ({report.seconds:.0f} s); properties alone "
-             f"{percent(report.simulation_score)} of the {len(report.runnable)} whose loop can run.", "",
-             "| mutant | edit | inputs | proof | properties | sweep | harsh | survived |",
-             "|---|---|---|---|---|---|---|---|"]
+             f"any stage {percent(report.score())} ({report.seconds:.0f} s); properties alone (runs or states) "
+             f"{percent(report.simulation_score)} of the {len(report.runnable)} whose loop can run, runs alone "
+             f"{percent(report.score('properties', runnable=True))}.", "",
+             "| mutant | edit | " + " | ".join(STAGES) + " | survived |",
+             "|---|---|" + "---|" * len(STAGES) + "---|"]
     for o in report.outcomes:
         if o.equivalent:
-            lines.append(f"| {o.id} | {o.description} | equivalent: {o.equivalent} | | | | | |")
+            lines.append(f"| {o.id} | {o.description} | equivalent: {o.equivalent} |" + " |" * len(STAGES))
         else:
-            lines.append(f"| {o.id} | {o.description} | {o.stages['inputs']} | {o.stages['proof']} | "
-                         f"{o.stages['properties']} | {o.stages['sweep']} | {o.stages['harsh']} | "
-                         f"{'yes' if not o.killed else ''} |")
+            lines.append(f"| {o.id} | {o.description} | " + " | ".join(o.stages[s] for s in STAGES)
+                         + f" | {'yes' if not o.killed else ''} |")
     return "\n".join(lines)
 
 

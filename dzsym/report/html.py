@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from html import escape
 
-from dzsym.mutate import percent
+from dzsym.mutate import STAGES, percent
 from dzsym.pipeline import section_summary
 
 __all__ = ["STYLE", "render_html"]
@@ -272,8 +272,8 @@ def _properties(section) -> str:
 
 def _mutation(section) -> str:
     parts = [f'<p class="note">{escape(section.get("note", ""))}. Scores are of the mutants that change the loop; '
-             "&ldquo;properties alone&rdquo; is of those whose loop can run.</p>"]
-    stages = ("inputs", "proof", "properties", "sweep", "harsh")
+             "&ldquo;properties alone&rdquo; (along runs or at sampled states) is of those whose loop can run.</p>"]
+    stages = STAGES
     rows = []
     for law in section["laws"]:
         score = law["score"]

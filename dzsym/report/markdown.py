@@ -6,7 +6,7 @@ are referenced as ``<figures>/<key>.png`` (written by :func:`dzsym.report.build.
 
 from __future__ import annotations
 
-from dzsym.mutate import percent
+from dzsym.mutate import STAGES, percent
 
 __all__ = ["figure_files", "render_markdown"]
 
@@ -103,9 +103,9 @@ def _properties(section, lines, folder):
 
 
 def _mutation(section, lines):
-    stages = ("inputs", "proof", "properties", "sweep", "harsh")
-    lines += [f"{section.get('note', '')}. Scores are of the mutants that change the loop; \"properties alone\" is "
-              "of those whose loop can run.", ""]
+    stages = STAGES
+    lines += [f"{section.get('note', '')}. Scores are of the mutants that change the loop; \"properties alone\" (along runs or "
+              "at sampled states) is of those whose loop can run.", ""]
     lines += _table(["law", "mutants", "equivalent", *stages, "any stage", "properties alone", "survivors"],
                     [[law["case"], law["mutants"], law["equivalent"], *[percent(law["score"][s]) for s in stages],
                       percent(law["score"]["any"]), percent(law["properties_of_runnable"]),

@@ -114,3 +114,13 @@ def test_the_mutation_section_of_the_report(tmp_path):
     quick = run_checks([case], skip=("verify", "weakest", "generated", "experiments"))
     assert quick["sections"]["mutation"]["status"] == "skipped"
     assert "dzsym check --mutate" in quick["sections"]["mutation"]["note"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["jasim_t1", "jasim_t2"])
+def test_properties_alone_kill_nine_in_ten_of_the_mutants_of_theorems_1_and_2(name):
+    """Issue 17's score: along runs alone about 70% (the runs live in the boundary layer); with the rate
+    read at sampled states, at least 90% (docs/MUTATION.md)."""
+    report = run_mutants(load_case(name), jobs=2)
+    assert not report.survivors
+    assert report.simulation_score >= 0.9 > report.score("properties", runnable=True)
