@@ -88,6 +88,8 @@ __all__ = [
     "DrawCheck",
     "check_run",
     "check_rate_at_states",
+    "rate_excess",
+    "CONFIRM_DIGITS",
     "STATE_COUNT",
     "combine_outcomes",
     "omega_eps_entry",
@@ -107,6 +109,8 @@ ROUNDING_ULPS = 4.0
 #: Points per spread that :func:`check_rate_at_states` reads the rate at: one evaluation of the
 #: mapped CasADi rate each, about 5 ms per thousand on the bundled loops, so thousands are cheap.
 STATE_COUNT = 4000
+#: Digits at which :func:`rate_excess` re-evaluates a violation found at a sampled state.
+CONFIRM_DIGITS = 30
 
 
 @dataclass(frozen=True)
@@ -550,7 +554,8 @@ def check_rate_at_states(case, draw, *, loop=None, count: int = STATE_COUNT, spr
     :func:`~dzsym.testing.strategies.state_points`: the states in their boxes widened by each of
     ``spreads``, estimates in their sets, any time in the check horizon, at ``draw``'s parameters.
     ``loop`` is the loop to read (a mutant's) when it is not the case's own; the claim is the case's.
-    The worst point's state is in the result's detail, so a violation can be re-evaluated.
+    The worst point's state is in the result's detail, and a violation is re-evaluated there at
+    :data:`CONFIRM_DIGITS` digits (:func:`rate_excess`): one that does not stand is ``inconclusive``.
     """
     loop = case.loop if loop is None else loop
     worst = None
@@ -561,10 +566,53 @@ def check_rate_at_states(case, draw, *, loop=None, count: int = STATE_COUNT, spr
         if worst is None or result.margin < worst[0].margin:
             index = int(np.argmin(np.abs(t - result.time))) if math.isfinite(result.time) else 0
             where = ", ".join(f"{name}={X[i, index]:.6g}" for i, name in enumerate(map(str, loop.states)))
-            worst = (result, spread, where)
-    result, spread, where = worst
-    return replace(result, detail=f"{result.detail}; worst of {count} points at each of the spreads "
-                   f"{', '.join(f'{x:g}' for x in spreads)}: spread {spread:g}, at t = {result.time:.6g}, {where}")
+            worst = (result, spread, where, (float(t[index]), X[:, index].copy()))
+    result, spread, where, point = worst
+    detail = (f"{result.detail}; worst of {count} points at each of the spreads {', '.join(f'{x:g}' for x in spreads)}: "
+              f"spread {spread:g}, at t = {result.time:.6g}, {where}")
+    if result.outcome == VIOLATED:
+        exact = rate_excess(case, loop, *point, parameters=draw.parameters)
+        if exact > 0:
+            detail += f"; confirmed at {CONFIRM_DIGITS} digits: V' - allowed = {exact:.10g}"
+        else:
+            return replace(result, outcome=INCONCLUSIVE, detail=f"{detail}; NOT confirmed at {CONFIRM_DIGITS} "
+                           f"digits (V' - allowed = {exact:.6g}): within rounding")
+    return replace(result, detail=detail)
+
+
+def rate_excess(case, loop, t, state, *, parameters=None) -> float:
+    """``V' - (claimed right-hand side)`` of the case's rate inequality at one point of ``loop``, evaluated
+    symbolically at :data:`CONFIRM_DIGITS` digits: the re-evaluation of a violation found in floats.
+
+    ``V'`` is ``dV/dt + grad V . f`` of the loop's own ``V`` output and right-hand side; the claim's
+    rates, signals and supply are the case's, in the loop's names (a property value may be an
+    expression of parameters and signals, as along a run).
+    """
+    law = case.dissipation
+    values = dict(zip(loop.parameters, loop.parameter_vector(parameters)))
+    by_name = {str(p): p for p in loop.parameters} | {str(x): x for x in loop.states}
+    outputs = {name: sp.sympify(expr) for name, expr in loop.outputs.items()}
+    numbers = {k: v for k, v in case.property_values.items() if not sp.sympify(v).free_symbols}
+
+    def term(name):
+        if name in by_name:
+            return by_name[name]
+        if name in outputs:
+            return outputs[name]
+        expr = sp.sympify(case.property_values[name])
+        return expr.xreplace({s: sp.sympify(numbers[str(s)]) if str(s) in numbers else
+                              by_name.get(str(s), outputs.get(str(s), s)) for s in expr.free_symbols})
+
+    claimed = -sum(term(rate) * term(signal) ** 2 for rate, signal in law.rates)
+    if law.supply:
+        gain, signal = law.supply
+        claimed += term(gain) ** 2 * term(signal) ** 2
+    V = outputs["V"]
+    excess = sp.diff(V, loop.time) + sum(sp.diff(V, x) * f for x, f in zip(loop.states, loop.rhs)) - claimed
+    point = {loop.time: sp.Float(t, CONFIRM_DIGITS),
+             **{x: sp.Float(float(v), CONFIRM_DIGITS) for x, v in zip(loop.states, state)},
+             **{p: sp.Float(float(v), CONFIRM_DIGITS) for p, v in values.items()}}
+    return float(sp.N(excess.xreplace(point), CONFIRM_DIGITS))
 
 
 def check_case(case, run, *, properties=None, loop=None) -> dict:

@@ -12,6 +12,7 @@ that no run shows must be violated there beyond rounding.
 from __future__ import annotations
 
 import functools
+import re
 
 import numpy as np
 import pytest
@@ -21,7 +22,8 @@ from hypothesis import strategies as st
 from dzsym.load import load_case
 from dzsym.mutate import mutants
 from dzsym.simulate.integrate import at_states, simulate
-from dzsym.testing.properties import VIOLATED, check_rate_at_states
+from dzsym.testing.properties import VIOLATED, check_rate_at_states, rate_excess
+from dzsym.testing.rate import rate_along_run
 from dzsym.testing.strategies import (
     STATE_SPREADS,
     case_draws,
@@ -77,7 +79,20 @@ def test_edits_no_run_shows_are_violated_at_sampled_states(description):
     worst = min(found, key=lambda r: r.margin)
     assert worst.outcome == VIOLATED, [str(r) for r in found]
     assert -worst.margin > 1e-8 * worst.scale, str(worst)  # a cross term of the edit, far outside rounding
-    assert "Zhat_1=" in worst.detail  # the state it fails at, to re-evaluate
+    assert "Zhat_1=" in worst.detail  # the state it fails at, re-evaluated there:
+    exact = float(re.search(r"confirmed at 30 digits: V' - allowed = (\S+)", worst.detail).group(1))
+    assert exact == pytest.approx(-worst.margin, rel=1e-6)  # the float margin, less its rounding allowance
+
+
+def test_a_law_point_reevaluated_at_30_digits_is_within_the_rounding_bound():
+    law = case("jasim_t1")
+    draw = edge_draws(law)[2]
+    t, X = state_points(law, draw, 5, spread=STATE_SPREADS[1], seed=3)
+    points = at_states(law.loop, t, X, parameters=draw.parameters)
+    along = rate_along_run(law.loop, points)
+    for k in range(t.size):
+        exact = rate_excess(law, law.loop, t[k], X[:, k], parameters=draw.parameters)
+        assert exact <= along.rounding[k] + 1e-12, (k, exact)
 
 
 def test_outputs_at_states_are_the_runs_outputs_at_its_own_samples():
