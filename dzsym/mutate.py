@@ -27,7 +27,7 @@ through the stages; a stage kills a mutant when
   run, those the input checks refuse included, so its score stands on its own;
 - ``states``: the claimed rate fails at one of the states sampled about the same draws' parameters
   (:func:`~dzsym.testing.properties.check_rate_at_states`: the state boxes widened 1, 3 and 10
-  times, estimates in their sets, any time). The rate inequality is pointwise, and a run spends most
+  times unless the case says otherwise, estimates in their sets, any time). The rate inequality is pointwise, and a run spends most
   of its time in the boundary layer, where every term a mistyped update law adds to ``V'`` vanishes;
   like ``properties`` it tests the simulated loop alone, and "properties alone" counts both;
 - ``sweep``: a claimed property fails on one of a few seeded random draws of the sweep;
@@ -55,7 +55,7 @@ from dzsym.simulate.integrate import projection_bounds, simulate
 from dzsym.sweep.local import run_sweep
 from dzsym.testing.mutants import Mutant, mutants
 from dzsym.testing.properties import STATE_COUNT, check_case, check_rate_at_states
-from dzsym.testing.strategies import STATE_SPREADS, LoopDraw, case_samples, edge_draws
+from dzsym.testing.strategies import LoopDraw, case_samples, edge_draws
 
 __all__ = ["Mutant", "MutantOutcome", "MutationReport", "STAGES", "SIMULATION_STAGES", "NOT_RUNNABLE", "held_to_sets",
            "percent",
@@ -214,7 +214,7 @@ def _states(original, mutant: Mutant, draws: int) -> tuple:
                                       loop=mutant.case.loop, seed=10 * index)
         if not result.holds:
             return "killed", str(result)
-    return "survived", f"the rate held at {len(chosen)} x {len(STATE_SPREADS)} x {STATE_COUNT} sampled states"
+    return "survived", f"the rate held at {len(chosen)} x {len(original.state_spreads)} x {STATE_COUNT} sampled states"
 
 
 def _covered_presets(original) -> list:

@@ -29,7 +29,7 @@ from dzsym.errors import DerivationError, ModelError
 from dzsym.model.deadzone import DeadZoneBounds
 from dzsym.model.examples import Horizons
 
-__all__ = ["Benchmark", "Case", "DesignCheck", "Dissipation", "Preset", "Study", "Agreement", "check_agreement",
+__all__ = ["STATE_SPREADS", "Benchmark", "Case", "DesignCheck", "Dissipation", "Preset", "Study", "Agreement", "check_agreement",
            "PROPERTY_NAMES"]
 
 #: The claimed properties a case may name (see :mod:`dzsym.testing.properties`): each follows from
@@ -37,6 +37,11 @@ __all__ = ["Benchmark", "Case", "DesignCheck", "Dissipation", "Preset", "Study",
 #: ``{(loop id, derivations id, ranges, values, preset): (loop, derivations)}``: design ranges already checked
 #: (the objects kept, so an id reused by another object is never taken for it).
 _RANGES_CHECKED: dict = {}
+#: How many times its box each state is widened where a pointwise claim is read between the states
+#: runs visit (:func:`dzsym.testing.properties.check_rate_at_states`), a decade in three steps: a claim
+#: proved for every state holds far from the papers' boxes too, and there a small regressor (theorem
+#: 1's ``Z_hat_1``, within 0.02 in its box) grows large enough for a mistyped term beside it to show.
+STATE_SPREADS = (1.0, 3.0, 10.0)
 
 PROPERTY_NAMES = ("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate", "dissipation_windows")
 
@@ -161,6 +166,11 @@ class Case:
         ``{state name: other state name}``: a state drawn equal to another (copies of one physical state).
     estimate_box : (float, float)
         Where unprojected estimates start (projected ones start anywhere in their sets).
+    state_spreads : tuple of float
+        How many times the state and estimate boxes are widened where the claimed rate is read at
+        sampled states (:data:`STATE_SPREADS` by default). A claim proved only on part of the state
+        space (a hypothesis on a state that fails elsewhere) should keep them inside it: ``(1.0,)``
+        reads the boxes themselves.
     design_ranges : dict
         ``{design value name: (low, high)}``: design values the property tests and sweeps draw too
         (``epsilon``, a gain), each within its range; both ends must keep every hypothesis of the
@@ -211,6 +221,7 @@ class Case:
     state_box: dict = field(default_factory=dict)
     tied_states: dict = field(default_factory=dict)
     estimate_box: tuple = (0.35, 0.85)
+    state_spreads: tuple = STATE_SPREADS
     design_ranges: dict = field(default_factory=dict)
     properties: tuple = ()
     property_values: dict = field(default_factory=dict)
@@ -231,6 +242,12 @@ class Case:
             raise DerivationError(f"case name={self.name!r} must be a non-empty string")
         for role in ("derivations", "properties", "studies"):
             object.__setattr__(self, role, tuple(getattr(self, role)))
+        spreads = self.state_spreads
+        if (not isinstance(spreads, tuple | list) or not spreads or
+                not all(isinstance(x, int | float) and not isinstance(x, bool) and 0 < x < float("inf") for x in spreads)):
+            raise DerivationError(f"case {self.name!r}: state_spreads={spreads!r} must be a non-empty tuple of "
+                                  "positive numbers")
+        object.__setattr__(self, "state_spreads", tuple(float(x) for x in spreads))
         for item in self.derivations:
             if not isinstance(item, Derivation):
                 raise DerivationError(f"case {self.name!r}: derivations holds a {type(item).__name__}, "

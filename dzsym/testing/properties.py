@@ -69,7 +69,7 @@ from dzsym.errors import ModelError, SimulationError
 from dzsym.model.filtered_error import omega_eps_bounds
 from dzsym.simulate.integrate import at_states, simulate
 from dzsym.testing.rate import UNIT_ROUNDOFF, rate_along_run
-from dzsym.testing.strategies import STATE_SPREADS, state_points
+from dzsym.testing.strategies import state_points
 
 __all__ = [
     "PropertyResult",
@@ -542,7 +542,7 @@ def check_run(case, run, *, properties=None, loop=None) -> dict:
     return {name: _single(profile, run.dt) for name, profile in _profiles(case, run, wanted, loop).items()}
 
 
-def check_rate_at_states(case, draw, *, loop=None, count: int = STATE_COUNT, spreads=STATE_SPREADS,
+def check_rate_at_states(case, draw, *, loop=None, count: int = STATE_COUNT, spreads=None,
                          seed: int = 0) -> PropertyResult:
     """The case's ``rate`` claim read at ``count`` points per spread of ``draw``'s state space, the worst.
 
@@ -552,12 +552,14 @@ def check_rate_at_states(case, draw, *, loop=None, count: int = STATE_COUNT, spr
     vanishes. Here ``V'`` is read, exactly as along a run (the chain rule through the loop's own
     right-hand side, :mod:`dzsym.testing.rate`), at points drawn by
     :func:`~dzsym.testing.strategies.state_points`: the states in their boxes widened by each of
-    ``spreads``, estimates in their sets, any time in the check horizon, at ``draw``'s parameters.
+    ``spreads`` (the case's :attr:`~dzsym.derive.case.Case.state_spreads` by default), estimates in
+    their sets, any time in the check horizon, at ``draw``'s parameters.
     ``loop`` is the loop to read (a mutant's) when it is not the case's own; the claim is the case's.
     The worst point's state is in the result's detail, and a violation is re-evaluated there at
     :data:`CONFIRM_DIGITS` digits (:func:`rate_excess`): one that does not stand is ``inconclusive``.
     """
     loop = case.loop if loop is None else loop
+    spreads = case.state_spreads if spreads is None else spreads
     worst = None
     for k, spread in enumerate(spreads):
         t, X = state_points(case, draw, count, spread=spread, seed=seed + k)

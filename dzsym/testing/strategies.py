@@ -1,4 +1,6 @@
-"""Hypothesis strategies for dead-zone parameters, bounds and commands.
+"""Hypothesis strategies for dead-zone parameters, bounds, commands and closed-loop draws, and the
+fixed draws built beside them: the edge draws (:func:`edge_draws`) and the sampled states a pointwise
+claim is read at (:func:`state_points`).
 
 Built by construction (``@st.composite``), not by ``assume``, so every draw is valid.
 """
@@ -16,7 +18,7 @@ from dzsym.model.deadzone import DeadZone, DeadZoneBounds
 
 __all__ = ["finite_floats", "dead_zone_bounds", "dead_zones", "commands", "LoopDraw", "loop_draws", "case_draws", "case_samples",
            "edge_draws", "tight_hypothesis_values", "state_ranges", "state_points", "ESTIMATE_BOX", "EDGE_SPREAD",
-           "EDGE_FRACTIONS", "STATE_SPREADS"]
+           "EDGE_FRACTIONS"]
 
 
 def finite_floats(min_value, max_value):
@@ -57,11 +59,6 @@ ESTIMATE_BOX = (0.35, 0.85)
 EDGE_SPREAD = 10.0
 #: Where in its box or set :func:`edge_draws` starts each state and estimate: the two ends, and 0.9.
 EDGE_FRACTIONS = (0.0, 1.0, 0.9)
-#: How many times its box :func:`state_points` widens each state's, a decade in three steps: a pointwise
-#: claim holds at every state, and far from the papers' boxes a small regressor (theorem 1's
-#: ``Z_hat_1``, within 0.02 in the box) grows large enough for a mistyped term beside it to outweigh
-#: the claim's slack.
-STATE_SPREADS = (1.0, 3.0, EDGE_SPREAD)
 
 
 @dataclass(frozen=True)

@@ -13,19 +13,21 @@ from __future__ import annotations
 
 import functools
 import re
+from dataclasses import replace
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from dzsym.derive.case import STATE_SPREADS
+from dzsym.errors import DerivationError
 from dzsym.load import load_case
 from dzsym.mutate import mutants
 from dzsym.simulate.integrate import at_states, simulate
 from dzsym.testing.properties import VIOLATED, check_rate_at_states, rate_excess
 from dzsym.testing.rate import rate_along_run
 from dzsym.testing.strategies import (
-    STATE_SPREADS,
     case_draws,
     edge_draws,
     state_points,
@@ -131,3 +133,14 @@ def test_edge_draws_take_the_robust_gain_at_the_exact_dead_zones_bound():
     assert exact == {"m_min": 1.25, "m_max": 1.25, "rho": pytest.approx(0.875)}
     assert draw.parameters["k_star"] == pytest.approx(0.7)
     assert not all(row.holds for row in law.design_check({"k_star": 0.7}))  # outside the declared bounds' cover
+
+
+def test_a_case_can_keep_the_sampled_states_inside_its_boxes():
+    law = case("docs/examples/first_order.py")
+    inside = replace(law, state_spreads=(1.0,))
+    result = check_rate_at_states(inside, edge_draws(inside)[0], count=200)
+    assert result.holds and "spreads 1:" in result.detail
+    with pytest.raises(DerivationError, match=r"state_spreads=\(\) must be a non-empty tuple of positive numbers"):
+        replace(law, state_spreads=())
+    with pytest.raises(DerivationError, match="state_spreads=.*must be"):
+        replace(law, state_spreads=(1.0, -3.0))
