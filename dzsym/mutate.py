@@ -25,11 +25,12 @@ through the stages; a stage kills a mutant when
   loop (``rate``), and the estimates are held to the *law's* projection sets, so removing a
   projection does not remove what it is checked against. It runs on every mutant whose loop can
   run, those the input checks refuse included, so its score stands on its own;
-- ``states``: the claimed rate fails at one of the states sampled about the same draws' parameters
+- ``states``: the claimed rate fails at one of the states sampled at the same draws' parameters
   (:func:`~dzsym.testing.properties.check_rate_at_states`: the state boxes widened 1, 3 and 10
-  times unless the case says otherwise, estimates in their sets, any time). The rate inequality is pointwise, and a run spends most
-  of its time in the boundary layer, where every term a mistyped update law adds to ``V'`` vanishes;
-  like ``properties`` it tests the simulated loop alone, and "properties alone" counts both;
+  times unless the case says otherwise, estimates in their sets, any time), confirmed at 30 digits.
+  The rate inequality is pointwise, and a run spends most of its time in the boundary layer, where
+  every term a mistyped update law adds to ``V'`` vanishes; like ``properties`` it tests the
+  simulated loop alone, and "properties alone" counts both;
 - ``sweep``: a claimed property fails on one of a few seeded random draws of the sweep;
 - ``harsh``: only for a mutant every earlier stage let through: the properties stage again over the
   law's full horizon, under the law's own values and each preset whose values keep the claims'
@@ -58,8 +59,7 @@ from dzsym.testing.properties import STATE_COUNT, check_case, check_rate_at_stat
 from dzsym.testing.strategies import LoopDraw, case_samples, edge_draws
 
 __all__ = ["Mutant", "MutantOutcome", "MutationReport", "STAGES", "SIMULATION_STAGES", "NOT_RUNNABLE", "held_to_sets",
-           "percent",
-           "mutants", "run_mutants"]
+           "percent", "mutants", "run_mutants"]
 
 #: The stages, in the order they run on a mutant (a later stage runs only on survivors of ``--all``).
 STAGES = ("inputs", "proof", "properties", "states", "sweep", "harsh")

@@ -278,7 +278,8 @@ def at_states(loop, t, states, *, parameters: Mapping | None = None) -> Trajecto
     if X.shape != (len(loop.states), t.size):
         raise ModelError(f"states have shape {X.shape}; closed loop {loop.name!r} needs ({len(loop.states)}, {t.size})")
     p = loop.parameter_vector(parameters)
-    Y = _outputs_block(functions_for(loop, compiled=False), t[None, :], X, p) if t.size else np.empty((0, 0))
+    Y = _outputs_block(functions_for(loop, compiled=False), t[None, :], X, p) if t.size else \
+        np.empty((len(loop.outputs), 0))
     signals = {str(s): X[i] for i, s in enumerate(loop.states)}
     signals.update({name: np.asarray(Y[i]).ravel() for i, name in enumerate(loop.outputs)})
     return Trajectory(loop.name, t, signals, dict(zip(map(str, loop.parameters), p)), 0.0, "states",
