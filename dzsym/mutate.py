@@ -183,11 +183,17 @@ def held_to_sets(original, run, parameters):
     return replace(run, metadata={**run.metadata, "projection": sets})
 
 
+def _draws(original, draws: int, preset=None) -> list:
+    """What the properties and states stages read a mutant on: the law's edge draws, then ``draws`` of the
+    property tests' strategy."""
+    return [*edge_draws(original, preset=preset), *case_samples(original, draws, seed=0)]
+
+
 def _properties(original, mutant: Mutant, draws: int, *, t_final=None, preset=None) -> tuple:
     case = mutant.case
     wanted = [p for p in original.properties if p != "omega_eps"]
     base = original.preset_values(preset).parameters if preset is not None else {}
-    chosen = [*edge_draws(original, preset=preset), *case_samples(original, draws, seed=0)]
+    chosen = _draws(original, draws, preset)
     for draw in chosen:
         parameters = {**draw.parameters, **base, **mutant.defaults}
         try:
@@ -208,7 +214,7 @@ def _states(original, mutant: Mutant, draws: int) -> tuple:
     parameters of the properties stage's draws."""
     if "rate" not in original.properties:
         return "skipped", "the case claims no rate inequality"
-    chosen = [*edge_draws(original), *case_samples(original, draws, seed=0)]
+    chosen = _draws(original, draws)
     for index, draw in enumerate(chosen):
         result = check_rate_at_states(original, LoopDraw({**draw.parameters, **mutant.defaults}, draw.initial_state),
                                       loop=mutant.case.loop, seed=10 * index)

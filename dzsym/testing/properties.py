@@ -408,9 +408,10 @@ def _rate_terms(case, run):
     return dissipated, supplied, magnitude + supplied
 
 
-def _integrals(case, run):
-    """``(D(t), S(t), rates text)``: dissipated and supplied integrals of the case's rate inequality."""
-    dissipated, supplied, _ = _rate_terms(case, run)
+def _integrals(case, run, terms):
+    """``(D(t), S(t), rates text)``: dissipated and supplied integrals of the case's rate inequality, from
+    its :func:`_rate_terms` along ``run``."""
+    dissipated, supplied, _ = terms
     text = " + ".join(f"{rate} {signal}^2" for rate, signal in case.dissipation.rates)
     return _cumulative_trapezoid(run.t, dissipated), _cumulative_trapezoid(run.t, supplied), text
 
@@ -428,7 +429,8 @@ def _profiles(case, run, properties, loop=None) -> dict:
     out = {}
     V = np.asarray(run["V"], dtype=float) if "V" in run else None
     if law is not None:
-        D, S, text = _integrals(case, run)
+        rate_terms = _rate_terms(case, run)
+        D, S, text = _integrals(case, run, rate_terms)
         V0 = float(V[0])
         scale = abs(V0) + abs(float(S[-1]))
         floor = _rounding(scale, t.size)
@@ -466,7 +468,7 @@ def _profiles(case, run, properties, loop=None) -> dict:
                                  "fixed-step run can refute it but not confirm it")
         elif name == "rate":
             along = rate_along_run(loop, run)
-            dissipated, supplied, size = _rate_terms(case, run)
+            dissipated, supplied, size = rate_terms
             bound = supplied - dissipated
             rounding = along.rounding + (along.operations + 4 * len(law.rates) + 4) * UNIT_ROUNDOFF * size
             out[name] = _Profile(name, t, {"V'": (along.rate, bound + rounding)},

@@ -14,6 +14,7 @@ from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import seed as fix_seed
 from hypothesis import strategies as st
 
+from dzsym.derive.case import STATE_SPREADS
 from dzsym.model.deadzone import DeadZone, DeadZoneBounds
 
 __all__ = ["finite_floats", "dead_zone_bounds", "dead_zones", "commands", "LoopDraw", "loop_draws", "case_draws", "case_samples",
@@ -56,7 +57,7 @@ ESTIMATE_BOX = (0.35, 0.85)
 #: How many times wider than the estimate box the edge draws start unprojected estimates (see
 #: :func:`edge_draws`): law W's box, 0.5 wide, becomes (-1.9, 3.1), errors of up to about 2.7 in the
 #: estimates, enough for ``|theta_tilde_i Y_i|`` to exceed the robust term's slack ``k* - |d|/m``.
-EDGE_SPREAD = 10.0
+EDGE_SPREAD = STATE_SPREADS[-1]
 #: Where in its box or set :func:`edge_draws` starts each state and estimate: the two ends, and 0.9.
 EDGE_FRACTIONS = (0.0, 1.0, 0.9)
 
