@@ -21,6 +21,7 @@ from dzsym.derive.notebook import derivation_latex
 from dzsym.errors import DerivationError, DerivationWarning
 from dzsym.model.filtered_error import sat
 from dzsym.model.semantics import sign_assumptions, unsupported_assumptions
+from dzsym.model.smooth import SMOOTH_FUNCTIONS
 
 __all__ = ["Assumption", "Claim", "Derivation", "SUPPORTED_FUNCTIONS", "PROVED", "REFUTED", "UNKNOWN", "VACUOUS",
            "ERROR", "exact", "exact_float", "describe_symbol"]
@@ -71,8 +72,9 @@ def describe_symbol(symbol) -> str:
     return f"{symbol} ({', '.join(facts)})"
 
 
-#: The expression nodes a derivation may use; the provers translate each of them.
-SUPPORTED_FUNCTIONS = (sp.Abs, sp.sign, sat, sp.Piecewise, sp.Min, sp.Max, sp.Heaviside)
+#: The expression nodes a derivation may use; the provers translate each of them (the smooth ones with
+#: their facts, :mod:`dzsym.model.smooth`; rational powers such as ``sqrt`` are supported too).
+SUPPORTED_FUNCTIONS = (sp.Abs, sp.sign, sat, sp.Piecewise, sp.Min, sp.Max, sp.Heaviside, *SMOOTH_FUNCTIONS)
 _BOOLEAN = (sp.core.relational.Relational, sp.logic.boolalg.BooleanFunction)
 
 
@@ -235,8 +237,9 @@ class Derivation:
             if isinstance(node, sp.Function) and not isinstance(node, SUPPORTED_FUNCTIONS):
                 raise DerivationError(
                     f"derivation {self.name!r}: {where} uses the unsupported function {node.func.__name__}"
-                    f" (in {node}); a pointwise derivation may use Abs, sign, sat, Piecewise, Min, Max and "
-                    "Heaviside: replace a smooth known function by a signal symbol for its value"
+                    f" (in {node}); a pointwise derivation may use Abs, sign, sat, Piecewise, Min, Max, "
+                    "Heaviside, sin, cos, tan, exp, log, tanh, atan and rational powers (sqrt): replace another "
+                    "function by a signal symbol for its value"
                 )
 
     def _parts(self) -> list:

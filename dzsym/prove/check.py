@@ -40,10 +40,12 @@ from fractions import Fraction
 import sympy as sp
 import z3
 
-from dzsym.derive.derivation import ERROR, PROVED, REFUTED, UNKNOWN, VACUOUS, Claim, Derivation
+from dzsym.derive.derivation import ERROR, PROVED, REFUTED, UNKNOWN, VACUOUS, Assumption, Claim, Derivation
 from dzsym.model.semantics import holds_for, sign_assumptions
 from dzsym.prove.coordinates import ClaimFrame, claim_frame
+from dzsym.model.smooth import Abstraction, abstract, smooth_applications
 from dzsym.prove.deadline import DeadlineMissed, within_deadline
+from dzsym.prove.enclosure import decide_on_boxes, point_decides, point_enclosure, premise_box, show
 from dzsym.prove.falsify import falsify
 from dzsym.prove.regions import RegionExplosion, conjuncts, split_blocks, split_regions
 from dzsym.prove.to_cvc5 import CVC5Printer
@@ -77,6 +79,12 @@ class ProverSettings:
     coordinates : bool
         Look for a change of variables that makes the claim simpler (:mod:`dzsym.prove.coordinates`)
         when the derivation declares none.
+    box_seconds, max_boxes : float, int
+        The budget of the branch-and-bound on enclosures (:mod:`dzsym.prove.enclosure`) that decides a
+        claim with smooth functions the facts leave undecided.
+    smooth_facts : dict, optional
+        The table of facts about smooth functions (:data:`dzsym.model.smooth.FACTS` when ``None``); a
+        test injects a wrong one to show the facts matter.
     """
 
     query_timeout: float = 20.0
@@ -87,6 +95,9 @@ class ProverSettings:
     max_regions: int = 1024
     retries: int = 3
     coordinates: bool = True
+    box_seconds: float = 20.0
+    max_boxes: int = 4000
+    smooth_facts: dict | None = None
 
 
 def _positive(expr) -> bool:
@@ -275,6 +286,8 @@ def confirm_counterexample(residual, hypotheses, point: dict):
         return None
     if vanishing_denominators([residual, *hypotheses], point):
         return None
+    if smooth_applications(residual, *hypotheses):
+        return _confirm_by_enclosure(residual, hypotheses, exact)
     try:
         for hypothesis in hypotheses:
             if hypothesis.xreplace(exact) != sp.true:
@@ -288,6 +301,29 @@ def confirm_counterexample(residual, hypotheses, point: dict):
     except TypeError:  # a comparison with an undefined value
         return None
     return value
+
+
+def _confirm_by_enclosure(residual, hypotheses, exact: dict):
+    """With smooth functions the values are not rational: each hypothesis must hold on its arb enclosure
+    at the point (128 bits) and the residual's enclosure must be ``> 0``. Returns the residual's exact
+    value there (a sympy number, such as ``1/2 - sin(1/2)``) or ``None``."""
+    for hypothesis in hypotheses:
+        if point_decides(hypothesis, exact) is not True:
+            return None
+    ball = point_enclosure(residual, exact)
+    if not (ball.is_finite() and ball > 0):
+        return None
+    return _SmoothValue(residual.xreplace(exact), show(ball))
+
+
+class _SmoothValue:
+    """An exact value with no rational form, shown with its enclosure: ``1/2 - sin(1/2) in [0.02, 0.03]``."""
+
+    def __init__(self, value, enclosure: str):
+        self.value, self.enclosure = value, enclosure
+
+    def __str__(self):
+        return f"{self.value} in {self.enclosure}"
 
 
 def _confirm_in_frame(frame: ClaimFrame, point: dict):
@@ -552,6 +588,12 @@ def prove_claim(derivation: Derivation, claim: Claim | str, settings: ProverSett
         return decision.failed(" ".join(f"{type(error).__name__}: {error}".split()))
 
 
+def _facts_record(abstraction: Abstraction) -> list:
+    """The facts introduced for a claim's smooth applications, as plain data for the verdict record."""
+    return [{"name": f.name, "statement": f.statement, "source": f.source, "application": str(f.application),
+             "relation": str(f.relation)} for f in abstraction.facts]
+
+
 def _verdict(derivation, claim, seconds, state, kind, method, regions=(), point=None, value=None, note="",
              extras=None):
     hypotheses = derivation.hypotheses_for(claim)
@@ -629,7 +671,43 @@ class ClaimDecision:
         return {**self.__dict__, "_cvc5": None}  # solver terms do not pickle
 
     def _verdict(self, *args, **kw) -> Verdict:
+        abstraction = self.state.get("smooth")
+        if abstraction is not None:  # every fact the provers were given is listed in the verdict
+            kw["extras"] = {**dict(kw.get("extras") or {}), "facts": _facts_record(abstraction),
+                            "abstraction": {str(v): str(a) for v, a in zip(abstraction.variables,
+                                                                           abstraction.applications)}}
         return _verdict(self.derivation, self.claim, self.seconds, self.state, *args, **kw)
+
+    def _on_boxes(self, records, undecided, extras) -> Verdict:
+        """The branch and bound on enclosures over the box the premises bound, for a claim with smooth
+        functions whose facts left regions undecided (:mod:`dzsym.prove.enclosure`)."""
+        abstraction: Abstraction = self.state["smooth"]
+        residual, relations = self.state["residual"], list(self.state["relations"])
+        domains = [abstraction.restore(f.relation) for f in abstraction.facts if f.name.startswith("domain")]
+        symbols = residual.free_symbols.union(*(r.free_symbols for r in relations))
+        box, unbounded = premise_box(symbols, relations + domains)
+        facts_note = "; ".join(undecided)
+        if unbounded:
+            return self._verdict(UNKNOWN, "facts undecided; no box for the enclosures", records,
+                                 note=f"{facts_note}; the branch and bound on enclosures needs a numeric bound on "
+                                 f"{', '.join(sorted(map(str, unbounded)))} in the hypotheses", extras=extras)
+        decision = decide_on_boxes(residual, relations + domains, box, seconds=self.settings.box_seconds,
+                                   max_boxes=self.settings.max_boxes)
+        self.seconds += decision.seconds
+        extras = {**extras, "boxes": decision.as_dict(), "certified": False}
+        method = f"branch and bound on arb enclosures, {decision.summary()}"
+        if decision.verdict == PROVED:
+            return self._verdict(PROVED, method, records, note=f"the facts left undecided: {facts_note}",
+                                 extras=extras)
+        if decision.verdict == REFUTED:
+            value = confirm_counterexample(residual, relations, decision.point)
+            if value is not None:
+                return self._verdict(REFUTED, f"{method}, confirmed by enclosure", records, decision.point, value,
+                                     extras=extras)
+        unresolved = "; ".join(", ".join(f"{k} in [{lo}, {hi}]" for k, (lo, hi) in b.bounds.items())
+                               for b in decision.unresolved[:3])
+        return self._verdict(UNKNOWN, method, records, extras=extras,
+                             note=f"{facts_note}; {decision.reason}" + (f"; e.g. {unresolved}" if unresolved else ""))
 
     def failed(self, reason: str) -> Verdict:
         """The verdict ``error`` with ``reason``."""
@@ -663,6 +741,20 @@ class ClaimDecision:
         state["premises"] = _premises(derivation, claim, symbols)
         verdict = self._verdict
 
+        true_residual, true_relations = residual, list(relations)
+        abstraction = None
+        if smooth_applications(residual, *relations):
+            # Each smooth application becomes a variable with its facts (dzsym.model.smooth); the claim as
+            # written stays in state for confirming counterexamples and for the branch and bound.
+            abstraction = abstract(residual, *relations, facts_table=settings.smooth_facts)
+            state["smooth"] = abstraction
+            residual, *relations = abstraction.expressions
+            hypotheses = [Assumption(h.name, r, h.statement) for h, r in zip(hypotheses, relations)]
+            hypotheses += [Assumption(f.name, f.relation, f.statement) for f in abstraction.facts]
+            relations = [h.relation for h in hypotheses]
+            facts = tuple(c for r in relations for c in conjuncts(r))
+            symbols = residual.free_symbols.union(*(r.free_symbols for r in relations))
+
         conflict = premise_conflict(hypotheses, symbols, settings.query_timeout, self.premise_notes)
         if conflict is not None:
             self.final = verdict(VACUOUS, "z3 (the premises are unsatisfiable)",
@@ -671,8 +763,11 @@ class ClaimDecision:
             return
 
         # Decided in the derivation's proof coordinates or ones found for the claim; reported in its own.
+        # With smooth functions no change is searched for (its variables would mix the abstractions').
         frame = claim_frame(residual, relations, facts, declared=derivation.change_of_coordinates(),
-                            find=settings.coordinates)
+                            find=settings.coordinates and abstraction is None)
+        if abstraction is not None:
+            frame = replace(frame, original_residual=true_residual, original_relations=tuple(true_relations))
         state["frame"] = frame
         residual, relations, facts, symbols = frame.residual, list(frame.relations), frame.facts, frame.symbols
         if frame.change is not None:
@@ -687,7 +782,8 @@ class ClaimDecision:
         if claim.expect == REFUTED:
             point, value = self._numeric_candidate()
             if point is not None:
-                self.final = verdict(REFUTED, "numeric falsification (hypothesis), confirmed exactly",
+                how = "by enclosure" if "smooth" in state else "exactly"
+                self.final = verdict(REFUTED, f"numeric falsification (hypothesis), confirmed {how}",
                                      point=point, value=value)
                 return
 
@@ -709,6 +805,14 @@ class ClaimDecision:
 
     def _numeric_candidate(self):
         residual, relations, _, _ = self._inputs()
+        if "smooth" in self.state:  # the real functions, not their abstraction, are sampled
+            residual, relations = self.state["residual"], self.state["relations"]
+            found = falsify(residual, relations, max_examples=self.settings.falsify_examples)
+            if found is None:
+                return None, None
+            point = {s: Fraction(v) for s, v in found.items()}
+            value = confirm_counterexample(residual, relations, point)
+            return (point, value) if value is not None else (None, None)
         found = falsify(residual, relations, max_examples=self.settings.falsify_examples)
         if found is None:
             return None, None
@@ -774,6 +878,8 @@ class ClaimDecision:
             raise ValueError(f"{len(results)} results for {len(regions)} regions, none refuted")
         extras = {"certified": settings.certify and all("certified by cvc5" in r.method or r.method.startswith("sympy")
                                                        or r.method.startswith("cvc5") for r in records)}
+        if unknown and "smooth" in self.state:
+            return self._on_boxes(records, unknown + notes, extras)
         if unknown:
             return self._verdict(UNKNOWN, f"{len(regions)} region(s), {len(unknown)} undecided", records,
                                  note="; ".join(unknown + notes), extras=extras)

@@ -73,6 +73,10 @@ def verdict_dict(verdict: Verdict) -> dict:
         "note": verdict.note,
         "coordinates": verdict.extras.get("coordinates"),
         "premises": premises_dict(verdict),
+        # Smooth functions: the facts the provers were given, the abstraction and the boxes decided.
+        "facts": verdict.extras.get("facts", []),
+        "abstraction": verdict.extras.get("abstraction", {}),
+        "boxes": verdict.extras.get("boxes"),
     }
 
 
@@ -118,12 +122,28 @@ def record_text(verdict: Verdict, *, full=False) -> str:
         lines.append(f"  V' - W = {grouped_residual(verdict)}")
         for region in verdict.regions:
             lines.append(f"    region [{region.verdict}, {region.method}, {region.seconds:.2f} s]: {region.conditions}")
+    lines += _smooth_text(verdict)
     if verdict.counterexample:
         point = ", ".join(f"{k} = {v}" for k, v in verdict.counterexample.items())
         lines.append(f"  counterexample (re-evaluated exactly; V' - W = {verdict.residual_value} > 0): {point}")
     if verdict.note:
         lines.append(f"  note: {verdict.note}")
     return "\n".join(lines)
+
+
+def _smooth_text(verdict: Verdict) -> list:
+    """The facts supplied for smooth functions (each with its source) and the boxes decided, as text lines."""
+    facts = verdict.extras.get("facts", [])
+    lines = []
+    if facts:
+        names = ", ".join(f"{v} = {a}" for v, a in verdict.extras.get("abstraction", {}).items())
+        lines.append(f"  smooth functions, abstracted: {names}")
+        lines += [f"    fact {f['name']!r}: {f['statement']} ({f['source']})" for f in facts]
+    boxes = verdict.extras.get("boxes")
+    if boxes:
+        lines.append(f"  branch and bound: {boxes['verdict']} on {boxes['boxes']} boxes in {boxes['seconds']} s: "
+                     f"{boxes['reason']}")
+    return lines
 
 
 def _latex_premises(verdict: Verdict, *, markdown: bool) -> list:
@@ -149,6 +169,16 @@ def _latex_premises(verdict: Verdict, *, markdown: bool) -> list:
             + [rf"\item {i}" for i in items] + [r"\end{itemize}"])
 
 
+def _latex_value(value: str) -> str:
+    """A residual value: a rational, or a smooth function's exact value with its enclosure (``... in [a, b]``)."""
+    exact, _, enclosure = str(value).partition(" in ")
+    try:
+        text = sp.latex(sp.sympify(exact))
+    except (sp.SympifyError, TypeError, SyntaxError):
+        return latex_escape(value)
+    return f"{text} \\in {enclosure}" if enclosure else text
+
+
 def record_latex(verdict: Verdict) -> str:
     """A LaTeX fragment for an appendix: the premises, the claim, V', the residual and the verdict.
 
@@ -171,7 +201,7 @@ def record_latex(verdict: Verdict) -> str:
     if verdict.counterexample:
         point = ", ".join(rf"{sp.latex(sp.Symbol(k))} = {sp.latex(sp.Rational(v))}"
                           for k, v in verdict.counterexample.items())
-        parts.append(rf"Counterexample (confirmed exactly, $\dot V - W = {sp.latex(sp.Rational(verdict.residual_value))}$): ${point}$.")
+        parts.append(rf"Counterexample (confirmed, $\dot V - W = {_latex_value(verdict.residual_value)}$): ${point}$.")
     if verdict.note:
         parts.append(rf"Note: {latex_escape(verdict.note)}")
     return "\n".join(parts)

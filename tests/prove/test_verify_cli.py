@@ -100,8 +100,11 @@ def test_hypothesis_that_is_not_a_relation():
 
 
 def test_unsupported_function():
-    with pytest.raises(DerivationError, match="unsupported function sin"):
-        _derivation(dynamics={x: -c * sp.sin(x)})
+    """sin and the other smooth functions of dzsym.model.smooth are supported; asin is not, in one line."""
+    with pytest.raises(DerivationError, match="unsupported function asin") as raised:
+        _derivation(dynamics={x: -c * sp.asin(x)})
+    assert "\n" not in str(raised.value)
+    _derivation(dynamics={x: -c * sp.sin(x)})
 
 
 def test_cli_runs_as_a_program():
