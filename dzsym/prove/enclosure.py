@@ -10,7 +10,8 @@ that is not finite (a pole, ``log`` of a ball reaching 0) decides nothing.
 
 :func:`decide_on_boxes` proves ``residual <= 0`` on the box the hypotheses bound
 (:func:`premise_box`), box by box: a box is *proved* when the residual's enclosure is ``<= 0``, or
-*outside* when a hypothesis is false on all of it, or by the second-order Taylor form at a point
+*outside* when a hypothesis is false on all of it, or by the mean-value form (:class:`MeanValueForm`,
+tight near a maximum), or by the second-order Taylor form at a point
 where the residual touches zero (:class:`TaylorForm`): plain enclosures cannot prove ``-x^2 <= 0`` on
 a box around 0 (the overestimate is of the order of the box), the Taylor form can. A box that is
 none of these is split at the midpoint of its widest side (relative to the first box). At each
@@ -135,11 +136,16 @@ class ArbPrinter(Printer):
         # Equal factors as one power: x*x on [-1, 1] is [0, 1], not [-1, 1].
         product = arb(1)
         for base, exponent in expr.as_powers_dict().items():
+            if base is sp.E:  # exp(a) is E**a here
+                product *= self._print(exponent).exp()
+                continue
             product *= self._print(sp.Pow(base, exponent, evaluate=False) if exponent != 1 else base)
         return product
 
     def _print_Pow(self, expr):
         base, exponent = expr.args
+        if base is sp.E:
+            return self._print(exponent).exp()
         value = self._print(base)
         if exponent.is_Integer:
             k = int(exponent)
@@ -172,18 +178,25 @@ class ArbPrinter(Printer):
         value = self._print(expr.args[0])
         return value.tan() if value.cos() != 0 else arb.nan()
 
+    # Increasing functions from the ends of the ball: tight, where arb's own wide-ball bounds may be nan.
+    def _increasing(self, expr, method):
+        value = self._print(expr.args[0])
+        if not value.is_finite():
+            return arb.nan()
+        return _hull(getattr(value.lower(), method)(), getattr(value.upper(), method)())
+
     def _print_exp(self, expr):
-        return self._print(expr.args[0]).exp()
+        return self._increasing(expr, "exp")
 
     def _print_log(self, expr):
         value = self._print(expr.args[0])
-        return value.log() if value > 0 else arb.nan()
+        return self._increasing(expr, "log") if value > 0 else arb.nan()
 
     def _print_tanh(self, expr):
-        return self._print(expr.args[0]).tanh()
+        return self._increasing(expr, "tanh")
 
     def _print_atan(self, expr):
-        return self._print(expr.args[0]).atan()
+        return self._increasing(expr, "atan")
 
     # -- nonsmooth functions (dzsym.model.semantics)
     def _print_Abs(self, expr):
@@ -449,11 +462,39 @@ class TaylorForm:
         return True
 
 
+@dataclass
+class MeanValueForm:
+    """``R(B) in R(c) + sum_i dR/dx_i(B) (B_i - c_i)`` with ``c`` the box's midpoint (the mean value theorem;
+    Lebourg's for ``Abs``, whose derivative ``sign`` encloses ``[-1, 1]`` at 0). Its overestimate shrinks
+    with the square of the box near a maximum, where the plain enclosure's shrinks only linearly; ``None``
+    for residuals with other nonsmooth functions (their derivatives are not enclosed)."""
+
+    residual: sp.Expr
+    _gradient: dict | None = None
+
+    def __post_init__(self):
+        if not any(self.residual.has(f) for f in _NONSMOOTH if f is not sp.Abs):
+            self._gradient = {s: sp.diff(self.residual, s) for s in self.residual.free_symbols}
+
+    def enclose(self, bounds: dict, arb_box: dict) -> arb | None:
+        if self._gradient is None:
+            return None
+        middle = _midpoint(bounds)
+        total = enclose(self.residual, {s: arb(_rational(v)) for s, v in middle.items()})
+        for symbol, derivative in self._gradient.items():
+            low, high = bounds[symbol]
+            if low == high:
+                continue
+            total += enclose(derivative, arb_box) * (arb_box[symbol] - arb(_rational(middle[symbol])))
+        return total if total.is_finite() else None
+
+
 # -- branch and bound ------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class BoxRecord:
     """One box and how it was decided: ``bounds`` ``{name: (low, high)}`` as exact rationals (text),
-    ``how`` (``enclosure``, ``Taylor form at 0``, ``outside the hypotheses``, ``unresolved``) and the
+    ``how`` (``enclosure``, ``mean-value form``, ``Taylor form at 0``, ``outside the hypotheses``,
+    ``unresolved``) and the
     residual's enclosure there (text, arb's midpoint +/- radius)."""
 
     bounds: dict
@@ -515,7 +556,7 @@ def _short(value: Fraction, low: Fraction, high: Fraction) -> Fraction:
 
 
 def decide_on_boxes(residual, relations, box: dict, *, max_boxes: int = 4000, seconds: float = 20.0,
-                    min_width: Fraction = Fraction(1, 10**6), keep: int = 200) -> BoxDecision:
+                    min_width: Fraction = Fraction(1, 10**9), keep: int = 200) -> BoxDecision:
     """Prove ``residual <= 0`` wherever every relation holds, on ``box`` (``{symbol: (low, high)}``),
     or find a point where it fails; see the module notes.
 
@@ -527,6 +568,7 @@ def decide_on_boxes(residual, relations, box: dict, *, max_boxes: int = 4000, se
     relations = [sp.sympify(r) for r in relations]
     widths = {s: high - low for s, (low, high) in box.items()}
     taylor = TaylorForm(residual)
+    mean_value = MeanValueForm(residual)
     pending = deque([dict(box)])
     proved, unresolved, counted = [], [], {}
     boxes = 0
@@ -553,6 +595,10 @@ def decide_on_boxes(residual, relations, box: dict, *, max_boxes: int = 4000, se
         value = enclose(residual, ball)
         if value.is_finite() and value <= 0:
             record(bounds, "enclosure", value)
+            continue
+        centered = mean_value.enclose(bounds, ball)
+        if centered is not None and centered <= 0:
+            record(bounds, "mean-value form", centered)
             continue
         middle = _midpoint(bounds)
         middle = {s: _short(v, *bounds[s]) for s, v in middle.items()}
