@@ -184,10 +184,14 @@ def _require_agreement(case: Case) -> None:
     for agreement in case.agreement():
         if not agreement.holds:
             point = ", ".join(f"{k}={v:.4g}" for k, v in agreement.point.items())
-            raise DerivationError(
-                f"{case.origin}: {agreement} (at {point}): the derivation's rates are not the closed loop's "
-                "error dynamics; a law was retyped differently in one of them"
-            )
+            if agreement.state.startswith("V "):
+                hint = (f"derivation {agreement.derivation!r}'s candidate is not the loop's V output; if it is a "
+                        "step's own candidate (backstepping's V1), declare Derivation(loop_candidate=False) on "
+                        "it, or loop_candidate=True on the derivation whose V the loop simulates")
+            else:
+                hint = (f"the derivation's rate of {agreement.state} is not the closed loop's along its "
+                        "realization")
+            raise DerivationError(f"{case.origin}: {agreement} (at {point}): {hint}")
 
 
 def load_cases(target: str | None = None) -> tuple:

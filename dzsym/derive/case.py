@@ -365,10 +365,22 @@ class Case:
         return tuple(d for d in self.derivations if any(c.expect == PROVED for c in d.claims))
 
     def agreement(self, **options) -> list:
-        """:func:`check_agreement` of each realized derivation with the loop (empty without a loop)."""
+        """:func:`check_agreement` of each realized derivation with the loop (empty without a loop).
+
+        Every derivation's rates are compared with the loop's; its candidate ``V`` with the loop's
+        ``V`` output only where it is the loop's candidate (:attr:`loop_candidates`).
+        """
         if self.loop is None:
             return []
-        return [check_agreement(d, self.loop, **options) for d in self.realized]
+        candidates = self.loop_candidates
+        return [check_agreement(d, self.loop, candidate=d in candidates, **options) for d in self.realized]
+
+    @property
+    def loop_candidates(self) -> tuple:
+        """The realized derivations whose candidate is the loop's ``V``: those that say so
+        (``loop_candidate=True``), or, when none does, every one that does not say otherwise."""
+        said = tuple(d for d in self.realized if d.loop_candidate is True)
+        return said or tuple(d for d in self.realized if d.loop_candidate is None)
 
     def design_check(self, parameters: dict | None = None, *, preset: str | None = None, names=None) -> list:
         """Each hypothesis of the realized derivations evaluated at the loop's design values.
@@ -487,9 +499,25 @@ class DesignCheck:
         return f"{self.name!r} ({self.relation}) {verdict} at the design values ({numbers})"
 
 
+#: How many characters of an expression a disagreement shows (a backstepping step's rate runs to pages).
+_SHOWN = 160
+
+
+def _shown(expr) -> str:
+    text = str(expr)
+    return text if len(text) <= _SHOWN else text[:_SHOWN] + " ..."
+
+
 @dataclass(frozen=True)
 class Agreement:
-    """The outcome of :func:`check_agreement`: the largest relative gap between derivation and loop rates."""
+    """The outcome of :func:`check_agreement`: the largest relative gap between derivation and loop.
+
+    ``state`` names where the gap is: a state whose rate differs, or ``"V (the simulated candidate)"``
+    when the derivation's candidate is not the loop's ``V`` output; ``claimed`` and ``expected`` are
+    the derivation's and the loop's expressions there (the loop's written in the derivation's
+    symbols where they are its states), and ``claimed_value``, ``expected_value`` their values at
+    ``point``. ``candidate`` says whether the derivation's candidate was compared at all.
+    """
 
     holds: bool
     worst: float
@@ -498,11 +526,22 @@ class Agreement:
     point: dict
     points: int
     tolerance: float
+    claimed: str = ""
+    expected: str = ""
+    claimed_value: float = float("nan")
+    expected_value: float = float("nan")
+    candidate: bool = True
 
     def __str__(self):
         verdict = "agree" if self.holds else "DISAGREE"
-        return (f"derivation {self.derivation!r} and its loop {verdict}: largest relative gap {self.worst:.3g} in the rate of "
-                f"{self.state} over {self.points} random points (tolerance {self.tolerance:g})")
+        compared = "rates and candidate V" if self.candidate else "rates (its own candidate V is not the loop's)"
+        text = (f"derivation {self.derivation!r} and its loop {verdict} ({compared}): largest relative gap "
+                f"{self.worst:.3g} in the {'rate of ' if not self.state.startswith('V ') else ''}{self.state} over "
+                f"{self.points} random points (tolerance {self.tolerance:g})")
+        if not self.holds and self.claimed:
+            text += (f"; the derivation's is {self.claimed} = {self.claimed_value:.6g}, the loop's is "
+                     f"{self.expected} = {self.expected_value:.6g}")
+        return text
 
 
 def _random_point(loop: ClosedLoop, rng: random.Random) -> dict:
@@ -516,8 +555,13 @@ def _random_point(loop: ClosedLoop, rng: random.Random) -> dict:
     return point
 
 
+def _real(value) -> float:
+    value = complex(value)
+    return value.real if value.imag == 0 else float("nan")
+
+
 def check_agreement(derivation: Derivation, loop: ClosedLoop, *, points: int = 12, seed: int = 0,
-                    tolerance: float = 1e-9) -> Agreement:
+                    tolerance: float = 1e-9, candidate: bool = True) -> Agreement:
     """Check that a derivation's rates are the closed loop's error dynamics.
 
     Parameters
@@ -527,13 +571,17 @@ def check_agreement(derivation: Derivation, loop: ClosedLoop, *, points: int = 1
         With ``loop.realization``: every symbol of the derivation's rates and of its Lyapunov
         candidate (states, signals, unknowns, design parameters) as an expression of the loop's
         time, states and parameters. A symbol missing from it must be a loop parameter or state of
-        the same name. The loop's ``V`` output (when it has one) must be the derivation's ``V``.
+        the same name.
     points : int
         Random points (time, states, parameters near their defaults).
     tolerance : float
         On ``|derivation rate - d/dt realization| / max(1, |d/dt realization|)``. Both sides are
         evaluated by sympy at points of double precision, so the gap of two equal expressions is
         rounding, ~1e-15; ``1e-9`` leaves a wide margin, and a retyped sign or factor is of order 1.
+    candidate : bool
+        Whether the derivation's candidate is the loop's: then the loop's ``V`` output (when it has
+        one) must be the derivation's ``V`` too. A backstepping step's ``V1`` is its own, and only its
+        rates are compared (:meth:`Case.agreement` decides from ``Derivation.loop_candidate``).
 
     Returns
     -------
@@ -547,7 +595,7 @@ def check_agreement(derivation: Derivation, loop: ClosedLoop, *, points: int = 1
     realization = dict(loop.realization)
     loop_symbols = {str(s): s for s in (*loop.states, *loop.parameters)}
     used = set().union(*(sp.sympify(r).free_symbols for r in derivation.dynamics.values())) | set(derivation.states)
-    lyapunov = loop.outputs.get("V")
+    lyapunov = loop.outputs.get("V") if candidate else None
     if lyapunov is not None:  # the simulated V must be the proof's V, not a second copy
         used |= sp.sympify(derivation.lyapunov).free_symbols
     for symbol in used:
@@ -561,25 +609,30 @@ def check_agreement(derivation: Derivation, loop: ClosedLoop, *, points: int = 1
             realization[symbol] = match
     rhs = dict(zip(loop.states, loop.rhs))
     rng = random.Random(seed)
-    worst = (0.0, "", {})
+    worst = (0.0, "", {}, "", "", math.nan, math.nan)
+    moved_rates = {}
+    for state in derivation.dynamics:
+        along = sp.sympify(realization[state])
+        moved_rates[state] = sp.diff(along, loop.time) + sum(sp.diff(along, x) * rhs[x] for x in loop.states)
     for _ in range(points):
         point = _random_point(loop, rng)
+        floats = {str(k): float(v) for k, v in point.items()}
         for state, rate in derivation.dynamics.items():
-            along = sp.sympify(realization[state])
-            moved = sp.diff(along, loop.time) + sum(sp.diff(along, x) * rhs[x] for x in loop.states)
-            expected = complex(moved.xreplace(point).evalf(30))
+            expected = complex(moved_rates[state].xreplace(point).evalf(30))
             claimed = complex(sp.sympify(rate).xreplace(realization).xreplace(point).evalf(30))
             gap = abs(claimed - expected) / max(1.0, abs(expected))
             if not math.isfinite(gap):
                 gap = math.inf
             if gap > worst[0] or not worst[1]:
-                worst = (gap, str(state), {str(k): float(v) for k, v in point.items()})
+                worst = (gap, str(state), floats, rate, f"d/dt({realization[state]})", _real(claimed), _real(expected))
         if lyapunov is not None:
             simulated = complex(sp.sympify(lyapunov).xreplace(point).evalf(30))
             proved = complex(sp.sympify(derivation.lyapunov).xreplace(realization).xreplace(point).evalf(30))
             gap = abs(proved - simulated) / max(1.0, abs(simulated))
             gap = gap if math.isfinite(gap) else math.inf
             if gap > worst[0]:
-                worst = (gap, "V (the simulated candidate)", {str(k): float(v) for k, v in point.items()})
-    gap, state, point = worst
-    return Agreement(bool(gap <= tolerance), float(gap), derivation.name, state, point, points, tolerance)
+                worst = (gap, "V (the simulated candidate)", floats, derivation.lyapunov, lyapunov,
+                         _real(proved), _real(simulated))
+    gap, state, point, claimed, expected, claimed_value, expected_value = worst
+    return Agreement(bool(gap <= tolerance), float(gap), derivation.name, state, point, points, tolerance,
+                     _shown(claimed), _shown(expected), claimed_value, expected_value, lyapunov is not None)

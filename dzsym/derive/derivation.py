@@ -182,6 +182,13 @@ class Derivation:
         change the claims are decided in (:func:`~dzsym.derive.coordinates.change_of_variables`
         says which variable each replaces and checks the Jacobian determinant is provably nonzero).
         Counterexamples are still reported, and confirmed, in the declared variables.
+    loop_candidate : bool, optional
+        Whether ``lyapunov`` is the candidate the case's closed loop simulates (its ``V`` output).
+        A case may hold several derivations, each with its own candidate (backstepping's ``V1``,
+        ``V2 = V1 + z2^2/2``): the agreement check (:func:`dzsym.derive.case.check_agreement`)
+        compares every derivation's rates with the loop's, and the candidate only of the one that
+        says ``True``. Left ``None``, the candidate is compared unless another derivation of the case
+        says ``True``; ``False`` never compares it.
     """
 
     name: str
@@ -195,8 +202,12 @@ class Derivation:
     hypotheses: tuple = ()
     claims: tuple = ()
     coordinates: dict = field(default_factory=dict)
+    loop_candidate: bool | None = None
 
     def __post_init__(self):
+        if self.loop_candidate not in (None, True, False):
+            raise DerivationError(f"derivation {self.name!r}: loop_candidate={self.loop_candidate!r} must be "
+                                  "True, False or None")
         if isinstance(self.lyapunov, sp.MatrixBase | list | tuple) or (
                 isinstance(self.lyapunov, sp.Basic) and not isinstance(self.lyapunov, sp.Expr)):
             raise DerivationError(

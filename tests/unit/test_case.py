@@ -242,3 +242,40 @@ def test_edge_draws_take_declared_design_ranges_at_their_fractions():
     low, high = wang.design_ranges["epsilon"]
     drawn = [d.parameters["epsilon"] for d in edge_draws(wang)]
     assert drawn == pytest.approx([low + f * (high - low) for f in EDGE_FRACTIONS])
+
+
+def _direct_law_with_a_step(tmp_path, *, flag: str, rate: str = "") -> str:
+    """direct_law.py with a second derivation of its own candidate (a step's ``s^2/2``), as a file."""
+    text = (EXAMPLES / "direct_law.py").read_text(encoding="utf-8")
+    step = f'''
+STEP = Derivation(
+    name="direct_law_step", title="the error's own step", source="docs/TOUR.md",
+    dynamics={{s: a * x + g * (m * command(s, x, x_d_rate, g) + d) - x_d_rate{rate}}},
+    lyapunov=s**2 / 2, signals=(x, x_d_rate, g, d, thetahat, phihat), unknowns=(a, m),
+    design=(k_d, gamma, eta, eps, k_star, m_min, rho), {flag}
+    claims=(Claim("D0", (a * x + g * (m * command(s, x, x_d_rate, g) + d) - x_d_rate) * s, "V1' = s s'"),),
+)
+CASE = replace(CASE, derivations=(DERIVATION, STEP))
+'''
+    path = tmp_path / "two_steps.py"
+    path.write_text("from dataclasses import replace\n" + text + step, encoding="utf-8")
+    return str(path)
+
+
+def test_two_derivations_with_their_own_candidates_load(tmp_path):
+    case = load_case(_direct_law_with_a_step(tmp_path, flag="loop_candidate=False,"))
+    agreements = case.agreement()
+    assert [a.derivation for a in agreements] == ["direct_law", "direct_law_step"]
+    assert all(a.holds for a in agreements) and [a.candidate for a in agreements] == [True, False]
+
+
+def test_a_step_whose_candidate_is_unmarked_is_refused_naming_the_candidate(tmp_path):
+    with pytest.raises(DerivationError, match=r"DISAGREE.*V \(the simulated candidate\).*loop_candidate=False") as error:
+        load_case(_direct_law_with_a_step(tmp_path, flag=""))
+    assert "retyped" not in str(error.value)
+
+
+def test_a_step_whose_rate_differs_is_refused_naming_the_state(tmp_path):
+    with pytest.raises(DerivationError, match=r"'direct_law_step' and its loop DISAGREE.*rate of s.*the loop's is") as error:
+        load_case(_direct_law_with_a_step(tmp_path, flag="loop_candidate=False,", rate=" + x"))
+    assert "retyped" not in str(error.value) and "rate of s is not the closed loop's" in str(error.value)
