@@ -138,6 +138,12 @@ class Claim:
         Hypotheses only this claim assumes.
     lhs : Expr, optional
         A left-hand side other than ``V'`` (a step of a paper's chain of inequalities).
+    follows : tuple of str
+        The ids of the claims of the same derivation this one follows from (a chain: ``V' <= W1``
+        and ``lhs=W1, W1 <= W2`` give ``V' <= W2``; a link may be proved under a hypothesis another
+        link establishes). Such a claim is decided from its links (:mod:`dzsym.prove.chain`): each
+        link proved, the links' inequalities implying the conclusion, each link's hypotheses
+        discharged; it is not decided directly.
     """
 
     id: str
@@ -147,8 +153,14 @@ class Claim:
     without: tuple = ()
     extra: tuple = ()
     lhs: sp.Expr | None = None
+    follows: tuple = ()
 
     def __post_init__(self):
+        if isinstance(self.follows, str) or not all(isinstance(x, str) for x in tuple(self.follows)):
+            raise DerivationError(f"claim {self.id!r}: follows={self.follows!r} must be a tuple of claim ids")
+        object.__setattr__(self, "follows", tuple(self.follows))
+        if self.id in self.follows:
+            raise DerivationError(f"claim {self.id!r} follows from itself")
         if self.expect not in (PROVED, REFUTED):
             raise DerivationError(f"claim {self.id!r}: expect={self.expect!r} must be 'proved' or 'refuted'")
         object.__setattr__(self, "bound", exact(_expression(f"claim {self.id!r}: bound", self.bound)))
@@ -326,6 +338,26 @@ class Derivation:
         ids = [claim.id for claim in self.claims]
         if len(ids) != len(set(ids)):
             raise DerivationError(f"derivation {self.name!r} has duplicate claim ids {ids}")
+        self._check_chains()
+
+    def _check_chains(self) -> None:
+        """Every cited claim exists, and no chain comes back to a claim it starts from."""
+        cited = {claim.id: claim.follows for claim in self.claims}
+        for claim in self.claims:
+            missing = [link for link in claim.follows if link not in cited]
+            if missing:
+                raise DerivationError(f"derivation {self.name!r}: claim {claim.id!r} follows from {missing}, which "
+                                      f"are not claims of it; it has {sorted(cited)}")
+
+        def visit(node, path):
+            if node in path:
+                loop = " -> ".join((*path[path.index(node):], node))
+                raise DerivationError(f"derivation {self.name!r}: the claims' chain is a cycle: {loop}")
+            for link in cited[node]:
+                visit(link, (*path, node))
+
+        for claim in self.claims:
+            visit(claim.id, ())
 
     def change_of_coordinates(self) -> ChangeOfVariables | None:
         """The declared proof coordinates, checked invertible; ``None`` when none are declared."""

@@ -5,6 +5,7 @@ from __future__ import annotations
 import multiprocessing
 
 from dzsym.errors import DerivationError
+from dzsym.prove.chain import chain_order, decide_chain
 from dzsym.prove.check import ProverSettings, prove_claim
 from dzsym.prove.parallel import decide_in_pool
 from dzsym.status import UNKNOWN, combine_status, exit_code
@@ -43,6 +44,8 @@ def verify(pairs, *, settings: ProverSettings | None = None, progress=None, jobs
     pairs = list(pairs)
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise DerivationError(f"jobs={jobs!r} must be an integer >= 1")
+    if any(claim.follows for _, claim in pairs):
+        return _verify_chains(pairs, settings, progress, jobs)
     if jobs > 1 and pairs and "fork" in multiprocessing.get_all_start_methods():
         return decide_in_pool(pairs, settings, jobs=jobs, progress=progress)
     verdicts, proved_blocks = [], set()
@@ -52,6 +55,27 @@ def verify(pairs, *, settings: ProverSettings | None = None, progress=None, jobs
         if progress is not None:
             progress(verdict)
     return verdicts
+
+
+def _verify_chains(pairs, settings, progress, jobs) -> list:
+    """Claims decided directly first (with the links a chained claim needs), then each chained one from its
+    links (:mod:`dzsym.prove.chain`), links before the claims citing them; verdicts in the order of ``pairs``."""
+    ordered = chain_order(pairs)
+    direct = [(d, c, w) for d, c, w in ordered if not c.follows]
+    decided = {}
+    verdicts = verify([(d, c) for d, c, _ in direct], settings=settings, jobs=jobs,
+                      progress=None if progress is None else lambda v: None)
+    for (derivation, claim, wanted), verdict in zip(direct, verdicts):
+        decided[(id(derivation), claim.id)] = verdict
+        if wanted and progress is not None:
+            progress(verdict)
+    for derivation, claim, wanted in ordered:
+        if claim.follows:
+            links = {link: decided[(id(derivation), link)] for link in claim.follows}
+            decided[(id(derivation), claim.id)] = verdict = decide_chain(derivation, claim, links, settings)
+            if wanted and progress is not None:
+                progress(verdict)
+    return [decided[(id(d), c.id)] for d, c in pairs]
 
 
 def summary_exit_code(verdicts) -> int:
