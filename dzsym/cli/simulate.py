@@ -12,9 +12,12 @@ from dzsym.load import load_case
 from dzsym.simulate.integrate import MEMORY_LIMIT, simulate
 from dzsym.simulate.plots import plot_run
 from dzsym.status import EXIT_FAILED, EXIT_OK, EXIT_UNKNOWN
-from dzsym.testing.properties import CHECKS, HOLDS, INCONCLUSIVE, check_draw, check_run
+from dzsym.testing.properties import CHECKS, HOLDS, INCONCLUSIVE, check_draw, check_pair
 
 __all__ = ["register", "run"]
+
+#: How much tighter the tolerances of the run that estimates ``--method adaptive``'s error are.
+TOLERANCE_RATIO = 10.0
 
 
 def register(commands) -> None:
@@ -42,8 +45,9 @@ def register(commands) -> None:
     parser.add_argument("--dt", type=float, default=None,
                         help="RK4 step, or the output spacing of --method adaptive (default: the law's)")
     parser.add_argument("--method", choices=("rk4", "adaptive"), default="rk4",
-                        help="fixed-step RK4 (default) or the compiled adaptive Dormand-Prince 5(4) with the "
-                        "law's switching surfaces located as events")
+                        help="fixed-step RK4 (default; run at dt and dt/2) or the compiled adaptive Dormand-Prince 5(4) "
+                        "with the law's switching surfaces located as events (run at rtol, atol and at a tenth "
+                        "of them: the pair estimates the error)")
     parser.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance of --method adaptive (1e-6)")
     parser.add_argument("--atol", type=float, default=1e-8, help="absolute tolerance of --method adaptive (1e-8)")
     add_preset(parser)
@@ -77,6 +81,9 @@ def run(args) -> int:
     if args.method == "adaptive":
         positive("--rtol", args.rtol)
         positive("--atol", args.atol)
+        if args.rtol / TOLERANCE_RATIO < 1e-14:
+            raise ModelError(f"--rtol {args.rtol!r}: the error estimate runs at rtol/{TOLERANCE_RATIO:g}, below "
+                             f"what double precision can deliver; use --rtol >= {1e-14 * TOLERANCE_RATIO:g}")
     if args.plot:
         writable("--plot", args.plot)
     parameters = {**chosen.parameters, **pairs(args.set, "set")}
@@ -88,15 +95,17 @@ def run(args) -> int:
     if unknown:
         raise ModelError(f"--property {unknown}: unknown; known: {', '.join(CHECKS)}")
     wanted = [*case.properties, *(p for p in args.extra_properties if p not in case.properties)]
-    if args.method == "adaptive":  # one run at the given tolerances (its error is bounded by them, not paired)
-        run_ = simulate(case.require_loop("simulated"), t_final=t_final, dt=dt, parameters=parameters, initial_state=initial or None,
-                        compiled=not args.in_memory, memory_limit=None if args.force else MEMORY_LIMIT,
-                        method=args.method, rtol=args.rtol, atol=args.atol)
-        results = check_run(case, run_, properties=wanted)
+    if args.method == "adaptive":
+        # The error estimate: the same draw at a tenth of the tolerances, sampled at the same times.
+        runs = [simulate(case.require_loop("simulated"), t_final=t_final, dt=dt, parameters=parameters,
+                         initial_state=initial or None, compiled=not args.in_memory,
+                         memory_limit=None if args.force else MEMORY_LIMIT, method=args.method,
+                         rtol=args.rtol / scale, atol=args.atol / scale) for scale in (1, TOLERANCE_RATIO)]
+        check = check_pair(case, *runs, properties=wanted)
     else:
         check = check_draw(case, parameters=parameters, initial_state=initial or None, t_final=t_final, dt=dt,
                            properties=wanted, compiled=not args.in_memory)
-        run_, results = check.run, check.results
+    run_, results = check.run, check.results
     summary = {"name": case.name, "t_final": t_final, "dt": dt, "preset": args.preset or case.preset,
                "method": args.method, **({"rtol": args.rtol, "atol": args.atol,
                                           "integrator": {k: v for k, v in run_.metadata["adaptive"].items()

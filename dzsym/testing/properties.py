@@ -87,6 +87,7 @@ __all__ = [
     "check_draw",
     "DrawCheck",
     "check_run",
+    "check_pair",
     "check_rate_at_states",
     "rate_excess",
     "CONFIRM_DIGITS",
@@ -706,6 +707,17 @@ def check_draw(case, *, parameters=None, initial_state=None, t_final=None, dt=No
             return DrawCheck(results, (step, step / 2), simulations, measurements, coarse)
         coarse, coarse_profiles, step = fine, fine_profiles, step / 2
     raise AssertionError("unreachable")  # pragma: no cover
+
+
+def check_pair(case, coarse, fine, *, properties=None) -> DrawCheck:
+    """The case's properties on ``coarse`` with the error estimated from ``fine``, a more accurate run of
+    the same draw sampled at the same times or twice as often (``simulate --method adaptive`` at its
+    tolerances and at a tenth of them), as :func:`check_draw` does with its runs at ``dt`` and ``dt/2``.
+    """
+    wanted = tuple(case.properties if properties is None else properties)
+    coarse_profiles, fine_profiles = _profiles(case, coarse, wanted), _profiles(case, fine, wanted)
+    results = {k: _paired(coarse_profiles[k], fine_profiles[k], coarse.dt) for k in wanted}
+    return DrawCheck(results, (coarse.dt,), 2, _measurements(case, coarse), coarse)
 
 
 def _measurements(case, run) -> dict:
