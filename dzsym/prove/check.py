@@ -301,8 +301,11 @@ def _facts(derivation: Derivation, claim: Claim) -> tuple:
     return tuple(c for h in derivation.hypotheses_for(claim) for c in conjuncts(h.relation))
 
 
-def premise_conflict(hypotheses, symbols, timeout=20.0, undecided: list | None = None) -> tuple | None:
+def premise_conflict(hypotheses, symbols, timeout=20.0, undecided: list | None = None, *,
+                     minimal: bool = True) -> tuple | None:
     """The smallest set of named premises that contradict each other, or ``None`` if they can all hold.
+
+    ``minimal=False`` skips the search for the smallest set (one query): every premise is returned.
 
     ``hypotheses`` are :class:`~dzsym.derive.derivation.Assumption` objects; the sign assumptions of
     ``symbols`` are premises too (named ``"x is positive"``). ``None`` also when z3 cannot decide;
@@ -332,6 +335,8 @@ def premise_conflict(hypotheses, symbols, timeout=20.0, undecided: list | None =
             undecided.append("z3 could not decide whether the premises can all hold")
         return None
     core = list(named)
+    if not minimal:
+        return tuple(name for name, _ in core)
     for item in list(core):  # deletion: what is left is a minimal conflicting set
         trial = [c for c in core if c is not item]
         if unsat(trial):

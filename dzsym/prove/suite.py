@@ -8,9 +8,10 @@ from dzsym.errors import DerivationError
 from dzsym.prove.chain import chain_order, decide_chain
 from dzsym.prove.check import ProverSettings, prove_claim
 from dzsym.prove.parallel import decide_in_pool
+from dzsym.prove.squares import squares_verdict
 from dzsym.status import UNKNOWN, combine_status, exit_code
 
-__all__ = ["claims_of", "select_claims", "verify", "verify_case", "summary_exit_code"]
+__all__ = ["claims_of", "select_claims", "verify", "verify_case", "summary_exit_code", "ultimate_bound"]
 
 
 def claims_of(cases) -> list:
@@ -40,42 +41,63 @@ def verify(pairs, *, settings: ProverSettings | None = None, progress=None, jobs
     (see :func:`~dzsym.prove.check.prove_claim`) and the others go on. With ``jobs > 1`` the claims'
     regions are decided in that many forked processes (:mod:`dzsym.prove.parallel`), with the same
     verdicts; they come back in the order of ``pairs``. Proved blocks are shared between claims.
+
+    An ultimate-boundedness claim (its bound holds the candidate ``V`` itself, ``V' <= -c V + d``) is
+    first decided by completing the square (:mod:`dzsym.prove.squares`), and so is any claim the
+    provers leave unknown; a chained claim (``Claim(follows=...)``) is decided from its links
+    (:mod:`dzsym.prove.chain`), links first.
     """
     pairs = list(pairs)
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise DerivationError(f"jobs={jobs!r} must be an integer >= 1")
-    if any(claim.follows for _, claim in pairs):
-        return _verify_chains(pairs, settings, progress, jobs)
+    ordered = chain_order(pairs)
+    decided, reported = {}, set()
+
+    def finish(derivation, claim, verdict, wanted):
+        decided[(id(derivation), claim.id)] = verdict
+        if wanted and progress is not None and id(verdict) not in reported:
+            progress(verdict)
+
+    def early(verdict):  # reported as it comes, unless completing the square may still decide it
+        if progress is not None and verdict.verdict != UNKNOWN:
+            reported.add(id(verdict))
+            progress(verdict)
+
+    direct = []
+    for derivation, claim, wanted in ordered:
+        if claim.follows:
+            continue
+        verdict = squares_verdict(derivation, claim, settings) if ultimate_bound(derivation, claim) else None
+        if verdict is not None:
+            finish(derivation, claim, verdict, wanted)
+        else:
+            direct.append((derivation, claim, wanted))
+    for (derivation, claim, wanted), verdict in zip(direct, _decide([(d, c) for d, c, _ in direct], settings, jobs, early)):
+        if verdict.verdict == UNKNOWN:
+            verdict = squares_verdict(derivation, claim, settings, before=f"{verdict.method}; {verdict.note}") or verdict
+        finish(derivation, claim, verdict, wanted)
+    for derivation, claim, wanted in ordered:
+        if claim.follows:
+            links = {link: decided[(id(derivation), link)] for link in claim.follows}
+            finish(derivation, claim, decide_chain(derivation, claim, links, settings), wanted)
+    return [decided[(id(d), c.id)] for d, c in pairs]
+
+
+def _decide(pairs, settings, jobs, progress) -> list:
+    """The provers on each claim, in this process or in ``jobs`` forked ones."""
     if jobs > 1 and pairs and "fork" in multiprocessing.get_all_start_methods():
         return decide_in_pool(pairs, settings, jobs=jobs, progress=progress)
     verdicts, proved_blocks = [], set()
     for derivation, claim in pairs:
-        verdict = prove_claim(derivation, claim, settings, proved_blocks=proved_blocks)
-        verdicts.append(verdict)
-        if progress is not None:
-            progress(verdict)
+        verdicts.append(prove_claim(derivation, claim, settings, proved_blocks=proved_blocks))
+        progress(verdicts[-1])
     return verdicts
 
 
-def _verify_chains(pairs, settings, progress, jobs) -> list:
-    """Claims decided directly first (with the links a chained claim needs), then each chained one from its
-    links (:mod:`dzsym.prove.chain`), links before the claims citing them; verdicts in the order of ``pairs``."""
-    ordered = chain_order(pairs)
-    direct = [(d, c, w) for d, c, w in ordered if not c.follows]
-    decided = {}
-    verdicts = verify([(d, c) for d, c, _ in direct], settings=settings, jobs=jobs,
-                      progress=None if progress is None else lambda v: None)
-    for (derivation, claim, wanted), verdict in zip(direct, verdicts):
-        decided[(id(derivation), claim.id)] = verdict
-        if wanted and progress is not None:
-            progress(verdict)
-    for derivation, claim, wanted in ordered:
-        if claim.follows:
-            links = {link: decided[(id(derivation), link)] for link in claim.follows}
-            decided[(id(derivation), claim.id)] = verdict = decide_chain(derivation, claim, links, settings)
-            if wanted and progress is not None:
-                progress(verdict)
-    return [decided[(id(d), c.id)] for d, c in pairs]
+def ultimate_bound(derivation, claim) -> bool:
+    """Whether ``claim`` bounds ``V'`` by an expression of ``V`` itself (``V' <= -c V + d``)."""
+    lyapunov = derivation.lyapunov
+    return claim.lhs is None and not lyapunov.is_number and claim.bound.has(lyapunov)
 
 
 def summary_exit_code(verdicts) -> int:
