@@ -23,6 +23,9 @@ __version__ = "0.1.0"
 #: Every public name and the module that defines it.
 _HOMES = {
     # the declaration of a law
+    "declare": "dzsym.derive.declare",
+    "Estimate": "dzsym.derive.declare",
+    "signals_of": "dzsym.derive.declare",
     "Case": "dzsym.derive.case",
     "Preset": "dzsym.derive.case",
     "Dissipation": "dzsym.derive.case",

@@ -152,6 +152,17 @@ def _cases_of(module, origin: str) -> list:
     return [replace(case, origin=case.origin or origin) for case in declared]
 
 
+def _line_of(error: BaseException, path: Path) -> str:
+    """``path:line`` of the last line of the user's file that the error passed through (its declaration)."""
+    target, line = str(path.resolve()), None
+    trace = error.__traceback__
+    while trace is not None:
+        if str(Path(trace.tb_frame.f_code.co_filename).resolve()) == target:
+            line = trace.tb_lineno
+        trace = trace.tb_next
+    return f"{path}:{line}" if line is not None else str(path)
+
+
 def _load_file(path: Path) -> list:
     if not path.is_file():
         raise DerivationError(f"law file {str(path)!r} does not exist")
@@ -164,12 +175,13 @@ def _load_file(path: Path) -> list:
     sys.path.insert(0, folder)  # the file's helpers beside it import as they would for the user
     try:
         spec.loader.exec_module(module)
-    except DerivationError:
-        raise
+    except DerivationError as error:  # a declaration refused: said at the file and line that declared it
+        raise DerivationError(f"{_line_of(error, path)}: {error}") from None
     except SystemExit as exit_:  # the file called sys.exit(): its own choice, reported, not ours to exit with
         raise DerivationError(f"executing {str(path)!r} stopped: it called sys.exit({exit_.code!r})") from None
     except Exception as error:  # a user's file: report its own error, not ours
-        raise DerivationError(f"executing {str(path)!r} failed: {type(error).__name__}: {error}") from error
+        raise DerivationError(f"executing {str(path)!r} failed at {_line_of(error, path)}: "
+                              f"{type(error).__name__}: {error}") from error
     finally:
         if sys.path and sys.path[0] == folder:
             sys.path.pop(0)

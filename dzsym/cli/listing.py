@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
+from dzsym.derive.declare import describe
 from dzsym.load import load_cases
 from dzsym.status import EXIT_FAILED, EXIT_OK, EXIT_UNKNOWN
 
@@ -44,6 +45,12 @@ def run(args) -> int:
         if case.loop is not None:
             print(f"  closed loop: {len(case.loop.states)} states, {len(case.loop.parameters)} parameters; "
                   f"claims: {', '.join(c.id for _, c in case.claims)}")
+        rows = describe(case)
+        if rows:
+            print(f"  declared at {case.declaration.where}; given: {', '.join(case.declaration.given)}")
+            for name, value, note in rows:
+                print(f"  {name} ({note}):")
+                print(f"      {value}")
         if not checks[case.name]:
             print("  (no design-condition checks declared)")
         for result in checks[case.name]:

@@ -210,6 +210,9 @@ class Case:
         the simulation).
     origin : str
         Where the case was declared (set by the loader; written into generated headers).
+    declaration : Declaration, optional
+        For a case made by :func:`dzsym.derive.declare.declare`: which fields were given, which
+        derived, and the file and line of the declaration (``dzsym list FILE`` prints it).
     """
 
     name: str
@@ -236,6 +239,7 @@ class Case:
     law: object = None
     rebuild: object = None
     origin: str = ""
+    declaration: object = None
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name.strip():

@@ -37,6 +37,10 @@ class ClassASignals:
     def all(self) -> tuple:
         return (self.s, self.u_fd, *self.Y, self.d)
 
+    def __iter__(self):
+        """``s, u_fd, Y, d = signals`` (``Y`` the tuple of regressor symbols)."""
+        return iter((self.s, self.u_fd, self.Y, self.d))
+
 
 def class_a_signals(count: int) -> ClassASignals:
     """The pointwise signal symbols for a plant with ``count`` regressors."""
