@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 import traceback
+import warnings
 
 from hypothesis.configuration import set_hypothesis_home_dir
 
@@ -19,8 +20,16 @@ from dzsym.codegen.config import default_cache_directory
 from dzsym.errors import DzsymError, SimulationError
 from dzsym.status import EXIT_FAILED, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_UNKNOWN, EXIT_USAGE
 
-__all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAILED", "EXIT_UNKNOWN", "EXIT_USAGE", "EXIT_INTERNAL",
-           "EXIT_CODES_HELP"]
+__all__ = [
+    "EXIT_CODES_HELP",
+    "EXIT_FAILED",
+    "EXIT_INTERNAL",
+    "EXIT_OK",
+    "EXIT_UNKNOWN",
+    "EXIT_USAGE",
+    "build_parser",
+    "main",
+]
 
 #: The modules that register a command, in the order ``dzsym --help`` lists them.
 COMMAND_MODULES = (listing, verify, generate, simulate, sweep, check, mutate, experiment, bench)
@@ -56,9 +65,15 @@ def main(argv=None) -> int:
     # cache folder, not in a .hypothesis/ of the user's working directory; the default comes back after.
     set_hypothesis_home_dir(str(default_cache_directory().parent / "hypothesis"))
     try:
-        return _main(argv)
+        with warnings.catch_warnings():  # a warning is one line on stderr, as an error is
+            warnings.showwarning = _warning_line
+            return _main(argv)
     finally:
         set_hypothesis_home_dir(None)
+
+
+def _warning_line(message, category, filename, lineno, file=None, line=None) -> None:
+    print(f"dzsym: {category.__name__}: {message}", file=sys.stderr if file is None else file)
 
 
 def _main(argv) -> int:

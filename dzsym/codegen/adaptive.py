@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
-import os
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -35,7 +34,16 @@ import casadi
 import numpy as np
 import sympy as sp
 
-from dzsym.codegen.build import CompilerNotFound, compile_shared_library, find_c_compiler, verified, write_c
+from dzsym.codegen.build import (
+    CompilerNotFound,
+    cache_folder,
+    compile_shared_library,
+    find_c_compiler,
+    keep_copy,
+    source_digest,
+    verified,
+    write_c,
+)
 from dzsym.codegen.config import DEFAULT_CONFIG, CodegenConfig, c_basename, function_name
 from dzsym.codegen.functions import loop_functions
 from dzsym.codegen.to_casadi import CasadiTranslator
@@ -278,8 +286,7 @@ def _library(rhs, events, jacobian, basename: str, config: CodegenConfig) -> Pat
     compiler = find_c_compiler()
     if compiler is None:
         raise CompilerNotFound("no C compiler found (looked at $CC, then cc, gcc, clang on PATH)")
-    root = config.cache
-    root.mkdir(parents=True, exist_ok=True, mode=0o700)
+    root = cache_folder(config)
     driver = DRIVER.read_text()
     with tempfile.TemporaryDirectory(dir=root, prefix=".adaptive-") as staging:
         generated, _ = write_c([rhs, events, jacobian], basename, staging, config=config)
@@ -288,20 +295,21 @@ def _library(rhs, events, jacobian, basename: str, config: CodegenConfig) -> Pat
                 f"#define DZ_RHS {rhs.name()}\n#define DZ_RHS_WORK {rhs.name()}_work\n"
                 f"#define DZ_EVENTS {events.name()}\n#define DZ_EVENTS_WORK {events.name()}_work\n"
                 f"#define DZ_EVJAC {jacobian.name()}\n#define DZ_EVJAC_WORK {jacobian.name()}_work\n") + driver
+        glued = Path(staging) / f"{basename}_driver.c"
+        glued.write_text(glue)
+        source_sha256 = source_digest(generated.read_bytes() + glue.encode())
         digest = hashlib.sha256(generated.read_bytes() + glue.encode()
                                 + " ".join(config.compiler_flags).encode()).hexdigest()[:16]
         target = root / f"{basename}-{digest}"
         library = target / f"{basename}.so"
-        if verified(library):
-            return library
         target.mkdir(parents=True, exist_ok=True)
-        for name, text in ((generated.name, generated.read_text()), (f"{basename}_driver.c", glue)):
-            destination = target / name
-            partial = destination.with_name(f".{name}.{os.getpid()}.partial")
-            partial.write_text(text)
-            os.replace(partial, destination)
-    return compile_shared_library(target / f"{basename}_driver.c", library, compiler=compiler,
-                                  flags=config.compiler_flags)
+        # Built from the C generated now, never from the cached copies (repaired here for readers).
+        for fresh in (generated, glued):
+            keep_copy(fresh, target / fresh.name)
+        if verified(library, source_sha256):
+            return library
+        return compile_shared_library(glued, library, compiler=compiler, flags=config.compiler_flags,
+                                      source_sha256=source_sha256)
 
 
 def compiled_adaptive(loop: ClosedLoop, *, functions=None, config: CodegenConfig = DEFAULT_CONFIG) -> AdaptiveIntegrator:
