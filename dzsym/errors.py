@@ -21,6 +21,7 @@ __all__ = [
     "DzsymWarning",
     "DerivationWarning",
     "StoreError",
+    "UnsafePathError",
 ]
 
 
@@ -70,3 +71,7 @@ class DerivationWarning(DzsymWarning):
 
 class StoreError(DzsymError, ValueError):
     """A sweep's results store that cannot be used: another law's, seed's or version's, damaged, or busy."""
+
+
+class UnsafePathError(DzsymError, ValueError):
+    """A path read from a file (a manifest, a report's list of written files) that leaves its folder."""

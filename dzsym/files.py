@@ -17,7 +17,10 @@ import tempfile
 import threading
 from pathlib import Path
 
-__all__ = ["atomic_write_bytes", "atomic_write_text", "deferred_interrupt", "exclusive_lock", "install_files"]
+from dzsym.errors import UnsafePathError
+
+__all__ = ["atomic_write_bytes", "atomic_write_text", "deferred_interrupt", "exclusive_lock", "inside",
+           "install_files"]
 
 
 def atomic_write_bytes(path, data: bytes) -> Path:
@@ -70,6 +73,36 @@ def exclusive_lock(path):
             fcntl.flock(stream, fcntl.LOCK_UN)
 
 
+def inside(folder, name, *, source) -> Path:
+    """``folder / name`` for a ``name`` read from a file (``source``, named in the error): only when it
+    stays inside ``folder``.
+
+    A name from a manifest or a results file is input, as much as an option is: it must be a relative
+    path with no ``..`` and no NUL, and what it resolves to (symbolic links followed, in ``name`` or in
+    the folders on the way) must lie inside ``folder``, so that removing or writing it can never touch
+    a file elsewhere.
+
+    Raises
+    ------
+    UnsafePathError
+        Naming ``source`` and the entry.
+    """
+    folder = Path(folder)
+    reason = None
+    if not isinstance(name, str) or not name or "\0" in name:
+        reason = "is not a file name"
+    elif Path(name).is_absolute() or ".." in Path(name).parts:
+        reason = "leaves the folder"
+    else:
+        base = folder.resolve()
+        if not (folder / name).resolve().is_relative_to(base):
+            reason = "leaves the folder (through a symbolic link)"
+    if reason:
+        raise UnsafePathError(f"{source} names {name!r}, which {reason} {str(folder)!r}: refused, nothing "
+                              "removed or written; remove that entry or the file")
+    return folder / name
+
+
 def install_files(staging, target, *, written_before=()) -> list:
     """Move every file of the folder ``staging`` into ``target``, one :func:`os.replace` each.
 
@@ -80,11 +113,14 @@ def install_files(staging, target, *, written_before=()) -> list:
     staging, target = Path(staging), Path(target)
     target.mkdir(parents=True, exist_ok=True)
     new = sorted(p.name for p in staging.iterdir() if p.is_file())
+    # Every name to remove is checked before anything moves: a bad one removes nothing.
+    stale = [inside(target, name, source=f"the list of files written before into {str(target)!r}")
+             for name in sorted(set(written_before) - set(new))]
     with deferred_interrupt():
         for name in new:
             os.replace(staging / name, target / name)
-        for name in set(written_before) - set(new):
+        for path in stale:
             with contextlib.suppress(FileNotFoundError):
-                (target / name).unlink()
+                path.unlink()
     shutil.rmtree(staging, ignore_errors=True)
     return sorted(p.name for p in target.iterdir() if p.is_file() and p.name not in new)

@@ -75,8 +75,7 @@ def compile_shared_library(source, output, *, compiler: str | None = None, flags
         Compiler flags, :data:`COMPILER_FLAGS` by default.
     source_sha256 : str, optional, keyword-only
         The digest of the C the library is built from, recorded beside it (:func:`verified`); by
-        default the SHA-256 of ``source`` as read before compiling (give it when ``source``
-        includes other files).
+        default the SHA-256 of ``source`` (give it when ``source`` includes other files).
 
     Returns
     -------
@@ -94,8 +93,6 @@ def compile_shared_library(source, output, *, compiler: str | None = None, flags
     if compiler is None:
         raise CompilerNotFound("no C compiler found (looked at $CC, then cc, gcc, clang on PATH)")
     source, output = Path(source), Path(output)
-    if source_sha256 is None:
-        source_sha256 = source_digest(source.read_bytes())
     output.parent.mkdir(parents=True, exist_ok=True)
     partial = output.with_name(f".{output.name}.{os.getpid()}.partial")
     arguments = [compiler, *flags, str(source), "-o", str(partial), "-lm"]
@@ -110,7 +107,7 @@ def compile_shared_library(source, output, *, compiler: str | None = None, flags
             f"command: {' '.join(arguments)}\n{completed.stderr.strip()}"
         )
     os.replace(partial, output)
-    _record_digest(output, source_sha256)
+    _record_digest(output, source_digest(source.read_bytes()) if source_sha256 is None else source_sha256)
     return output
 
 

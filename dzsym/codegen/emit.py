@@ -30,7 +30,7 @@ from dzsym import __version__
 from dzsym.codegen.build import write_c
 from dzsym.codegen.config import CODEGEN_OPTIONS, DEFAULT_CONFIG, CodegenConfig, c_basename
 from dzsym.codegen.functions import FUNCTION_KINDS, LoopFunctions, loop_functions
-from dzsym.files import exclusive_lock, install_files
+from dzsym.files import exclusive_lock, inside, install_files
 
 __all__ = [
     "CODEGEN_OPTIONS",
@@ -176,7 +176,11 @@ def _written_before(directory: Path) -> list:
     except (OSError, ValueError):
         return []
     files = manifest.get("files", {}) if isinstance(manifest, dict) else {}
-    return [*files, MANIFEST_NAME] if isinstance(files, dict) else []
+    names = [*files, MANIFEST_NAME] if isinstance(files, dict) else []
+    source = f"the manifest {str(directory / MANIFEST_NAME)!r}"
+    for name in names:  # a manifest is input: a name that leaves the folder is refused, never removed
+        inside(directory, name, source=source)
+    return names
 
 
 def generate(cases, root, *, config: CodegenConfig = DEFAULT_CONFIG) -> list[Path]:

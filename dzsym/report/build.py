@@ -8,7 +8,7 @@ import os
 from pathlib import Path
 
 from dzsym.errors import ResultsError
-from dzsym.files import atomic_write_bytes, atomic_write_text, deferred_interrupt
+from dzsym.files import atomic_write_bytes, atomic_write_text, deferred_interrupt, inside
 from dzsym.report.html import render_html
 from dzsym.report.markdown import figure_files, render_markdown
 
@@ -70,13 +70,19 @@ def write_report(results: dict, out) -> dict:
         before = json.loads((out / WRITTEN_LIST).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         before = []
+    # The names to write (figure names come from the results) and to remove (from the list the last
+    # report left in the folder) are input: each is checked to stay inside ``out`` before anything is
+    # written or removed.
+    writes = {inside(out, name, source="the results' figure names"): data for name, data in files.items()}
+    listed = f"the list of written files {str(out / WRITTEN_LIST)!r}"
+    stale = [inside(out, name, source=listed) for name in set(before if isinstance(before, list) else []) - set(files)
+             if isinstance(name, str) and name.startswith("figures/")]
     with deferred_interrupt():
         (out / "figures").mkdir(exist_ok=True)
-        for name, data in files.items():
-            atomic_write_bytes(out / name, data)
-        for name in set(before if isinstance(before, list) else []) - set(files):
-            if isinstance(name, str) and name.startswith("figures/"):
-                (out / name).unlink(missing_ok=True)
+        for path, data in writes.items():
+            atomic_write_bytes(path, data)
+        for path in stale:
+            path.unlink(missing_ok=True)
         atomic_write_text(out / WRITTEN_LIST, json.dumps(sorted(files)))
     return {"html": out / "report.html", "markdown": out / "report.md", "json": out / "results.json",
             "figures": [out / name for name in files if name.startswith("figures/")]}
