@@ -24,12 +24,12 @@ def _refuted(derivation):
 
 @pytest.mark.parametrize("estimate", [*wang.theta_hat, wang.phi_hat], ids=str)
 def test_law_w_update_sign_flipped(estimate):
-    _refuted(flip_rate(wang.derivation(), estimate, claim_id="W1"))
+    _refuted(flip_rate(wang.CASE.derivations[0], estimate, claim_id="W1"))
 
 
 @pytest.mark.parametrize("estimate", [sato.theta_hat[0], sato.phi_hat], ids=str)
 def test_law_s_update_sign_flipped(estimate):
-    base = sato.derivation().with_claims(sato.derivation().claim("S1"))
+    base = sato.CASE.derivations[0].with_claims(sato.CASE.derivations[0].claim("S1"))
     _refuted(flip_rate(base, estimate, claim_id="S1"))
 
 
@@ -58,12 +58,12 @@ def test_projection_hypothesis_dropped(module, claim_id, hypothesis):
 
 
 def test_robust_gain_dropped():
-    _refuted(drop_hypothesis(wang.derivation(), "robust gain", claim_id="W1"))
+    _refuted(drop_hypothesis(wang.CASE.derivations[0], "robust gain", claim_id="W1"))
     _refuted(drop_hypothesis(t1.derivation(), "robust gain", claim_id="T1"))
 
 
 def test_gain_below_weakest_condition_refuted_and_above_proved():
-    study = wang.weakest_studies()[0]
+    study = wang.CASE.studies[0]
     fixed = study.derivation.with_hypotheses(
         *[h for h in study.derivation.hypotheses if h.name != "robust gain"])
     below = fixed.substitute({wang.k_star: 0})  # the weakest k* here is rho/m_min - k_d eps ~ 0.0294

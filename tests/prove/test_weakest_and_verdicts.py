@@ -16,7 +16,7 @@ pytestmark = pytest.mark.solver
 
 
 def test_weakest_k_star_for_w1():
-    bound_only, exact = wang.weakest_studies()
+    bound_only, exact = wang.CASE.studies
     rho, m_min, k_d, eps = 1.25 * 0.7, 0.85, 10.0, 0.1
     result = run_study(bound_only)
     # Analytically the claim needs k* + k_d eps >= rho/m_min: the paper's condition forgets k_d eps.
