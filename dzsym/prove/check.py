@@ -42,8 +42,8 @@ import z3
 
 from dzsym.derive.derivation import ERROR, PROVED, REFUTED, UNKNOWN, VACUOUS, Assumption, Claim, Derivation
 from dzsym.model.semantics import holds_for, sign_assumptions
-from dzsym.prove.coordinates import ClaimFrame, claim_frame
 from dzsym.model.smooth import Abstraction, abstract, smooth_applications
+from dzsym.prove.coordinates import ClaimFrame, claim_frame
 from dzsym.prove.deadline import DeadlineMissed, within_deadline
 from dzsym.prove.enclosure import decide_on_boxes, point_decides, point_enclosure, premise_box, show
 from dzsym.prove.falsify import falsify
@@ -330,6 +330,8 @@ def _confirm_in_frame(frame: ClaimFrame, point: dict):
     """``point`` mapped back to the claim's own coordinates and re-evaluated on its original residual
     and hypotheses: ``(original point, exact residual value or None)``."""
     original = frame.original_point(point)
+    # The claim's own variables only: an abstraction variable's model value ([sin(x1)] = -7/8) is no part of it.
+    original = {s: v for s, v in original.items() if s in frame.original_symbols}
     return original, confirm_counterexample(frame.original_residual, frame.original_relations, original)
 
 
@@ -478,7 +480,7 @@ class _ClaimProver:
             vanishing = _vanishing(self.dens | denominators(residual), point)
             if not vanishing or attempt == self.settings.retries:
                 reason = (f"on a vanishing denominator {', '.join(map(str, vanishing))} after {attempt} retries"
-                          if vanishing else "that exact re-evaluation did not confirm")
+                          if vanishing else "that re-evaluation on the claim as written did not confirm")
                 return _RegionOutcome(UNKNOWN, f"unconfirmed {context.name} model", solver=context.name,
                                       note=f"{context.name} found a point {reason}")
             extras += [sp.Ne(d, 0) for d in vanishing if sp.Ne(d, 0) not in extras]
@@ -875,8 +877,9 @@ class ClaimDecision:
             if outcome.note:
                 (notes if outcome.verdict != UNKNOWN else unknown).append(f"region '{region.label}': {outcome.note}")
             if outcome.verdict == REFUTED:
+                how = "by enclosure" if "smooth" in self.state else "exactly"
                 return self._verdict(REFUTED, f"{outcome.method} on region {result.index + 1}/{len(regions)}, "
-                                     "confirmed exactly", records, outcome.point, value)
+                                     f"confirmed {how}", records, outcome.point, value)
             if outcome.verdict == UNKNOWN and not outcome.note:
                 unknown.append(f"region '{region.label}': {outcome.method}")
         if len(results) != len(regions):

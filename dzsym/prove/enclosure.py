@@ -548,7 +548,7 @@ def _midpoint(bounds: dict) -> dict:
 
 def _short(value: Fraction, low: Fraction, high: Fraction) -> Fraction:
     """A short rational in ``[low, high]`` near ``value`` (a readable counterexample)."""
-    for digits in range(0, 12):
+    for digits in range(12):
         candidate = Fraction(round(value * 10**digits), 10**digits)
         if low <= candidate <= high:
             return candidate

@@ -226,6 +226,9 @@ def record_markdown(verdict: Verdict) -> str:
         "",
         f"$$\\dot V - W = {sp.latex(grouped_residual(verdict))}$$",
     ]
+    smooth = _smooth_text(verdict)
+    if smooth:
+        lines += ["", *(f"- {line.strip()}" for line in smooth)]
     if verdict.counterexample:
         point = ", ".join(f"{k} = {v}" for k, v in verdict.counterexample.items())
         lines += ["", f"Counterexample (re-evaluated exactly, V' - W = {verdict.residual_value}): {point}"]

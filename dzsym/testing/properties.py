@@ -67,6 +67,7 @@ import sympy as sp
 
 from dzsym.errors import ModelError, SimulationError
 from dzsym.model.filtered_error import omega_eps_bounds
+from dzsym.prove.nonnegative import provably_nonnegative
 from dzsym.simulate.integrate import at_states, simulate
 from dzsym.testing.rate import UNIT_ROUNDOFF, rate_along_run
 from dzsym.testing.strategies import state_points
@@ -211,7 +212,8 @@ def combine_outcomes(outcomes) -> str:
 # -- the terms of V ---------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class LyapunovTerm:
-    """One nonnegative term of ``V``: ``coefficient * base^2`` (or another nonnegative expression).
+    """One nonnegative term of ``V``: ``coefficient * base^2``, or ``coefficient * core`` with ``core``
+    provably ``>= 0`` (an energy ``(g/l)(1 - cos x1)``; then ``base`` is ``None``).
 
     ``label`` names it after the loop output it squares (``s_eps``, ``Ztilde_1``) or the states it
     involves (``thetahat_1, thetahat_2, thetahat_3``).
@@ -221,15 +223,17 @@ class LyapunovTerm:
     expression: sp.Expr
     base: sp.Expr | None = None
     coefficient: sp.Expr | None = None
+    core: sp.Expr | None = None
 
 
 def _split_sum(expr) -> list:
-    """The summands of ``expr``, splitting ``c * (a + b)`` with ``c`` free of states into ``c a + c b``."""
+    """The summands of ``expr``, splitting ``c * (a + b)`` with ``c`` free of states into ``c a + c b``;
+    a sum with a number among its terms (``1 - cos x1``) is one term, nonnegative only as a whole."""
     expr = sp.sympify(expr)
     if expr.is_Add:
         return [t for arg in expr.args for t in _split_sum(arg)]
     if expr.is_Mul:
-        sums = [f for f in expr.args if f.is_Add]
+        sums = [f for f in expr.args if f.is_Add and not any(a.is_number for a in f.args)]
         if len(sums) == 1:
             rest = sp.Mul(*[f for f in expr.args if f is not sums[0]])
             return [t for arg in sums[0].args for t in _split_sum(rest * arg)]
@@ -252,13 +256,15 @@ def lyapunov_terms(loop) -> tuple:
     ``V`` is split as a sum (a common factor distributes over its parenthesised sum, so
     ``|thetahat - theta|^2/(2 gamma)`` gives one term per estimate). A term is kept when it is
     ``c * base^2`` with ``c`` of known positive sign at positive parameters (sympy decides it from
-    the symbols' assumptions, or at the loop's defaults); anything else makes this raise, since the
-    level-set bounds need every term ``>= 0``.
+    the symbols' assumptions, or at the loop's defaults), or ``c * core`` with ``core`` shown ``>= 0``
+    by :func:`dzsym.prove.nonnegative.provably_nonnegative` (an energy ``c (1 - cos x1)``, with the facts
+    of :mod:`dzsym.model.smooth`); anything else makes this raise, since the level-set bounds need every
+    term ``>= 0``.
 
     Raises
     ------
     ModelError
-        If the loop has no ``V`` output or a term of it is not a positive multiple of a square.
+        If the loop has no ``V`` output or a term of it is not shown nonnegative.
     """
     if "V" not in loop.outputs:
         raise ModelError(f"closed loop {loop.name!r} has no 'V' output to read the level sets from")
@@ -268,16 +274,27 @@ def lyapunov_terms(loop) -> tuple:
         if name != "V":
             named.setdefault(sp.sympify(expr), name)
     terms = []
+    def positive(coefficient):
+        return coefficient is not None and (coefficient.is_positive or (
+            coefficient.free_symbols <= set(loop.parameters) and float(coefficient.xreplace(loop.defaults)) > 0))
+
     for term in _split_sum(loop.outputs["V"]):
         square = _square(term)
         coefficient, base = square if square else (None, None)
-        positive = coefficient is not None and (coefficient.is_positive or (
-            coefficient.free_symbols <= set(loop.parameters)
-            and float(coefficient.xreplace(loop.defaults)) > 0))
-        if not positive:
-            raise ModelError(f"closed loop {loop.name!r}: the term {term} of V is not a positive multiple of a "
-                             "square, so the level sets V(t) <= V(0) do not bound it; write V as a sum of "
-                             "c * (...)^2 with c > 0")
+        core = None
+        if not positive(coefficient):
+            # Not a square: a positive coefficient (free of states) times a core shown >= 0 with the facts.
+            factors = sp.Mul.make_args(term)
+            coefficient = sp.Mul(*[f for f in factors if not f.free_symbols & states])
+            core, base = sp.Mul(*[f for f in factors if f.free_symbols & states]), None
+            if not (positive(coefficient) and provably_nonnegative(core)):
+                raise ModelError(f"closed loop {loop.name!r}: the term {term} of V is neither a positive multiple "
+                                 "of a square nor c * (an expression shown >= 0, such as 1 - cos(x)), so the "
+                                 "level sets V(t) <= V(0) do not bound it; write V as a sum of such terms")
+            label = named.get(core) or ", ".join(sorted((str(s) for s in core.free_symbols & states),
+                                                        key=[str(s) for s in loop.states].index))
+            terms.append(LyapunovTerm(label, term, None, coefficient, core))
+            continue
         label = named.get(base) or named.get(-base)
         if label is None:
             involved = sorted((str(s) for s in base.free_symbols & states), key=[str(s) for s in loop.states].index)
@@ -315,9 +332,33 @@ def _level_bounds(loop, run, level) -> list:
     out = []
     for term in lyapunov_terms(loop):
         coefficient = float(term.coefficient.xreplace(values))
+        if term.core is not None:
+            out.append(_core_bound(term.core, max(level, 0.0) / coefficient))
+            continue
         base = term.label if term.label in loop.outputs else f"{term.label} - (its true value)"
         out.append(f"|{base}| <= {math.sqrt(max(level, 0.0) / coefficient):.4g}")
     return out
+
+
+def _core_bound(core, bound: float) -> str:
+    """What ``core <= bound`` says of a state: for ``1 - cos(b)``, the lower bound ``1 - cos b >= 0`` inverted
+    on the well around ``b = 0`` (``|b| <= acos(1 - bound)`` while ``bound < 2``); else the term itself."""
+    argument = _one_minus_cos(core)
+    if argument is not None:
+        if bound < 2:
+            return f"|{argument}| <= {math.acos(1 - bound):.4g} (in the well around {argument} = 0)"
+        return f"{core} <= {bound:.4g} (the level set leaves the well around {argument} = 0)"
+    return f"{core} <= {bound:.4g}"
+
+
+def _one_minus_cos(core):
+    """``b`` when ``core`` is ``1 - cos(b)``, else ``None``."""
+    core = sp.sympify(core)
+    if core.is_Add and len(core.args) == 2 and sp.S.One in core.args:
+        (other,) = [a for a in core.args if a != sp.S.One]
+        if other.could_extract_minus_sign() and isinstance(-other, sp.cos):
+            return (-other).args[0]
+    return None
 
 
 # -- the checks, as profiles f(t) <= g(t) ---------------------------------------------------------

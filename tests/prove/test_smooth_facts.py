@@ -15,14 +15,23 @@ from flint import arb
 from dzsym.derive.derivation import Claim, Derivation
 from dzsym.model.smooth import FACTS, PAIR_FACTS, POLYCARPOU_IOANNOU, FunctionFact, abstract
 from dzsym.prove.check import ProverSettings, confirm_counterexample, prove_claim
-from dzsym.prove.enclosure import (decide_on_boxes, enclose, interval, point_decides, point_enclosure, premise_box,
-                                   polycarpou_ioannou_supremum)
+from dzsym.prove.enclosure import (
+    decide_on_boxes,
+    enclose,
+    interval,
+    point_decides,
+    point_enclosure,
+    polycarpou_ioannou_supremum,
+    premise_box,
+)
 
 a, y, y2 = sp.symbols("a y y2", real=True)
 FUNCTIONS = {"sin": sp.sin, "cos": sp.cos, "exp": sp.exp, "log": sp.log, "tanh": sp.tanh, "atan": sp.atan}
-#: Points across scales, with the small ones where the Taylor bounds are tight and the large ones where they are loose.
-POINTS = sorted({Fraction(k, 8) for k in range(-400, 401)} | {Fraction(s, 10**e) for s in (-1, 1) for e in range(1, 9)}
-                | {Fraction(s * v) for s in (-1, 1) for v in (75, 100, 300, 1000)})
+#: Points across scales, with the small ones where the Taylor bounds are tight and the large ones where they are
+#: loose (``--thorough`` adds every multiple of 1/8 in [-50, 50]).
+POINTS = sorted({Fraction(k, 4) for k in range(-80, 81)} | {Fraction(s, 10**e) for s in (-1, 1) for e in range(1, 9)}
+                | {Fraction(s * v) for s in (-1, 1) for v in (25, 75, 100, 300, 1000)})
+DENSE = sorted(set(POINTS) | {Fraction(k, 8) for k in range(-400, 401)})
 
 
 def _conjuncts(relation):
@@ -41,16 +50,26 @@ def _check(relation, point) -> None:
             assert decided is True, f"{part} not proved at {point}"
 
 
-@pytest.mark.parametrize("fact", [f for facts in FACTS.values() for f in facts], ids=lambda f: f.name)
-def test_each_fact_holds_at_many_points_by_enclosure(fact):
+def _check_fact(fact, points) -> None:
     function = FUNCTIONS[fact.function]
-    points = [p for p in POINTS if p > 0] if fact.function == "log" else POINTS
+    points = [p for p in points if p > 0] if fact.function == "log" else points
     for value in points:
         relation = fact.relation(a, function(a)).xreplace({a: sp.Rational(value.numerator, value.denominator)})
         if relation in (sp.true, sp.false):
             assert relation == sp.true, f"{fact.name} false at a = {value}"
             continue
         _check(relation, {})
+
+
+@pytest.mark.parametrize("fact", [f for facts in FACTS.values() for f in facts], ids=lambda f: f.name)
+def test_each_fact_holds_at_many_points_by_enclosure(fact):
+    _check_fact(fact, POINTS)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("fact", [f for facts in FACTS.values() for f in facts], ids=lambda f: f.name)
+def test_each_fact_holds_at_dense_points_by_enclosure(fact):
+    _check_fact(fact, DENSE)
 
 
 @pytest.mark.parametrize("pair", PAIR_FACTS, ids=lambda p: p[2].name)

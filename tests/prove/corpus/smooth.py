@@ -152,8 +152,8 @@ def tanh_robust():
         lyapunov=s**2 / 2, signals=(d,), design=(k, rho, eps), hypotheses=hyps,
         claims=(Claim("tanh-lemma", -k * s**2 + KAPPA * eps, "V' <= -k s^2 + 0.2785 eps (proof: |a| - a tanh a "
                       "<= 0.2785 with a = rho s/eps)"),
-                Claim("tanh-lemma-constant", -k * s**2 + eps / 4, "0.25 eps (witness: rho s/eps = 0.64, "
-                      "d = rho, k small: 0.2785 is nearly attained)", expect=R)),
+                Claim("tanh-lemma-constant", -k * s**2 + eps / 10, "0.1 eps (witness: rho s/eps = 0.64, "
+                      "d = rho: |a| - a tanh a = 0.278 there)", expect=R)),
     )
     unscaled = Derivation(
         name="ge-wang-tanh-unscaled", title="The robust term as rho tanh(s/eps), the lemma's constant without rho",
