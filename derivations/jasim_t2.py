@@ -4,7 +4,7 @@
 
     v = -k_d s - (Phi_hat |alpha| + sum_i Psi_hat_i |r_i|) sat(s/eps) - beta_hat sgn(s_eps)
     beta_hat' = gamma_beta |s_eps|  while beta_hat < beta_max, else 0
-    V = (V of theorem 1) + (beta - beta_hat)^2/(2 gamma_beta)
+    V = (V of theorem 1) + (beta - beta_hat)^2/(2 gamma_beta)                    (derived)
     claim T2:  V' <= -k_d s_eps^2 - 1/2 Z_tilde^T D Q_z Z_tilde,   beta_max >= beta
 
 The observer and the Phi/Psi update laws are theorem 1's, imported from ``jasim_t1``.
@@ -12,18 +12,16 @@ The observer and the Phi/Psi update laws are theorem 1's, imported from ``jasim_
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 
 import sympy as sp
 
-from dzsym.derive.case import Benchmark, Case
+from dzsym.derive.case import Benchmark
 from dzsym.derive.class_a import DEAD_ZONE_SYMBOLS
-from dzsym.derive.class_b import class_b_signals
-from dzsym.derive.closed_loop import AdaptiveLaw
-from dzsym.derive.derivation import Assumption, Claim, Derivation
+from dzsym.derive.declare import Estimate, declare
+from dzsym.derive.derivation import Assumption, Claim
 from dzsym.model.conditions import check_plant_linear_part, check_projection_sets
-from dzsym.model.filtered_error import sat, tuning_error
+from dzsym.model.filtered_error import sat
 
 from . import jasim_t1 as t1
 
@@ -31,72 +29,20 @@ gamma_beta, beta_max = sp.symbols("gamma_beta beta_max", positive=True)
 beta_min = sp.Symbol("beta_min", nonnegative=True)
 beta_hat = sp.Symbol("betahat", real=True)
 beta = sp.Symbol("beta", positive=True)
+b_r, b_l, _, _ = DEAD_ZONE_SYMBOLS
 
 
-def law(signals=t1.SIGNALS, *, correction=True) -> AdaptiveLaw:
-    s_eps = tuning_error(signals.s, t1.eps)
-    command = (-t1.k_d * signals.s - t1.robust_term(signals) * sat(signals.s / t1.eps)
-               - beta_hat * sp.sign(s_eps))
-    estimates = t1.parameter_updates(signals, s_eps)
-    estimates[beta_hat] = t1.projected(gamma_beta * sp.Abs(s_eps), beta_hat, beta_max)
-    base = t1.law(signals, correction=correction)
-    return AdaptiveLaw(
-        name="jasim_t2",
-        title="Theorem 2 (Jasim): observer-based robust adaptive law, dead-zone bounds unknown",
-        source="paper 000 eqs. (15)-(19), reconstructed (THEORY.md)",
-        plant_class="B",
-        command=command,
-        estimates=estimates,
-        observer=t1.observer(signals, s_eps, correction=correction),
-        estimate_sets={**base.estimate_sets, beta_hat: (beta_min, beta_max)},
-        design=(t1.k_d, t1.eta, t1.eps, t1.lam, *t1.Gamma, *t1.P_z, gamma_beta),
-    )
-
-
-LAW = law()
-
-
-def derivation(*, correction=True, name="jasim_t2", the_law: AdaptiveLaw | None = None) -> Derivation:
-    signals = class_b_signals(t1.P_COUNT, t1.Q_COUNT, t1.COUPLING)
-    the_law = law(signals, correction=correction) if the_law is None else the_law
-    s_eps = tuning_error(signals.s, t1.eps)
-    return Derivation(
-        name=name,
-        title=the_law.title,
-        source=the_law.source,
-        dynamics=t1.pointwise(signals, the_law),
-        lyapunov=t1.lyapunov(s_eps, t1.Phi, t1.Psi, t1.Z_tilde) + (beta - beta_hat) ** 2 / (2 * gamma_beta),
-        signals=signals.all,
-        unknowns=(t1.Phi, *t1.Psi, signals.d, beta),
-        design=(t1.k_d, t1.eta, t1.eps, t1.w, *t1.Gamma, *t1.P_z, *t1.Q_z, t1.Phi_max, *t1.Psi_max,
-                t1.m_min, t1.m_max, gamma_beta, beta_max),
-        hypotheses=t1.common_hypotheses(signals) + (
-            Assumption("beta bound", sp.Abs(t1.Phi * signals.d) <= beta, "|Phi d(v)| <= beta (paper 000 eq. 14)"),
-            Assumption("beta projection", beta_max >= beta, "beta_max >= beta"),
-        ),
-        claims=(Claim("T2", t1.claim_bound(s_eps),
-                      "V' <= -k_d s_eps^2 - 1/2 Z_tilde^T D Q_z Z_tilde (paper 000 theorem 2)"),),
-    )
-
-
-def derivations() -> list:
-    return [derivation()]
+def estimates(signals) -> dict:
+    """Theorem 1's Phi/Psi updates and ``beta_hat'`` with projection; beta_hat starts at 0 (paper 000 section 4)."""
+    rate = t1.projected(gamma_beta * sp.Abs(t1.s_eps_of(signals)), beta_hat, beta_max)
+    return {**t1.estimates(signals), beta_hat: Estimate(rate, gain=gamma_beta, start=t1.START["beta"],
+                                                        within=(beta_min, beta_max), of=beta)}
 
 
 #: Theorem 1's design values without k*, and gamma_beta (ours).
 DESIGN_VALUES = {**{k: v for k, v in t1.DESIGN_VALUES.items() if k != t1.k_star}, gamma_beta: 1.0}
 #: beta_hat's projection set (paper 000 section 4: beta_hat starts at 0).
 BETA_SET = {beta_min: 0.0, beta_max: 2.0}
-
-
-def closed_loop(the_law: AdaptiveLaw = LAW):
-    """Theorem 2's law on the LuGre link with the paper's sets; ``beta_hat`` starts at 0 (paper 000 section 4)."""
-    b_r, b_l, _, _ = DEAD_ZONE_SYMBOLS
-    # The smallest admissible beta for the true dead zone: |Phi d(v)| = |d/m| <= max(b_r, -b_l).
-    true_beta = sp.Max(b_r, -b_l)
-    loop = t1.closed_loop(the_law=the_law, design_values=DESIGN_VALUES, extra_sets=BETA_SET,
-                          extra_lyapunov=(true_beta - beta_hat) ** 2 / (2 * gamma_beta))
-    return replace(loop, realization={**loop.realization, beta: true_beta})
 
 
 def design_conditions() -> list:
@@ -107,33 +53,30 @@ def design_conditions() -> list:
                                    psi_upper=[sets[p] for p in t1.Psi_max], beta_upper=BETA_SET[beta_max])]
 
 
-def rebuild(the_law: AdaptiveLaw) -> Case:
-    """The case with its derivation and loop built from ``the_law`` (a mutant of theorem 2's law)."""
-    return replace(CASE, derivations=(derivation(the_law=the_law),), loop=closed_loop(the_law), law=the_law)
-
-
-LOOP = closed_loop()
-DISSIPATION, OBSERVER_RATES = t1.claimed_dissipation("T2", LOOP)
-
-CASE = Case(
-    name="jasim_t2",
-    title=LAW.title,
-    source=LAW.source,
-    derivations=derivations(),
-    loop=LOOP,
-    bounds=t1.EXAMPLE.bounds,
-    state_box=t1.EXAMPLE.state_box,
-    tied_states=t1.EXAMPLE.tied_states,
-    properties=("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate"),
-    dissipation=DISSIPATION,
-    property_values=OBSERVER_RATES,
-    horizons=t1.EXAMPLE.horizons,
+CASE = declare(
+    "jasim_t2",
+    title="Theorem 2 (Jasim): observer-based robust adaptive law, dead-zone bounds unknown",
+    source="paper 000 eqs. (15)-(19), reconstructed (THEORY.md)",
+    example=t1.EXAMPLE,
+    command=lambda signals: (-t1.k_d * signals.s - t1.robust_term(signals) * sat(signals.s / t1.eps)
+                             - beta_hat * sp.sign(t1.s_eps_of(signals))),
+    estimates=estimates,
+    observer=t1.observer,
+    design_values=DESIGN_VALUES,
+    set_values={**t1.PAPER_SETS, **BETA_SET},
+    claim_values=t1.Q_VALUES,
+    # The smallest admissible beta for the true dead zone: |Phi d(v)| = |d/m| <= max(b_r, -b_l).
+    unknown_values={beta: sp.Max(b_r, -b_l)},
+    hypotheses=lambda signals: t1.common_hypotheses(signals) + (
+        Assumption("beta bound", sp.Abs(t1.Phi * signals.d) <= beta, "|Phi d(v)| <= beta (paper 000 eq. 14)"),
+        Assumption("beta projection", beta_max >= beta, "beta_max >= beta"),
+    ),
+    claims=(Claim("T2", t1.T1.bound, "V' <= -k_d s_eps^2 - 1/2 Z_tilde^T D Q_z Z_tilde (paper 000 theorem 2)"),),
+    dissipation=t1.claimed_dissipation("T2"),
+    property_values=t1.observer_rates,
     presets=t1.PRESETS,
     preset="consistent",
     design_conditions=design_conditions,
-    hypothesis_values=t1.EXAMPLE.bounds.named_values(),
-    law=LAW,
-    rebuild=rebuild,
-    benchmark=Benchmark("theorem 2 on the LuGre link", Path(__file__).with_name("reference") / "jasim_t2_rk4.c", speedup_target=100.0,
-                        adaptive_speedup_target=1000.0),
+    benchmark=Benchmark("theorem 2 on the LuGre link", Path(__file__).with_name("reference") / "jasim_t2_rk4.c",
+                        speedup_target=100.0, adaptive_speedup_target=1000.0),
 )

@@ -26,6 +26,8 @@ _HOMES = {
     "declare": "dzsym.derive.declare",
     "Estimate": "dzsym.derive.declare",
     "signals_of": "dzsym.derive.declare",
+    "Variant": "dzsym.derive.declare",
+    "class_b_unknowns": "dzsym.derive.declare",
     "Case": "dzsym.derive.case",
     "Preset": "dzsym.derive.case",
     "Dissipation": "dzsym.derive.case",

@@ -4,8 +4,9 @@ A user states the plant (with its true values for simulation and the bounds of i
 dead-zone bounds, the law (command, estimates with their update laws and gains), the claims and the
 design values, each once. Everything else is derived, and any of it can be given instead:
 
-- ``V``, the standard adaptive candidate of paper 001 eq. (19) from the estimates and their gains
-  (class A: one estimate per coefficient ``a_i``, then one of ``1/(b m)``);
+- ``V``, the standard adaptive candidate from the estimates and their gains: class A paper 001 eq.
+  (19) (one estimate per coefficient ``a_i``, then one of ``1/(b m)``), class B paper 000's (one of
+  ``Phi``, one of each ``|Psi_i|``, further ones with ``of=``, the observer's weights ``P_j``);
 - the pointwise derivation and the closed loop, both from the one law (the class A and B builders);
 - ``rebuild``, the same construction applied to another law, so that ``dzsym mutate`` edits it once;
 - the claimed properties and their :class:`~dzsym.derive.case.Dissipation`, read off the first
@@ -20,9 +21,13 @@ the declaration was written; ``dzsym list FILE`` prints it.
 Notes
 -----
 The law's symbols are the builders' own: the signals of :func:`signals_of` (class A ``s``,
-``u_fd``, ``Y_i``, ``d``), the unknown slope ``m`` and the known bounds ``m_min``, ``m_max`` and
-``rho`` (positive symbols of those names), the filter pole (the design value named ``lambda``
-unless ``filter_pole`` says otherwise) and the boundary layer (``epsilon``, or ``boundary_layer``).
+``u_fd``, ``Y_i``, ``d``; class B ``s``, ``alpha``, ``r_i``, ``G``, ``B``, ``a_j``, ``Zhat_j``,
+``d``), the unknown slope ``m`` (:data:`SLOPE`) and the known bounds ``m_min``, ``m_max`` and ``rho``
+(:data:`KNOWN_BOUNDS`), class B's ``Phi``, ``Psi``, ``w`` and ``Ztilde`` (:func:`class_b_unknowns`),
+the filter pole (the design value named ``lambda`` unless ``filter_pole`` says otherwise) and the
+boundary layer (``epsilon``, or ``boundary_layer``). A law whose findings read it at other signals
+(``derivations/jasim_t1.py``'s dense ``G`` and full ``B``) gives its pieces as functions of the
+signals and the findings as :class:`Variant` records.
 """
 
 from __future__ import annotations
@@ -42,6 +47,12 @@ from dzsym.derive.class_a import (
     class_a_signals,
     initial_estimate_presets,
 )
+from dzsym.derive.class_b import (
+    class_b_closed_loop,
+    class_b_signals,
+    filtered_error_rate,
+    observer_error_rates,
+)
 from dzsym.derive.closed_loop import AdaptiveLaw
 from dzsym.derive.derivation import PROVED, Claim, Derivation
 from dzsym.errors import DerivationError
@@ -51,7 +62,8 @@ from dzsym.model.examples import Example, Horizons
 from dzsym.model.filtered_error import tuning_error
 from dzsym.model.plants import PlantA, PlantB
 
-__all__ = ["DEFAULT_HORIZONS", "KNOWN_BOUNDS", "SLOPE", "Declaration", "Estimate", "declare", "describe", "signals_of"]
+__all__ = ["DEFAULT_HORIZONS", "KNOWN_BOUNDS", "SLOPE", "ClassBUnknowns", "Declaration", "Estimate", "Variant",
+           "class_b_unknowns", "declare", "describe", "signals_of"]
 
 #: The derivation's unknown dead-zone slope and the known bounds of it and of ``|d(v)|`` (paper 001 A4, eq. 5).
 SLOPE = sp.Symbol("m", positive=True)
@@ -79,12 +91,59 @@ class Estimate:
         The initial estimate of the simulations.
     within : (Symbol, Symbol), optional
         The projection set ``(lower, upper)`` the estimate must never leave (class B).
+    of : Symbol, optional
+        The unknown it estimates, where the standard candidate cannot tell (class B: estimates after
+        those of ``Phi`` and each ``|Psi_i|``, such as theorem 2's ``beta``).
+
+    Notes
+    -----
+    An observer state of a class-B law is declared the same way: its ``gain`` is the weight ``P_j``
+    of its error in ``V`` (``|Psi_k(j)| P_j Ztilde_j^2/2``, paper 000 A3).
     """
 
     rate: object
     gain: object = None
     start: float = 0.0
     within: tuple | None = None
+    of: object = None
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A finding: the declared law's derivation read at other signals (a structure the proof needs, dropped).
+
+    ``signals`` are :func:`dzsym.derive.class_b.class_b_signals` with ``dense_G`` or ``full_B``, say;
+    the law's pieces must then be functions of the signals. ``claims`` are the variant's own (expected
+    refuted, with their own ids).
+    """
+
+    name: str
+    signals: object
+    claims: tuple
+
+
+@dataclass(frozen=True)
+class ClassBUnknowns:
+    """A class-B derivation's unknowns: ``Phi = 1/m``, ``Psi = Phi Theta`` (signs known), ``w`` and ``Ztilde``."""
+
+    Phi: sp.Symbol
+    Psi: tuple
+    w: sp.Symbol
+    Z_tilde: tuple
+
+    def __iter__(self):
+        """``Phi, Psi, w, Z_tilde = class_b_unknowns(plant)``."""
+        return iter((self.Phi, self.Psi, self.w, self.Z_tilde))
+
+
+def class_b_unknowns(plant: PlantB) -> ClassBUnknowns:
+    """The unknowns a class-B derivation is written in, with the signs of ``Psi`` the plant declares (A4)."""
+    if not isinstance(plant, PlantB):
+        raise DerivationError(f"plant={plant!r}: class_b_unknowns needs a dzsym.PlantB")
+    psi = tuple(sp.Symbol(f"Psi_{i + 1}", positive=True) if sign > 0 else sp.Symbol(f"Psi_{i + 1}", negative=True)
+                for i, sign in enumerate(plant.parameter_signs))
+    return ClassBUnknowns(sp.Symbol("Phi", positive=True), psi, sp.Symbol("w", positive=True),
+                          sp.symbols(f"Ztilde_1:{len(plant.unmeasured) + 1}", real=True))
 
 
 @dataclass(frozen=True)
@@ -103,9 +162,12 @@ class Declaration:
 
 
 def signals_of(plant) -> object:
-    """The pointwise signal symbols of ``plant``'s class (class A: ``s``, ``u_fd``, ``Y_i``, ``d``)."""
+    """The pointwise signal symbols of ``plant``'s class (class A: ``s``, ``u_fd``, ``Y_i``, ``d``; class B:
+    ``s``, ``alpha``, ``r_i``, ``G``, ``B``, ``a_j``, ``Zhat_j``, ``d``)."""
     if isinstance(plant, PlantA):
         return class_a_signals(len(plant.coefficients))
+    if isinstance(plant, PlantB):
+        return class_b_signals(len(plant.unmeasured), len(plant.parameters), plant.coupling_columns())
     raise DerivationError(f"plant={plant!r}: a declared law needs a dzsym.PlantA or dzsym.PlantB")
 
 
@@ -150,10 +212,13 @@ def declare(
     example=None,
     command=None,
     estimates=None,
+    observer=None,
     design_values=None,
     claims=None,
     hypotheses=(),
     claim_values=None,
+    set_values=None,
+    unknown_values=None,
     filter_pole=None,
     boundary_layer=None,
     lyapunov=None,
@@ -191,7 +256,12 @@ def declare(
         The dead-zone command ``v`` in signal symbols (:func:`signals_of`).
     estimates : dict
         ``{estimate symbol: Estimate(rate, gain=..., start=...)}``; class A: one per coefficient of
-        the plant, in order, then the estimate of ``1/(b m)``.
+        the plant, in order, then the estimate of ``1/(b m)``; class B: the estimate of ``Phi = 1/m``,
+        then one of each ``|Psi_i|``, then others with ``of=`` (and ``within=`` for projected ones).
+    observer : dict, class B
+        ``{Zhat_j: Estimate(rate, gain=P_j, start=...)}``: the observer, ``P_j`` its weight in ``V``.
+        ``command``, ``estimates``, ``observer`` and ``hypotheses`` may each be a function of the
+        signals (``lambda signals: ...``), so that a :class:`Variant` can read them at other signals.
     design_values : dict
         ``{design symbol: number}``, stated once: the loop's defaults and the design checks' inputs
         (their order is the law's ``design``).
@@ -203,21 +273,26 @@ def declare(
     claim_values : dict, optional
         ``{symbol: number}`` for symbols only the claims use (``gamma_inf``, ``h``): declared design
         symbols of the derivation, values for the design checks and the property checks.
+    set_values : dict, class B
+        ``{set symbol: number}``: the projection sets' edges (loop parameters after the design values).
+    unknown_values : dict, class B
+        ``{unknown: its value along the loop}`` for an unknown named by ``Estimate(of=...)`` (theorem
+        2's ``beta``, in the loop's dead-zone parameters).
     filter_pole, boundary_layer : Symbol, optional
         The filter pole ``lambda`` and the boundary layer ``epsilon`` (default: the design values of
         those names; a law without a boundary layer has none).
     lyapunov : Expr or callable, optional
-        ``V`` when it is not the standard candidate: an expression in the derivation's symbols (the
-        slope ``m``), or ``lyapunov(slope)``.
+        ``V`` when it is not the standard candidate: class A an expression in the derivation's symbols
+        (the slope ``m``), or ``lyapunov(slope)``; class B ``lyapunov(Phi, Psi, Z_tilde, unknowns)``.
     outputs : dict, optional
         Further named loop outputs in signal symbols (``{"v_h": v_h}``).
-    findings : tuple of Derivation, optional
+    findings : tuple of Derivation or Variant, optional
         Further derivations (findings, expected refutations) beside the one derived.
     state_box, tied_states, horizons, properties, dissipation, property_values, hypothesis_values, \
 design_conditions, design_ranges, presets, preset, studies, state_spreads, estimate_box, benchmark
         The :class:`~dzsym.derive.case.Case` fields, each derived when left out (see the module
         notes). ``studies`` may be a callable ``studies(derivation) -> tuple of Study``, called with
-        the derived derivation.
+        the derived derivation; ``dissipation`` and ``property_values`` may be callables of the loop.
 
     Returns
     -------
@@ -285,44 +360,73 @@ def _example(fields: _Fields, name, source, example, derived) -> Example:
 
 
 class _Built:
-    """The derivation, the loop and the case of one declaration (class A)."""
+    """The derivation, the loop and the case of one declaration (class A or class B)."""
 
     def __init__(self, fields: _Fields, example: Example, derived: dict):
         self.fields, self.example, self.derived = fields, example, derived
         values = fields.values
         self.plant = example.plant
-        if not isinstance(self.plant, PlantA):
-            fields.refuse("declare(...) builds class-A laws (dzsym.PlantA); write a class-B law's Case with "
-                          "dzsym.class_b_closed_loop (derivations/jasim_t1.py)")
+        self.class_b = isinstance(self.plant, PlantB)
         self.signals = signals_of(self.plant)
         self.design_values = dict(fields.need("design_values", "design_values={k_d: 4.0, lam: 1.0},"))
         self.claim_values = dict(values.get("claim_values") or {})
-        self.command = fields.need("command", "command=-k_d * s + ...,")
-        self.estimates = self._estimates(fields.need(
-            "estimates", "estimates={thetahat: dzsym.Estimate(-gamma * Y * s, gain=gamma), ...},"))
+        self.set_values = dict(values.get("set_values") or {})
+        self.unknown_values = dict(values.get("unknown_values") or {})
+        fields.need("command", "command=-k_d * s + ...,")
+        fields.need("estimates", "estimates={thetahat: dzsym.Estimate(-gamma * Y * s, gain=gamma), ...},")
+        if self.class_b:
+            fields.need("observer", "observer={Zhat_1: dzsym.Estimate(rate, gain=P_1, start=0.0), ...},")
         self.claims = tuple(fields.need("claims", "claims=(dzsym.Claim(\"C1\", -k_d * s**2, \"V' <= -k_d s^2\"),),"))
         if not self.claims or not all(isinstance(c, Claim) for c in self.claims):
             fields.refuse(f"claims={values['claims']!r} must be a non-empty tuple of dzsym.Claim")
-        self.hypotheses = tuple(values.get("hypotheses", ()))
         self.pole = self._named("filter_pole", "lambda", required=True)
-        self.layer = self._named("boundary_layer", "epsilon", required=False)
+        self.layer = self._named("boundary_layer", "epsilon", required=self.class_b)
         self.outputs = dict(values.get("outputs") or {})
-        self.law = AdaptiveLaw(
-            name=fields.name, title=values["title"], source=values["source"], plant_class="A",
-            command=sp.sympify(self.command), estimates={e: sp.sympify(est.rate) for e, est in self.estimates.items()},
-            design=tuple(self.design_values),
-        )
-        self.lyapunov = self._lyapunov(values.get("lyapunov"))
+        self.estimates, self.observer, self.hypotheses = self._pieces(self.signals)
+        self.law = self.law_at(self.signals)
+        if self.class_b:
+            self.unknowns = class_b_unknowns(self.plant)
+            self.lyapunov = self._class_b_lyapunov(values.get("lyapunov"))
+        else:
+            self.lyapunov = self._lyapunov(values.get("lyapunov"))
 
     # -- the pieces ------------------------------------------------------------------------
-    def _estimates(self, estimates) -> dict:
+    def _piece(self, field_name: str, signals):
+        """A piece of the law, called with ``signals`` when it is given as a function of them."""
+        value = self.fields.values.get(field_name)
+        return value(signals) if callable(value) else value
+
+    def _pieces(self, signals) -> tuple:
+        estimates = self._estimates("estimates", self._piece("estimates", signals))
+        observer = self._estimates("observer", self._piece("observer", signals) or {}) if self.class_b else {}
+        if not self.class_b and any(e.within is not None for e in estimates.values()):
+            self.fields.refuse("estimates: a class-A loop does not project its estimates (within=...); "
+                               "write the projection into the rate as a Piecewise")
+        hypotheses = self._piece("hypotheses", signals)
+        return estimates, observer, tuple(hypotheses or ())
+
+    def law_at(self, signals) -> AdaptiveLaw:
+        """The law with its pieces read at ``signals`` (a finding's other structure, or the plant's own)."""
+        values = self.fields.values
+        estimates, observer, _ = self._pieces(signals) if signals is not self.signals else \
+            (self.estimates, self.observer, None)
+        return AdaptiveLaw(
+            name=self.fields.name, title=values["title"], source=values["source"],
+            plant_class="B" if self.class_b else "A", command=sp.sympify(self._piece("command", signals)),
+            estimates={e: sp.sympify(est.rate) for e, est in estimates.items()},
+            design=tuple(self.design_values),
+            estimate_sets={e: tuple(est.within) for e, est in estimates.items() if est.within is not None},
+            observer={z: sp.sympify(est.rate) for z, est in observer.items()},
+        )
+
+    def _estimates(self, field_name: str, estimates) -> dict:
         if not isinstance(estimates, dict) or not estimates:
-            self.fields.refuse(f"estimates={estimates!r} must be a dict {{estimate: dzsym.Estimate(rate, gain=...)}}")
+            self.fields.refuse(f"{field_name}={estimates!r} must be a dict {{estimate: dzsym.Estimate(rate, gain=...)}}")
         for symbol, estimate in estimates.items():
             if not isinstance(symbol, sp.Symbol):
-                self.fields.refuse(f"estimates key {symbol!r} is not a sympy Symbol")
+                self.fields.refuse(f"{field_name} key {symbol!r} is not a sympy Symbol")
             if not isinstance(estimate, Estimate):
-                self.fields.refuse(f"estimates[{symbol}]={estimate!r} is not a dzsym.Estimate; write "
+                self.fields.refuse(f"{field_name}[{symbol}]={estimate!r} is not a dzsym.Estimate; write "
                                    f"{symbol}: dzsym.Estimate({estimate}, gain=..., start=0.0)")
         return dict(estimates)
 
@@ -335,14 +439,22 @@ class _Built:
             return given
         found = next((s for s in self.design_values if str(s) == symbol_name), None)
         if found is None and required:
-            self.fields.refuse(f"no filter pole: add a design value named {symbol_name} (lam = "
-                               f"sp.Symbol(\"{symbol_name}\", positive=True); design_values={{..., lam: 1.0}}) "
-                               f"or the line  {field_name}=lam,")
+            what = "filter pole" if field_name == "filter_pole" else "boundary layer (a class-B law's s_eps needs one)"
+            self.fields.refuse(f"no {what}: add a design value named {symbol_name} (sp.Symbol(\"{symbol_name}\", "
+                               f"positive=True) in design_values) or the line  {field_name}=...,")
         if found is not None:
             self.derived[field_name] = f"the design value named {symbol_name}"
         return found
 
+    def _gains(self, estimates, line: str) -> list:
+        missing = [str(e) for e in estimates if self.estimates[e].gain is None]
+        if missing:
+            self.fields.refuse(f"the standard V needs the gain of {', '.join(missing)}: write "
+                               f"{missing[0]}: dzsym.Estimate(rate, gain=gamma, ...), or give  {line}")
+        return [self.estimates[e].gain for e in estimates]
+
     def _lyapunov(self, given):
+        """Class A: ``V(slope)``, the standard candidate of paper 001 eq. (19) unless given."""
         if callable(given):
             return given
         if given is not None:
@@ -355,18 +467,14 @@ class _Built:
             self.fields.refuse(f"the standard V needs {coefficients + 1} estimates (one per coefficient "
                                f"{', '.join(map(str, self.plant.coefficients))}, then one of 1/(b m)); estimates "
                                f"has {len(estimates)}: give V yourself with the line  {line}")
-        gains = [self.estimates[e].gain for e in estimates]
-        missing = [str(e) for e, g in zip(estimates, gains) if g is None]
-        if missing:
-            self.fields.refuse(f"the standard V needs the gain of {', '.join(missing)}: write "
-                               f"{missing[0]}: dzsym.Estimate(rate, gain=gamma, ...), or give  {line}")
+        gains = self._gains(estimates, line)
         error = tuning_error(self.signals.s, self.layer) if self.layer is not None else self.signals.s
         theta_hat, phi_hat = estimates[:-1], estimates[-1]
-        theta_gains, eta = set(gains[:-1]), gains[-1]
+        eta = gains[-1]
         self.derived["lyapunov"] = ("the standard adaptive candidate " + ("s_eps" if self.layer is not None else "s")
                                     + "^2/(2 b m) + sum (thetahat_i - a_i/(b m))^2/(2 gain_i) + "
-                                    "(phihat - 1/(b m))^2/(2 gain), from the estimates and their gains")
-        if len(theta_gains) == 1:
+                                    "(phihat - 1/(b m))^2/(2 gain) (paper 001 eq. 19), from the estimates and their gains")
+        if len(set(gains[:-1])) == 1:
             gamma = gains[0]
             return lambda slope: adaptive_lyapunov(self.plant, error, theta_hat, phi_hat, gamma, eta, slope)
         b = self.plant.gain
@@ -377,33 +485,127 @@ class _Built:
                     + (phi_hat - 1 / (b * slope)) ** 2 / (2 * eta))
         return candidate
 
-    def derivation(self, law: AdaptiveLaw) -> Derivation:
-        """The pointwise derivation of the claims, built from ``law``."""
-        signals, plant = self.signals, self.plant
-        dynamics = class_a_dynamics(law, plant, signals, SLOPE)
-        V = self.lyapunov(SLOPE)
-        parts = [*dynamics.values(), V]
-        parts += [h.relation for h in self.hypotheses]
-        for claim in self.claims:
-            parts += [claim.bound, *(h.relation for h in claim.extra), *([claim.lhs] if claim.lhs is not None else [])]
+    def _class_b_lyapunov(self, given):
+        """Class B: ``V(Phi, Psi, Z_tilde, {unknown: value})``, paper 000's candidate unless given.
+
+        ``s_eps^2 Phi/(2 w) + (Phi - Phihat)^2/(2 eta) + sum (|Psi_i| - Psihat_i)^2/(2 Gamma_i)
+        + sum_j |Psi_k(j)| P_j Ztilde_j^2/2 + sum (u - uhat)^2/(2 gain)`` for the further estimates
+        of unknowns ``u`` (``beta``).
+        """
+        if given is not None:
+            if not callable(given):
+                self.fields.refuse("lyapunov= for a class-B law is a function V(Phi, Psi, Z_tilde, unknowns) "
+                                   "of the values it is read at (the derivation's symbols, or the loop's)")
+            return given
+        q = len(self.plant.parameters)
+        estimates = list(self.estimates)
+        line = "lyapunov=lambda Phi, Psi, Z_tilde, unknowns: ...,"
+        if len(estimates) < q + 1:
+            self.fields.refuse(f"the standard V needs {q + 1} estimates (one of Phi = 1/m, then one of each |Psi_i|); "
+                               f"estimates has {len(estimates)}: give V yourself with the line  {line}")
+        gains = self._gains(estimates, line)
+        further = estimates[q + 1:]
+        missing = [str(e) for e in further if self.estimates[e].of is None]
+        if missing:
+            self.fields.refuse(f"the standard V cannot tell what {', '.join(missing)} estimates: write "
+                               f"{missing[0]}: dzsym.Estimate(rate, gain=..., of=beta), or give  {line}")
+        weights = [est.gain for est in self.observer.values()]
+        if any(weight is None for weight in weights):
+            self.fields.refuse("the standard V needs each observer state's weight P_j: write "
+                               "Zhat_1: dzsym.Estimate(rate, gain=P_1, ...), or give  " + line)
+        coupling = self.plant.coupling_columns()
+        w, s_eps = self.unknowns.w, tuning_error(self.signals.s, self.layer)
+        Phi_hat, Psi_hat = estimates[0], estimates[1:q + 1]
+        self.derived["lyapunov"] = ("paper 000's candidate s_eps^2 Phi/(2 w) + (Phi - Phihat)^2/(2 gain) + sum "
+                                    "(|Psi_i| - Psihat_i)^2/(2 gain_i) + sum_j |Psi_k(j)| P_j Ztilde_j^2/2"
+                                    + (" + (u - uhat)^2/(2 gain) for " + ", ".join(str(e) for e in further)
+                                       if further else "") + ", from the estimates, their gains and the observer's weights")
+
+        def candidate(Phi, Psi, Z_tilde, unknowns):
+            V = (s_eps**2 * Phi / (2 * w) + (Phi - Phi_hat) ** 2 / (2 * gains[0])
+                 + sum((sp.Abs(ps) - ph) ** 2 / (2 * g) for ps, ph, g in zip(Psi, Psi_hat, gains[1:]))
+                 + sum(sp.Abs(Psi[coupling[j]]) * weights[j] * z**2 for j, z in enumerate(Z_tilde)) / 2)
+            for e, g in zip(further, gains[q + 1:]):
+                V += (unknowns[self.estimates[e].of] - e) ** 2 / (2 * g)
+            return V
+        return candidate
+
+    # -- the derivation and the loop ---------------------------------------------------------------
+    def _design(self, law: AdaptiveLaw, parts) -> tuple:
+        """The derivation's design symbols: the law's, then ``w``, the sets', the claims' and the known bounds."""
         used = set().union(*(sp.sympify(p).free_symbols for p in parts))
-        design = [s for s in law.design if s in used]
-        design += [s for s in KNOWN_BOUNDS if s in used]
-        design += [s for s in self.claim_values if s in used and s not in design]
+        order = [*law.design]
+        if self.class_b:
+            order.append(self.unknowns.w)
+            order += [s for est in self.estimates.values() if est.within for s in est.within]
+        order += [*self.claim_values, *KNOWN_BOUNDS]
+        design = []
+        for symbol in order:
+            if symbol in used and symbol not in design:
+                design.append(symbol)
+        return tuple(design)
+
+    def derivation(self, law: AdaptiveLaw, signals=None, *, name=None, claims=None) -> Derivation:
+        """The pointwise derivation of the claims, built from ``law`` (read at ``signals``)."""
+        signals = self.signals if signals is None else signals
+        claims = self.claims if claims is None else tuple(claims)
+        hypotheses = self.hypotheses if signals is self.signals else self._pieces(signals)[2]
+        if self.class_b:
+            Phi, Psi, w, Z_tilde = self.unknowns
+            dynamics = {signals.s: filtered_error_rate(signals, Z_tilde, law.command, w=w, Phi=Phi, Psi=Psi)}
+            dynamics.update(law.estimates)
+            dynamics.update(zip(Z_tilde, observer_error_rates(signals, Z_tilde, list(law.observer.values()))))
+            further = [est.of for est in self.estimates.values() if est.of is not None]
+            V = self.lyapunov(Phi, Psi, Z_tilde, {u: u for u in further})
+            unknowns = (Phi, *Psi, signals.d, *further)
+        else:
+            dynamics = class_a_dynamics(law, self.plant, signals, SLOPE)
+            V = self.lyapunov(SLOPE)
+            unknowns = (*self.plant.coefficients, self.plant.gain, SLOPE)
+        parts = [*dynamics.values(), V, *(h.relation for h in hypotheses)]
+        for claim in claims:
+            parts += [claim.bound, *(h.relation for h in claim.extra), *([claim.lhs] if claim.lhs is not None else [])]
         return Derivation(
-            name=self.fields.name, title=law.title, source=law.source, dynamics=dynamics, lyapunov=V,
-            signals=signals.all, unknowns=(*plant.coefficients, plant.gain, SLOPE), design=tuple(design),
-            hypotheses=self.hypotheses, claims=self.claims,
+            name=name or self.fields.name, title=law.title, source=law.source, dynamics=dynamics, lyapunov=V,
+            signals=signals.all, unknowns=unknowns, design=self._design(law, parts), hypotheses=hypotheses,
+            claims=claims,
         )
 
     def loop(self, law: AdaptiveLaw):
         """The closed loop of ``law`` on the example's plant, with the design values as defaults."""
-        return class_a_closed_loop(
-            law, self.example, self.signals, lam=self.pole, eps=self.layer, lyapunov_terms=self.lyapunov,
-            slope=SLOPE, design_values=self.design_values,
-            initial_estimates={e: est.start for e, est in self.estimates.items()},
-            extra_outputs=self.outputs or None,
+        starts = {e: est.start for e, est in (*self.estimates.items(), *self.observer.items())}
+        if not self.class_b:
+            return class_a_closed_loop(
+                law, self.example, self.signals, lam=self.pole, eps=self.layer, lyapunov_terms=self.lyapunov,
+                slope=SLOPE, design_values=self.design_values, initial_estimates=starts,
+                extra_outputs=self.outputs or None,
+            )
+        Phi, Psi, w, Z_tilde = self.unknowns
+        plant = self.plant
+
+        def physical(slope, z_tilde):  # V along the loop: Phi = 1/m, Psi = Theta/m, w the plant's input gain
+            return self.lyapunov(1 / slope, [theta / slope for theta in plant.parameters], z_tilde,
+                                 self.unknown_values).subs(w, plant.input_gain)
+        loop = class_b_closed_loop(
+            law, self.example, self.signals, lam=self.pole, eps=self.layer, sign_values={}, lyapunov_terms=physical,
+            design_values=self.design_values, initial_estimates=starts, set_values=self.set_values,
+            unknowns={"Phi": Phi, "Psi": Psi, "w": w, "Z_tilde": Z_tilde},
         )
+        if self.unknown_values:
+            loop = replace(loop, realization={**loop.realization, **self.unknown_values})
+        return loop
+
+    def finding(self, item) -> Derivation:
+        if isinstance(item, Derivation):
+            return item
+        if not isinstance(item, Variant):
+            self.fields.refuse(f"findings holds a {type(item).__name__}; give dzsym.Derivation or dzsym.Variant records")
+        pieces = [k for k in ("command", "estimates", "observer", "hypotheses")
+                  if k in self.fields.values and not callable(self.fields.values[k])]
+        if pieces:
+            self.fields.refuse(f"finding {item.name!r} reads the law at other signals, so {', '.join(pieces)} must be "
+                               f"functions of the signals: write {pieces[0]}=lambda signals: ...")
+        return self.derivation(self.law_at(item.signals), item.signals, name=item.name, claims=item.claims)
 
     # -- what is derived from the pieces ------------------------------------------------------
     def _signals(self) -> dict:
@@ -460,6 +662,12 @@ class _Built:
         values, example = self.design_values, self.example
         return lambda: [*(check_robust_gain(values[k], example.bounds) for k in gains), check_plant_linear_part(example)]
 
+    def _presets(self) -> dict:
+        starts = self.example.initial_estimates
+        if self.class_b or not all(isinstance(v, int | float) for v in starts.values()):
+            return {}
+        return initial_estimate_presets(self.law, self.example)
+
     def _pick(self, field_name: str, derive, because: str):
         value = self.fields.values.get(field_name)
         if value is not None:
@@ -472,6 +680,7 @@ class _Built:
         derivation = self.derivation(self.law)
         loop = self.loop(self.law)
         dissipation = self._pick("dissipation", self._dissipation, "read off the first claim expected proved")
+        dissipation = dissipation(loop) if callable(dissipation) else dissipation
         properties = self._pick(
             "properties",
             lambda: () if dissipation is None else tuple(p for p in _PROPERTIES if not (dissipation.supply and p == "lyapunov")),
@@ -484,6 +693,7 @@ class _Built:
             lambda: {n: claim_numbers[n] for n in (dissipation.names[0] if dissipation else ())
                      if n not in parameters and n in claim_numbers},
             "the claim values the rate inequality names")
+        property_values = property_values(loop) if callable(property_values) else property_values
         uses_bounds = any(s in sp.sympify(h.relation).free_symbols for h in self.hypotheses for s in KNOWN_BOUNDS)
         hypothesis_values = self._pick(
             "hypothesis_values",
@@ -494,8 +704,7 @@ class _Built:
                                "each plant state within the next whole number beyond |x(0)|")
         horizons = self._pick("horizons", lambda: example.horizons or DEFAULT_HORIZONS,
                               "the example's" if example.horizons else "the defaults (dzsym.derive.declare.DEFAULT_HORIZONS)")
-        presets = self._pick("presets", lambda: initial_estimate_presets(self.law, example),
-                             "every estimate at each of the example's initial estimates")
+        presets = self._pick("presets", self._presets, "every estimate at each of the example's initial estimates")
         design_conditions = self._pick("design_conditions", self._design_conditions,
                                        "the plant's linear part and each robust-gain hypothesis k >= rho/m_min")
         studies = values.get("studies", ())
@@ -504,9 +713,9 @@ class _Built:
                                                 "estimate_box", "benchmark") if key in values}
         if "tied_states" not in options and example.tied_states:
             options["tied_states"] = dict(example.tied_states)
-        declaration = Declaration(given=tuple(values),
-                                  derived=dict(self.derived), where=self.fields.where,
+        declaration = Declaration(given=tuple(values), derived=dict(self.derived), where=self.fields.where,
                                   filter_pole=self.pole, boundary_layer=self.layer)
+        findings = tuple(self.finding(item) for item in values.get("findings", ()))
         builder = self
 
         def rebuild(law: AdaptiveLaw) -> Case:
@@ -515,7 +724,7 @@ class _Built:
 
         case = Case(
             name=self.fields.name, title=values["title"], source=values["source"],
-            derivations=(derivation, *values.get("findings", ())), loop=loop, bounds=example.bounds,
+            derivations=(derivation, *findings), loop=loop, bounds=example.bounds,
             state_box=state_box, properties=tuple(properties), property_values=dict(property_values),
             dissipation=dissipation, horizons=horizons, presets=dict(presets), studies=studies,
             design_conditions=design_conditions, hypothesis_values=dict(hypothesis_values),

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 
 import derivations.jasim_t1 as t1
@@ -35,16 +37,22 @@ def test_law_s_update_sign_flipped(estimate):
 
 @pytest.mark.parametrize("estimate", [t1.Phi_hat, *t1.Psi_hat], ids=str)
 def test_theorem_1_update_sign_flipped(estimate):
-    _refuted(flip_rate(t1.derivation(), estimate, claim_id="T1"))
+    _refuted(flip_rate(t1.CASE.derivations[0], estimate, claim_id="T1"))
 
 
 def test_theorem_2_beta_update_sign_flipped():
-    _refuted(flip_rate(t2.derivation(), t2.beta_hat, claim_id="T2"))
+    _refuted(flip_rate(t2.CASE.derivations[0], t2.beta_hat, claim_id="T2"))
+
+
+def _without_correction(module):
+    """The case's derivation rebuilt from its law with the observer's correction term dropped."""
+    observer = {z: estimate.rate for z, estimate in t1.observer(t1.SIGNALS, correction=False).items()}
+    return module.CASE.rebuild(replace(module.CASE.law, observer=observer)).derivations[0]
 
 
 @pytest.mark.parametrize("module, claim_id", [(t1, "T1"), (t2, "T2")])
 def test_observer_correction_dropped(module, claim_id):
-    mutant = expect_refuted(module.derivation(correction=False), claim_id, f"{claim_id}-no-correction")
+    mutant = expect_refuted(_without_correction(module), claim_id, f"{claim_id}-no-correction")
     _refuted(mutant)
 
 
@@ -54,12 +62,12 @@ def test_observer_correction_dropped(module, claim_id):
      (t2, "T2", "Phi projection")],
 )
 def test_projection_hypothesis_dropped(module, claim_id, hypothesis):
-    _refuted(drop_hypothesis(module.derivation(), hypothesis, claim_id=claim_id))
+    _refuted(drop_hypothesis(module.CASE.derivations[0], hypothesis, claim_id=claim_id))
 
 
 def test_robust_gain_dropped():
     _refuted(drop_hypothesis(wang.CASE.derivations[0], "robust gain", claim_id="W1"))
-    _refuted(drop_hypothesis(t1.derivation(), "robust gain", claim_id="T1"))
+    _refuted(drop_hypothesis(t1.CASE.derivations[0], "robust gain", claim_id="T1"))
 
 
 def test_gain_below_weakest_condition_refuted_and_above_proved():

@@ -9,6 +9,7 @@ bundled law with its long form as committed before the conversion (read from git
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import importlib.util
 import subprocess
 from pathlib import Path
@@ -35,8 +36,13 @@ def _module(path: Path, name: str):
     return module
 
 
-def assert_same_case(old, new):
-    """Every field equal; the callables compared by what they give (design checks, a rebuild of the law)."""
+def assert_same_case(old, new, *, class_b=False):
+    """Every field equal; the callables compared by what they give (design checks, a rebuild of the law).
+
+    ``class_b``: two differences the declaration makes on purpose, neither read by any stage: the
+    derivations' ``design`` symbols are the same set in another order (``Derivation.declared`` is a set),
+    and ``hypothesis_values`` also holds the claim values ``Q_z`` of assumption A3.
+    """
     for item in dataclasses.fields(old):
         if item.name in ("rebuild", "declaration", "origin"):
             continue
@@ -46,9 +52,22 @@ def assert_same_case(old, new):
         if item.name == "benchmark" and a is not None:  # the long form read from a copy elsewhere: its file's name
             a, b = dataclasses.replace(a, reference_c=Path(a.reference_c).name), \
                 dataclasses.replace(b, reference_c=Path(b.reference_c).name)
+        if class_b and item.name == "derivations":
+            assert [set(d.design) for d in a] == [set(d.design) for d in b]
+            a, b = [_but_design(d) for d in a], [_but_design(d) for d in b]
+        if class_b and item.name == "hypothesis_values":
+            assert {k: v for k, v in b.items() if not k.startswith("Q_")} == a
+            assert {k for k in b if k.startswith("Q_")} == {"Q_1", "Q_2"}
+            continue
         assert a == b, f"field {item.name} differs"
     rebuilt_old, rebuilt_new = old.rebuild(old.law), new.rebuild(new.law)
-    assert rebuilt_old.derivations == rebuilt_new.derivations and rebuilt_old.loop == rebuilt_new.loop
+    assert [_but_design(d) for d in rebuilt_old.derivations] == [_but_design(d) for d in rebuilt_new.derivations]
+    assert [set(d.design) for d in rebuilt_old.derivations] == [set(d.design) for d in rebuilt_new.derivations]
+    assert rebuilt_old.loop == rebuilt_new.loop
+
+
+def _but_design(derivation) -> dict:
+    return {item.name: getattr(derivation, item.name) for item in dataclasses.fields(derivation) if item.name != "design"}
 
 
 def test_the_tour_law_declared_is_its_long_form():
@@ -58,16 +77,21 @@ def test_the_tour_law_declared_is_its_long_form():
     assert old.declaration is None and new.declaration is not None  # the long form still loads, as it was
 
 
-@pytest.mark.parametrize("name", ["wang2004", "sato2005"])
-def test_a_bundled_law_declared_is_its_long_form(tmp_path, name):
-    try:
-        text = subprocess.run(["git", "show", f"{BEFORE}:derivations/{name}.py"], cwd=ROOT, capture_output=True,
-                              text=True, check=True, timeout=60).stdout
-    except (OSError, subprocess.CalledProcessError, subprocess.TimeoutExpired):
-        pytest.skip(f"no git history with the long form of {name} (commit {BEFORE})")
-    path = tmp_path / f"{name}_long.py"
-    path.write_text(text, encoding="utf-8")
-    assert_same_case(_module(path, f"{name}_long").CASE, load_case(name))
+@pytest.mark.parametrize("name", ["wang2004", "sato2005", "jasim_t1", "jasim_t2"])
+def test_a_bundled_law_declared_is_its_long_form(tmp_path, monkeypatch, name):
+    package = tmp_path / "long_form"
+    package.mkdir()
+    (package / "__init__.py").write_text("", encoding="utf-8")
+    for module in ("wang2004", "sato2005", "jasim_t1", "jasim_t2"):  # jasim_t2 imports jasim_t1 beside it
+        try:
+            text = subprocess.run(["git", "show", f"{BEFORE}:derivations/{module}.py"], cwd=ROOT, capture_output=True,
+                                  text=True, check=True, timeout=60).stdout
+        except (OSError, subprocess.CalledProcessError, subprocess.TimeoutExpired):
+            pytest.skip(f"no git history with the long form of {module} (commit {BEFORE})")
+        (package / f"{module}.py").write_text(text, encoding="utf-8")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    old = importlib.import_module(f"long_form.{name}").CASE
+    assert_same_case(old, load_case(name), class_b=name.startswith("jasim"))
 
 
 # -- a law with every field defaulted, and with every field given --------------------------------------
