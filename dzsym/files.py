@@ -17,15 +17,66 @@ import tempfile
 import threading
 from pathlib import Path
 
-__all__ = ["atomic_write_bytes", "atomic_write_text", "deferred_interrupt", "exclusive_lock", "install_files"]
+__all__ = ["MAX_NAME_LENGTH", "atomic_write_bytes", "atomic_write_text", "deferred_interrupt", "exclusive_lock",
+           "install_files", "require_safe_name"]
+
+#: The longest name that becomes a folder or file name (``generate``'s ``DIR/<name>/`` and its staging
+#: folder ``.<name>.staging-XXXXXXXX`` must both fit the 255 bytes most file systems allow).
+MAX_NAME_LENGTH = 100
+
+
+def require_safe_name(field: str, name, error=ValueError) -> str:
+    """``name`` if it can become one path component inside a folder, else ``error`` naming ``field``.
+
+    A safe name is a non-empty string of at most :data:`MAX_NAME_LENGTH` characters (UTF-8 bytes at most
+    twice that), with no path separator, no control character, not ``.`` or ``..`` and not starting with
+    ``.`` (dzsym's own temporary files do): it can never name a path outside the folder it is put in.
+    """
+    if not isinstance(name, str) or not name.strip():
+        raise error(f"{field}={name!r} must be a non-empty string")
+    if len(name) > MAX_NAME_LENGTH or len(name.encode("utf-8")) > 2 * MAX_NAME_LENGTH:
+        raise error(f"{field}={name[:40]!r}... has {len(name)} characters; at most {MAX_NAME_LENGTH} (it names a "
+                    "folder)")
+    if "/" in name or "\\" in name or name.startswith(".") or any(ord(c) < 32 or ord(c) == 127 for c in name):
+        raise error(f"{field}={name!r} must be a plain name (it names a folder): no '/', '\\', control "
+                    "characters or leading '.'")
+    return name
+
+
+def _umask() -> int:
+    """This process's umask, read without changing it where Linux says it (``/proc/self/status``)."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as status:
+            for line in status:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    current = os.umask(0o022)  # elsewhere: set and restore at once
+    os.umask(current)
+    return current
+
+
+def _mode_for(path: Path) -> int:
+    """The permission bits a rewrite of ``path`` keeps: the existing file's, or a new file's under the umask."""
+    try:
+        return path.stat().st_mode & 0o7777
+    except FileNotFoundError:
+        return 0o666 & ~_umask()
 
 
 def atomic_write_bytes(path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` through a temporary sibling and :func:`os.replace`."""
+    """Write ``data`` to ``path`` through a temporary sibling and :func:`os.replace`.
+
+    The file keeps the permissions of the one it replaces; a new file gets those of ``open(path, "w")``
+    (0666 less the umask), not :func:`tempfile.mkstemp`'s 0600.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    mode = _mode_for(path)
     handle, partial = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".partial")
     try:
+        os.fchmod(handle, mode)  # mkstemp makes 0600: the file gets the mode it would have had written in place
         with os.fdopen(handle, "wb") as stream:
             stream.write(data)
         os.replace(partial, path)

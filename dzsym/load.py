@@ -15,6 +15,7 @@ declares, in order of preference:
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import importlib.util
 import sys
@@ -113,7 +114,8 @@ def _derivation_list(found, origin: str) -> list:
 def _call(function, origin: str):
     """A user's ``derivations()`` or ``cases()``: its own error is reported as the file's, in one line."""
     try:
-        return function()
+        with contextlib.redirect_stdout(sys.stderr):  # its prints must not mix with a command's (JSON) output
+            return function()
     except DerivationError:
         raise
     except SystemExit as exit_:
@@ -163,7 +165,9 @@ def _load_file(path: Path) -> list:
     folder = str(path.resolve().parent)
     sys.path.insert(0, folder)  # the file's helpers beside it import as they would for the user
     try:
-        spec.loader.exec_module(module)
+        # A law file's prints go to stderr: stdout is the command's own (``--json``: JSON and nothing else).
+        with contextlib.redirect_stdout(sys.stderr):
+            spec.loader.exec_module(module)
     except DerivationError:
         raise
     except SystemExit as exit_:  # the file called sys.exit(): its own choice, reported, not ours to exit with

@@ -40,7 +40,6 @@ through the stages; a stage kills a mutant when
 
 from __future__ import annotations
 
-import concurrent.futures
 import math
 import multiprocessing
 import random
@@ -51,6 +50,7 @@ import sympy as sp
 
 from dzsym.derive.derivation import PROVED, REFUTED
 from dzsym.errors import DzsymError, ModelError, SimulationError
+from dzsym.interrupts import ProcessPool
 from dzsym.prove.suite import verify
 from dzsym.simulate.integrate import projection_bounds, simulate
 from dzsym.sweep.local import run_sweep
@@ -363,8 +363,7 @@ def run_mutants(case, *, draws: int = 2, samples: int = 3, settings=None, every_
     else:
         _PENDING[:] = [(case, m, options) for m in chosen]
         try:
-            with concurrent.futures.ProcessPoolExecutor(max_workers=min(jobs, len(chosen)),
-                                                        mp_context=multiprocessing.get_context("fork")) as pool:
+            with ProcessPool(min(jobs, len(chosen)), multiprocessing.get_context("fork")) as pool:
                 for outcome in pool.map(_run_pending, range(len(chosen))):
                     outcomes.append(outcome)
                     if progress is not None:

@@ -8,13 +8,15 @@ Every verdict, property, section and row has a status: ``pass``, ``FAIL``, ``unk
 from __future__ import annotations
 
 __all__ = ["PASS", "FAIL", "UNKNOWN", "SKIPPED", "STATUSES", "EXIT_CODES", "EXIT_OK", "EXIT_FAILED",
-           "EXIT_UNKNOWN", "EXIT_USAGE", "EXIT_INTERNAL", "EXIT_INTERRUPTED", "combine_status", "exit_code"]
+           "EXIT_UNKNOWN", "EXIT_USAGE", "EXIT_INTERNAL", "EXIT_INTERRUPTED", "EXIT_STDOUT_CLOSED", "combine_status", "exit_code"]
 
 PASS, FAIL, UNKNOWN, SKIPPED = "pass", "FAIL", "unknown", "skipped"
 #: Worst first.
 STATUSES = (FAIL, UNKNOWN, PASS, SKIPPED)
 
 EXIT_OK, EXIT_FAILED, EXIT_UNKNOWN, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 64, 70, 130
+#: stdout was closed before the output was written: 128 + SIGPIPE, the code of a program SIGPIPE stops.
+EXIT_STDOUT_CLOSED = 141
 
 #: The exit code of each status, and of the outcomes that are not a status.
 EXIT_CODES = {
@@ -25,6 +27,7 @@ EXIT_CODES = {
     "bad input": EXIT_USAGE,
     "internal error": EXIT_INTERNAL,
     "interrupted": EXIT_INTERRUPTED,
+    "stdout closed": EXIT_STDOUT_CLOSED,
 }
 
 

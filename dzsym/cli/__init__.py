@@ -8,8 +8,16 @@ law takes ``NAME|FILE``: a bundled law's name or a law file (:mod:`dzsym.load`).
 from __future__ import annotations
 
 import argparse
+import os
+import select
 import sys
 import traceback
+
+from dzsym import interrupts
+
+# First, before the heavy imports: a Ctrl-C from here on stops the command, even one that lands in a
+# library's garbage-collector callback, which would otherwise drop it (dzsym.interrupts).
+interrupts.install()
 
 from hypothesis.configuration import set_hypothesis_home_dir
 
@@ -17,7 +25,15 @@ import dzsym
 from dzsym.cli import bench, check, experiment, generate, listing, mutate, simulate, sweep, verify
 from dzsym.codegen.config import default_cache_directory
 from dzsym.errors import DzsymError, SimulationError
-from dzsym.status import EXIT_FAILED, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_UNKNOWN, EXIT_USAGE
+from dzsym.status import (
+    EXIT_FAILED,
+    EXIT_INTERNAL,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    EXIT_STDOUT_CLOSED,
+    EXIT_UNKNOWN,
+    EXIT_USAGE,
+)
 
 __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAILED", "EXIT_UNKNOWN", "EXIT_USAGE", "EXIT_INTERNAL",
            "EXIT_CODES_HELP"]
@@ -32,7 +48,9 @@ EXIT_CODES_HELP = """exit codes (every command):
   2    something is undecided (unknown) and nothing failed
   64   bad input: the message names the option or field and its value
   70   an internal error of dzsym (a bug: rerun with --debug and report the traceback)
-  130  interrupted (Ctrl-C): what was finished is kept, and the message says where"""
+  130  interrupted (Ctrl-C): what was finished is kept, and the message says where
+  141  stdout was closed before the output was written (dzsym verify | head -0), as a
+       program that SIGPIPE stopped: no result is claimed"""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -55,6 +73,7 @@ def main(argv=None) -> int:
     # dzsym's own use of hypothesis (the falsifier, the property draws) keeps its files in dzsym's
     # cache folder, not in a .hypothesis/ of the user's working directory; the default comes back after.
     set_hypothesis_home_dir(str(default_cache_directory().parent / "hypothesis"))
+    interrupts.install()
     try:
         return _main(argv)
     finally:
@@ -72,18 +91,38 @@ def _main(argv) -> int:
         parser.print_help()
         return EXIT_USAGE
     try:
-        return args.handler(args)
+        code = args.handler(args)
+        sys.stdout.flush()  # a closed stdout shows now, not in the interpreter's last flush
+        return code
     except SimulationError as error:  # a run that blew up is a failed check, not bad usage
         return _report(args, f"failed: {error}", EXIT_FAILED)
     except DzsymError as error:
         return _report(args, f"error: {error}", EXIT_USAGE)
     except KeyboardInterrupt:
         return _report(args, "interrupted; " + getattr(args, "kept", "nothing was written"), EXIT_INTERRUPTED)
-    except BrokenPipeError:
-        return EXIT_OK
+    except BrokenPipeError as error:
+        if not _stdout_closed():  # another pipe (a worker's, a solver's): a bug, not the reader's choice
+            return _report(args, f"internal error: BrokenPipeError: {error} (rerun with --debug for the "
+                           "traceback, and report it)", EXIT_INTERNAL)
+        # The reader went away (| head): no result was delivered, so none is claimed; as a program that
+        # SIGPIPE stopped, silently. stdout now goes nowhere, so the interpreter's last flush cannot fail.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return EXIT_STDOUT_CLOSED
     except Exception as error:  # the one boundary: a bug is one line, not a traceback, unless --debug
         return _report(args, f"internal error: {type(error).__name__}: {error} (rerun with --debug for the "
                        "traceback, and report it)", EXIT_INTERNAL)
+
+
+def _stdout_closed() -> bool:
+    """Whether stdout is a pipe whose reader has gone (poll reports an error on its write end)."""
+    try:
+        poller = select.poll()
+        poller.register(sys.stdout.fileno(), select.POLLOUT)
+        return any(events & select.POLLERR for _, events in poller.poll(0))
+    except (OSError, ValueError, AttributeError):
+        return False
 
 
 def _report(args, message: str, code: int) -> int:

@@ -24,11 +24,11 @@ from rich.progress import (
 )
 from rich.table import Table
 
-from dzsym.cli.options import default_jobs, positive
+from dzsym.cli.options import TIMEOUT_WHY, default_jobs, positive, seed
 from dzsym.errors import ModelError
 from dzsym.load import bundled_experiments, bundled_generated_root, bundled_names, load_cases
 from dzsym.pipeline import OPT_IN, SECTIONS, run_checks, section_summary
-from dzsym.prove.check import ProverSettings
+from dzsym.prove.check import MAX_QUERY_TIMEOUT, ProverSettings
 from dzsym.report.build import prepare_out, read_results, write_partial_results, write_report
 from dzsym.report.sweep_page import write_sweep_page
 from dzsym.status import exit_code as status_exit_code
@@ -237,9 +237,8 @@ def _machine_summary(results, paths) -> dict:
 def _run_all(args) -> dict:
     if args.draws < 1:
         raise ModelError(f"--draws {args.draws} must be >= 1")
-    if args.seed < 0:
-        raise ModelError(f"--seed {args.seed} must be >= 0")
-    positive("--timeout", args.timeout)
+    seed("--seed", args.seed)
+    positive("--timeout", args.timeout, most=MAX_QUERY_TIMEOUT, why=TIMEOUT_WHY)
     include = ("mutation",) if getattr(args, "mutate", False) else ()
     if not [n for n in SECTIONS if (n not in OPT_IN or n in include) and n not in args.skip]:
         raise ModelError("--skip names every section: nothing would run")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from dzsym.cli.options import output_folder, positive
 from dzsym.errors import ModelError
 from dzsym.load import bundled_experiments
 from dzsym.status import EXIT_OK
@@ -31,6 +32,9 @@ def run(args) -> int:
     experiments = {e.name: e for e in bundled_experiments()}
     if args.name not in experiments:
         raise ModelError(f"no experiment {args.name!r}; there are {', '.join(experiments)}")
+    if args.t_final is not None:
+        positive("--t-final", args.t_final)
+    output_folder("--out", args.out)  # before the runs: the figures must have somewhere to go
     options = {} if args.t_final is None else {"t_final": args.t_final}
     result = experiments[args.name].run(**options)
     for path in result.save(args.out):

@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from dzsym.cli.options import output_folder
 from dzsym.codegen.emit import check, generate
 from dzsym.errors import CodegenError
 from dzsym.load import bundled_generated_root, is_law_file, load_cases
@@ -54,6 +55,8 @@ def run(args) -> int:
     for case in cases:
         case.require_loop("generated")
     output = _output(args)
+    if not args.check:
+        output_folder("--output", output)  # before the code is built: a bad folder fails now, in one line
     names = ", ".join(case.name for case in cases)
     if args.check:
         stale = check(cases, output)

@@ -6,12 +6,12 @@ import argparse
 import json
 import sys
 
-from dzsym.cli.options import default_jobs
+from dzsym.cli.options import TIMEOUT_WHY, default_jobs, jobs, positive, writable
 from dzsym.errors import ModelError
 from dzsym.files import atomic_write_text
 from dzsym.load import load_case
 from dzsym.mutate import STAGES, percent, run_mutants
-from dzsym.prove.check import ProverSettings
+from dzsym.prove.check import MAX_QUERY_TIMEOUT, ProverSettings
 from dzsym.status import EXIT_FAILED, EXIT_OK
 
 __all__ = ["register", "run", "format_report", "format_markdown"]
@@ -94,8 +94,11 @@ def format_markdown(report) -> str:
 def run(args) -> int:
     if args.draws < 1 or args.samples < 1:
         raise ModelError(f"--draws {args.draws} and --samples {args.samples} must be >= 1")
-    if args.jobs < 1:
-        raise ModelError(f"--jobs {args.jobs} must be >= 1")
+    jobs("--jobs", args.jobs)
+    # A timeout of nan, inf, 0 or below would make every proof unknown: a score of proof 0% that is not the law's.
+    positive("--timeout", args.timeout, most=MAX_QUERY_TIMEOUT, why=TIMEOUT_WHY)
+    if args.write:
+        writable("--write", args.write)  # before the mutants run: a bad path must not cost the whole run
     case = load_case(args.target)
     chosen = set(args.operator)
 
@@ -109,12 +112,17 @@ def run(args) -> int:
                          select=(lambda m: m.operator in chosen) if chosen else None, progress=progress,
                          jobs=args.jobs)
     data = report.as_dict()
-    if args.write:
-        atomic_write_text(args.write, json.dumps(data, indent=1))
-    if args.json:
+    if args.json:  # printed first: the report is on stdout even if --write fails after all
         print(json.dumps(data, indent=1))
     elif args.markdown:
         print(format_markdown(report))
     else:
         print(format_report(report))
+    if args.write:
+        sys.stdout.flush()
+        try:
+            atomic_write_text(args.write, json.dumps(data, indent=1))
+        except OSError as error:
+            raise ModelError(f"--write {args.write!r} could not be written ({error.strerror or error}); the "
+                             "report is on stdout above") from None
     return EXIT_OK if not report.survivors else EXIT_FAILED

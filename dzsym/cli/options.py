@@ -2,13 +2,22 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
+import tempfile
 from pathlib import Path
 
 from dzsym.errors import ModelError
+from dzsym.simulate.integrate import MAX_STEPS
 
-__all__ = ["add_preset", "pairs", "positive", "writable"]
+__all__ = ["MAX_SEED", "add_preset", "count", "default_jobs", "jobs", "output_folder", "pairs", "positive", "seed",
+           "writable"]
+
+#: Why ``--timeout`` has a ceiling (:data:`dzsym.prove.check.MAX_QUERY_TIMEOUT`).
+TIMEOUT_WHY = "z3 takes a query's timeout as a 32-bit count of milliseconds"
+#: Seeds are stored as 64-bit signed integers (the sweep store's ``seed`` column): 0 <= seed < 2**63.
+MAX_SEED = 2**63 - 1
 
 
 def add_preset(parser) -> None:
@@ -18,23 +27,90 @@ def add_preset(parser) -> None:
                         "default: the law's own")
 
 
-def positive(option: str, value) -> float:
-    """``value`` if it is a finite number > 0, else a ModelError naming the option."""
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+def positive(option: str, value, *, most: float | None = None, why: str = "") -> float:
+    """``value`` if it is a finite number > 0 (and <= ``most``), else a ModelError naming the option."""
+    if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value > 0):
         raise ModelError(f"{option} {value!r} must be a finite number > 0")
+    if most is not None and value > most:
+        raise ModelError(f"{option} {value!r} must be at most {most:g}{f' ({why})' if why else ''}")
     return value
 
 
+def count(option: str, value, *, least: int = 1, most: int | None = None, why: str = "") -> int:
+    """``value`` if it is an integer in ``[least, most]``, else a ModelError naming the option."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < least:
+        raise ModelError(f"{option} {value!r} must be >= {least}")
+    if most is not None and value > most:
+        raise ModelError(f"{option} {value!r} must be at most {most}{f' ({why})' if why else ''}")
+    return value
+
+
+def seed(option: str, value) -> int:
+    """A seed: an integer in ``[0, 2**63)`` (it is stored as a 64-bit integer and replayed from the command line)."""
+    return count(option, value, least=0, most=MAX_SEED, why="a seed is stored as a 64-bit integer")
+
+
+def max_jobs() -> int:
+    """The most processes ``--jobs`` may ask for: 4 per core (more only add memory: each holds sympy and z3)."""
+    return 4 * default_jobs()
+
+
+def jobs(option: str, value) -> int:
+    """``--jobs N`` checked: 1 <= N <= :func:`max_jobs`."""
+    return count(option, value, most=max_jobs(), why=f"4 per core of the {default_jobs()} this process may use")
+
+
+def steps(option: str, t_final: float, dt: float) -> float:
+    """``t_final`` if ``t_final / dt`` is a step count a run can take (:data:`~dzsym.simulate.integrate.MAX_STEPS`)."""
+    if t_final / dt > MAX_STEPS:
+        raise ModelError(f"{option} {t_final!r} at dt {dt!r} is {t_final / dt:.3g} steps; at most {MAX_STEPS:.3g} "
+                         "(2**53: beyond it a step's index is not exact in double precision)")
+    return t_final
+
+
+def _probe(option: str, folder: Path, what: str) -> None:
+    """Create and remove a file in ``folder``: the only test of writability that /proc, read-only mounts,
+    ACLs and root all answer truthfully (``os.access`` does not)."""
+    try:
+        handle, name = tempfile.mkstemp(dir=folder, prefix=".dzsym-probe-")
+    except OSError as error:
+        raise ModelError(f"{option} {what} cannot be written: {error.strerror or error}") from None
+    os.close(handle)
+    with contextlib.suppress(OSError):
+        os.unlink(name)
+
+
 def writable(option: str, path) -> Path:
-    """``path`` if a file can be written there (its folder exists and is writable), else a ModelError."""
+    """``path`` if a file can be written there (its folder exists and a file can be created in it), else a
+    ModelError naming the option; checked before the work, so that the work is never lost to the path."""
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
     if path.is_dir():
         raise ModelError(f"{option} {str(path)!r} is a folder, not a file")
     if not folder.is_dir():
-        raise ModelError(f"{option} {str(path)!r}: the folder {str(folder)!r} does not exist")
-    if not os.access(folder, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        what = "is a file" if folder.exists() else "does not exist"
+        raise ModelError(f"{option} {str(path)!r}: the folder {str(folder)!r} {what}")
+    if path.exists() and not os.access(path, os.W_OK):
         raise ModelError(f"{option} {str(path)!r} cannot be written (permission denied)")
+    _probe(option, folder, repr(str(path)))
+    return path
+
+
+def output_folder(option: str, path) -> Path:
+    """``path`` as a folder files can be written into: created if missing (with its parents), refused in one
+    line when it is a file, lies under a file, or cannot be written (/proc, read-only)."""
+    path = Path(path)
+    for above in (path, *path.parents):
+        if above.exists() and not above.is_dir():
+            where = "is a file" if above == path else f"lies under {str(above)!r}, a file"
+            raise ModelError(f"{option} {str(path)!r} {where}, not a folder")
+        if above.exists():
+            break
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise ModelError(f"{option} {str(path)!r} cannot be created: {error.strerror or error}") from None
+    _probe(option, path, repr(str(path)))
     return path
 
 

@@ -6,11 +6,11 @@ import argparse
 import json
 import sys
 
-from dzsym.cli.options import add_preset, pairs, positive, writable
+from dzsym.cli.options import add_preset, pairs, positive, steps, writable
 from dzsym.errors import ModelError
 from dzsym.load import load_case
-from dzsym.simulate.integrate import MEMORY_LIMIT, simulate
-from dzsym.simulate.plots import plot_run
+from dzsym.simulate.integrate import DEFAULT_LIMIT, MEMORY_LIMIT, RTOL_RANGE, simulate
+from dzsym.simulate.plots import plot_path, save_plot
 from dzsym.status import EXIT_FAILED, EXIT_OK, EXIT_UNKNOWN
 from dzsym.testing.properties import CHECKS, HOLDS, INCONCLUSIVE, check_draw, check_run
 
@@ -58,11 +58,6 @@ def register(commands) -> None:
     parser.set_defaults(handler=run)
 
 
-def _plot(run, path) -> None:
-    fig = plot_run(run)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-
-
 def run(args) -> int:
     case = load_case(args.target)
     case.require_loop("simulated")
@@ -74,11 +69,18 @@ def run(args) -> int:
         raise ModelError(f"case {case.name!r} declares no horizons: pass --t-final and --dt")
     positive("--t-final", t_final)
     positive("--dt", dt)
+    steps("--t-final", t_final, dt)
     if args.method == "adaptive":
         positive("--rtol", args.rtol)
+        if not RTOL_RANGE[0] <= args.rtol < RTOL_RANGE[1]:
+            raise ModelError(f"--rtol {args.rtol!r} must be in [{RTOL_RANGE[0]:g}, {RTOL_RANGE[1]:g}): below, double "
+                             "precision cannot deliver it; at 1, a relative error as large as the state")
         positive("--atol", args.atol)
-    if args.plot:
-        writable("--plot", args.plot)
+        if args.atol >= DEFAULT_LIMIT:
+            raise ModelError(f"--atol {args.atol!r} must be < {DEFAULT_LIMIT:g}, the magnitude that counts as a "
+                             "blow-up")
+    if args.plot:  # the path and its format are checked before the run, so the run is never lost to them
+        writable("--plot", plot_path("--plot", args.plot))
     parameters = {**chosen.parameters, **pairs(args.set, "set")}
     initial = {**chosen.initial_state, **pairs(args.init, "init")}
     broken = [row for row in case.design_check(parameters, preset=args.preset) if not row.holds]
@@ -108,8 +110,6 @@ def run(args) -> int:
                "properties": {k: r.as_dict() for k, r in results.items()},
                "measured": {k: m.value for k, m in check.measurements.items()},
                "steps": list(check.steps), "simulations": check.simulations}
-    if args.plot:
-        _plot(run_, args.plot)
     if args.json:
         print(json.dumps(summary, indent=2, default=str))
     else:
@@ -121,6 +121,10 @@ def run(args) -> int:
             print(f"  {result}")
         for measurement in check.measurements.values():
             print(f"  measured {measurement}")
+    if args.plot:  # after the results are printed: they are kept even if the plot fails
+        sys.stdout.flush()
+        replaced = save_plot(run_, args.plot)
+        print(f"plot: {args.plot}{' (replaced the existing file)' if replaced else ''}", file=sys.stderr)
     if check.outcome == HOLDS:
         return EXIT_OK
     return EXIT_UNKNOWN if check.outcome == INCONCLUSIVE else EXIT_FAILED

@@ -11,7 +11,8 @@ from dataclasses import replace
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-from dzsym.cli.options import add_preset, positive, ranges
+from dzsym.cli.options import MAX_SEED, add_preset, positive, ranges, seed, steps
+from dzsym.cli.options import count as whole_number
 from dzsym.cli.sweep_cluster import EPILOG, add_options, check_options
 from dzsym.cli.sweep_cluster import run as run_chunked
 from dzsym.errors import DerivationError, ModelError
@@ -62,10 +63,8 @@ def _json_number(x):
 
 
 def run(args) -> int:
-    if args.samples < 1:
-        raise ModelError(f"--samples {args.samples} must be >= 1")
-    if args.seed < 0:
-        raise ModelError(f"--seed {args.seed} must be >= 0")
+    whole_number("--samples", args.samples, most=MAX_SEED, why="a draw's index is stored as a 64-bit integer")
+    seed("--seed", args.seed)
     if args.t_final is not None:
         positive("--t-final", args.t_final)
     check_options(args)
@@ -74,6 +73,8 @@ def run(args) -> int:
         raise ModelError(f"--search {args.search} runs in this process: it cannot be combined with --chunk, "
                          "--workers, --scheduler, --store or --resume")
     case = load_case(args.target)
+    if args.t_final is not None and case.horizons is not None:
+        steps("--t-final", args.t_final, case.horizons.dt)
     if args.vary:
         try:
             case = replace(case, design_ranges={**case.design_ranges, **ranges(args.vary, case)})

@@ -10,10 +10,12 @@ import json
 import math
 import shlex
 import sys
+from pathlib import Path
 
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
+from dzsym.cli.options import output_folder, writable
 from dzsym.errors import ModelError
 from dzsym.status import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK
 from dzsym.sweep.runner import DEFAULT_CHUNK, run_chunked_sweep
@@ -57,6 +59,14 @@ def check_options(args) -> None:
         raise ModelError(f"--scheduler {args.scheduler!r} must be an address such as tcp://127.0.0.1:8786")
     if args.resume and args.store is None:
         raise ModelError("--resume needs --store PATH: the store to complete")
+    if args.store is not None:  # a store that cannot be written fails now, not after the first chunk
+        store = Path(args.store)
+        if store.exists() and not store.is_dir():
+            raise ModelError(f"--store {args.store!r} is a file, not a store folder")
+        if store.is_dir():
+            output_folder("--store", store)
+        else:
+            writable("--store", store)
 
 
 def peak_rss_mib() -> float | None:

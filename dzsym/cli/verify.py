@@ -7,10 +7,10 @@ import json
 import sys
 import time
 
-from dzsym.cli.options import default_jobs, positive
+from dzsym.cli.options import TIMEOUT_WHY, default_jobs, jobs, positive
 from dzsym.errors import DerivationError
 from dzsym.load import bundled_names, is_law_file, load_cases
-from dzsym.prove.check import ProverSettings
+from dzsym.prove.check import MAX_QUERY_TIMEOUT, ProverSettings
 from dzsym.prove.record import record_latex, record_markdown, record_text, verdict_dict
 from dzsym.prove.suite import claims_of, select_claims, summary_exit_code, verify
 from dzsym.prove.weakest import run_weakest_studies
@@ -86,7 +86,9 @@ def _targets(target):
 
 
 def run(args) -> int:
-    settings = ProverSettings(query_timeout=positive("--timeout", args.timeout), certify=args.certify,
+    jobs("--jobs", args.jobs)
+    settings = ProverSettings(query_timeout=positive("--timeout", args.timeout, most=MAX_QUERY_TIMEOUT,
+                                                     why=TIMEOUT_WHY), certify=args.certify,
                               coordinates=not args.as_written)
     cases, selector = _targets(args.target)
     if not any(case.claims for case in cases):
@@ -104,8 +106,6 @@ def run(args) -> int:
     if args.format == "summary":
         print(f"  {'claim':<28} {'derivation':<28} {'verdict':<8} {'':<17} {'status':<8} {'time':>8}",
               file=progress_stream)
-    if args.jobs < 1:
-        raise DerivationError(f"--jobs {args.jobs} must be >= 1")
     verdicts = verify(pairs, settings=settings, progress=progress, jobs=args.jobs)
     total = time.perf_counter() - started
     weakest = []

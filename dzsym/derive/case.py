@@ -26,6 +26,7 @@ from dzsym.derive.closed_loop import ClosedLoop
 from dzsym.derive.derivation import PROVED, Derivation
 from dzsym.derive.notebook import case_html
 from dzsym.errors import DerivationError, ModelError
+from dzsym.files import require_safe_name
 from dzsym.model.deadzone import DeadZoneBounds
 from dzsym.model.examples import Horizons
 
@@ -44,6 +45,15 @@ _RANGES_CHECKED: dict = {}
 STATE_SPREADS = (1.0, 3.0, 10.0)
 
 PROPERTY_NAMES = ("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate", "dissipation_windows")
+
+
+def _require_interval(where: str, box) -> None:
+    """``box`` must be ``(low, high)``, two finite numbers with ``low <= high``."""
+    if (not isinstance(box, tuple | list) or len(box) != 2
+            or not all(isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x) for x in box)):
+        raise DerivationError(f"{where}={box!r} must be (low, high), two finite numbers")
+    if box[0] > box[1]:
+        raise DerivationError(f"{where}={tuple(box)!r} is inverted: low {box[0]!r} > high {box[1]!r}")
 
 
 @dataclass(frozen=True)
@@ -238,10 +248,18 @@ class Case:
     origin: str = ""
 
     def __post_init__(self):
-        if not isinstance(self.name, str) or not self.name.strip():
-            raise DerivationError(f"case name={self.name!r} must be a non-empty string")
+        require_safe_name("case name", self.name, DerivationError)  # it names generate's DIR/<name>/
         for role in ("derivations", "properties", "studies"):
-            object.__setattr__(self, role, tuple(getattr(self, role)))
+            value = getattr(self, role)
+            if value is None or isinstance(value, (str, bytes, dict)) or not hasattr(value, "__iter__"):
+                raise DerivationError(f"case {self.name!r}: {role}={value!r} must be a tuple (or list)")
+            object.__setattr__(self, role, tuple(value))
+        for role in ("state_box", "tied_states", "design_ranges", "presets", "property_values", "hypothesis_values"):
+            if not isinstance(getattr(self, role), dict):
+                raise DerivationError(f"case {self.name!r}: {role}={getattr(self, role)!r} must be a dict")
+        for label, box in [*((f"state_box[{k!r}]", v) for k, v in self.state_box.items()),
+                           ("estimate_box", self.estimate_box)]:
+            _require_interval(f"case {self.name!r}: {label}", box)
         spreads = self.state_spreads
         if (not isinstance(spreads, tuple | list) or not spreads or
                 not all(isinstance(x, int | float) and not isinstance(x, bool) and 0 < x < float("inf") for x in spreads)):

@@ -85,6 +85,7 @@ class Assumption:
     statement: str = ""
 
     def __post_init__(self):
+        _text("hypothesis name", self.name, empty=False)
         relation = self.relation
         if isinstance(relation, sp.Basic) and not isinstance(relation, bool):
             relation = exact(relation)
@@ -99,6 +100,7 @@ class Assumption:
                 f"hypothesis {self.name!r} = {relation!r} is not a relation; write it as, e.g., "
                 "sp.Abs(d) <= rho"
             )
+        _require_finite(f"hypothesis {self.name!r}", relation)
 
 
 def _expression(where: str, value) -> sp.Expr:
@@ -114,7 +116,38 @@ def _expression(where: str, value) -> sp.Expr:
         raise DerivationError(f"{where} = {expr} is a relation; give the bound W alone (the claim is V' <= W)")
     if not isinstance(expr, sp.Expr) or getattr(expr, "is_Matrix", False):
         raise DerivationError(f"{where} = {expr!r} is a {type(expr).__name__}, not a scalar expression")
+    _require_finite(where, expr)
     return expr
+
+
+#: Values no inequality can be decided on: a prover would read ``nan <= 0`` or ``zoo`` as a finding.
+_NOT_FINITE = (sp.nan, sp.zoo, sp.oo, -sp.oo)
+
+
+def _require_finite(where: str, expr) -> None:
+    """One clear error when ``expr`` holds ``nan``, ``zoo`` (1/0) or an infinity: malformed, not a finding."""
+    if isinstance(expr, sp.Basic) and any(expr.has(bad) for bad in _NOT_FINITE):
+        raise DerivationError(f"{where} = {expr} holds nan, zoo (a division by zero) or an infinity: "
+                              "write it with finite numbers")
+
+
+def _text(where: str, value, *, empty: bool = True) -> str:
+    if not isinstance(value, str) or (not empty and not value.strip()):
+        raise DerivationError(f"{where}={value!r} must be a {'' if empty else 'non-empty '}string")
+    return value
+
+
+def _sequence(where: str, value, kind, what: str) -> tuple:
+    """``value`` as a tuple of ``kind`` items, or one error naming the field (a string is not a sequence)."""
+    if value is None or isinstance(value, (str, bytes, dict)) or not hasattr(value, "__iter__"):
+        raise DerivationError(f"{where}={value!r} must be a tuple of {what}")
+    items = tuple(value)
+    for item in items:
+        if not isinstance(item, kind):
+            hint = " (a Claim goes in claims=, an Assumption in hypotheses=)" if isinstance(item, (Claim, Assumption)) \
+                else ""
+            raise DerivationError(f"{where} holds {item!r}, a {type(item).__name__}, not {what}{hint}")
+    return items
 
 
 @dataclass(frozen=True)
@@ -149,8 +182,14 @@ class Claim:
     lhs: sp.Expr | None = None
 
     def __post_init__(self):
+        if not isinstance(self.id, str) or not self.id.strip() or any(ord(c) < 32 for c in self.id):
+            raise DerivationError(f"claim id={self.id!r} must be a non-empty string (THEORY.md's id, or your own)")
         if self.expect not in (PROVED, REFUTED):
             raise DerivationError(f"claim {self.id!r}: expect={self.expect!r} must be 'proved' or 'refuted'")
+        object.__setattr__(self, "without", _sequence(f"claim {self.id!r}: without", self.without, str,
+                                                      "hypothesis names"))
+        object.__setattr__(self, "extra", _sequence(f"claim {self.id!r}: extra", self.extra, Assumption,
+                                                    "dzsym Assumptions"))
         object.__setattr__(self, "bound", exact(_expression(f"claim {self.id!r}: bound", self.bound)))
         if self.lhs is not None:
             object.__setattr__(self, "lhs", exact(_expression(f"claim {self.id!r}: lhs", self.lhs)))
@@ -197,16 +236,37 @@ class Derivation:
     coordinates: dict = field(default_factory=dict)
 
     def __post_init__(self):
+        _text("derivation name", self.name, empty=False)
+        for role in ("title", "source"):
+            _text(f"derivation {self.name!r}: {role}", getattr(self, role))
+        if not isinstance(self.dynamics, dict) or not self.dynamics:
+            raise DerivationError(f"derivation {self.name!r}: dynamics={self.dynamics!r} must be a non-empty dict "
+                                  "{state symbol: its closed-loop rate}")
+        if self.lyapunov is None or isinstance(self.lyapunov, (bool, str, bytes)):
+            raise DerivationError(f"derivation {self.name!r}: lyapunov={self.lyapunov!r} must be a sympy expression, "
+                                  "the candidate V")
+        for role, what in (("signals", "sympy Symbols"), ("unknowns", "sympy Symbols"), ("design", "sympy Symbols"),
+                           ("hypotheses", "dzsym Assumptions"), ("claims", "dzsym Claims")):
+            kind = {"hypotheses": Assumption, "claims": Claim}.get(role, sp.Symbol)
+            object.__setattr__(self, role, _sequence(f"derivation {self.name!r}: {role}", getattr(self, role),
+                                                     kind, what))
         if isinstance(self.lyapunov, sp.MatrixBase | list | tuple) or (
                 isinstance(self.lyapunov, sp.Basic) and not isinstance(self.lyapunov, sp.Expr)):
             raise DerivationError(
                 f"derivation {self.name!r}: the Lyapunov candidate V={self.lyapunov!r} must be a scalar sympy "
                 "expression, not a matrix or a relation; for a quadratic form write (e.T * P * e)[0, 0]"
             )
-        object.__setattr__(self, "dynamics", {k: exact(v) for k, v in dict(self.dynamics).items()})
-        object.__setattr__(self, "lyapunov", exact(self.lyapunov))
-        for role in ("signals", "unknowns", "design", "hypotheses", "claims"):
-            object.__setattr__(self, role, tuple(getattr(self, role)))
+        try:
+            dynamics = {k: exact(v) for k, v in self.dynamics.items()}
+            lyapunov = exact(self.lyapunov)
+        except (sp.SympifyError, TypeError, AttributeError) as error:
+            raise DerivationError(f"derivation {self.name!r}: dynamics or lyapunov is not made of sympy "
+                                  f"expressions: {error}") from None
+        for state, rate in dynamics.items():
+            _require_finite(f"derivation {self.name!r}: rate of {state}", rate)
+        _require_finite(f"derivation {self.name!r}: the Lyapunov candidate", lyapunov)
+        object.__setattr__(self, "dynamics", dynamics)
+        object.__setattr__(self, "lyapunov", lyapunov)
         if not isinstance(self.coordinates, dict):
             raise DerivationError(f"derivation {self.name!r}: coordinates={self.coordinates!r} must be a dict "
                                   "{new symbol: its value in the declared variables}")

@@ -41,6 +41,7 @@ import sympy as sp
 import z3
 
 from dzsym.derive.derivation import ERROR, PROVED, REFUTED, UNKNOWN, VACUOUS, Claim, Derivation
+from dzsym.errors import ModelError
 from dzsym.model.semantics import holds_for, sign_assumptions
 from dzsym.prove.coordinates import ClaimFrame, claim_frame
 from dzsym.prove.deadline import DeadlineMissed, within_deadline
@@ -50,8 +51,14 @@ from dzsym.prove.to_cvc5 import CVC5Printer
 from dzsym.prove.to_z3 import Z3Printer
 from dzsym.prove.verdict import Premises, RegionVerdict, Verdict
 
-__all__ = ["prove_claim", "prove_derivation", "confirm_counterexample", "denominators", "ProverSettings",
+__all__ = ["MAX_QUERY_TIMEOUT", "prove_claim", "prove_derivation", "confirm_counterexample", "denominators", "ProverSettings",
            "premise_conflict", "ClaimDecision", "RegionResult"]
+
+
+#: The longest solver query, in seconds: z3 takes its timeout in milliseconds as a 32-bit unsigned
+#: integer (at most 4,294,967 s), and the cvc5 fallback's wall-clock deadline is twice the query's plus
+#: 5 s; 10**6 s (11.6 days) keeps both inside.
+MAX_QUERY_TIMEOUT = 1e6
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -87,6 +94,12 @@ class ProverSettings:
     max_regions: int = 1024
     retries: int = 3
     coordinates: bool = True
+
+    def __post_init__(self):
+        timeout = self.query_timeout
+        if isinstance(timeout, bool) or not isinstance(timeout, int | float) or not (
+                math.isfinite(timeout) and 0 < timeout <= MAX_QUERY_TIMEOUT):
+            raise ModelError(f"query_timeout={timeout!r} must be a number of seconds in (0, {MAX_QUERY_TIMEOUT:g}]")
 
 
 def _positive(expr) -> bool:

@@ -29,12 +29,12 @@ import concurrent.futures
 import heapq
 import multiprocessing
 import pickle
-import signal
 from concurrent.futures.process import BrokenProcessPool
 
 import sympy as sp
 
 from dzsym.derive.derivation import REFUTED
+from dzsym.interrupts import ProcessPool
 from dzsym.model.semantics import SPLITTABLE
 from dzsym.prove.check import ClaimDecision, ProverSettings, prove_claim
 
@@ -51,11 +51,6 @@ _PREPARE, _REGION, _CROSS_CHECK = 0, 1, 2
 def _reason(error) -> str:
     """An exception as one line."""
     return " ".join(f"{type(error).__name__}: {error}".split())
-
-
-def _ignore_interrupt():
-    # The parent decides what an interrupt means and ends the workers; a worker's traceback would be noise.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _prepare(index: int):
@@ -279,7 +274,7 @@ def _run(claims, schedule, settings, jobs, progress):
         return True
 
     while True:
-        with _Pool(jobs, context) as executor:
+        with ProcessPool(jobs, context) as executor:
             in_flight: dict = {}
             broken = False
             while True:
@@ -309,29 +304,3 @@ def _run(claims, schedule, settings, jobs, progress):
             derivation, claim_, _ = _CLAIMS[index]
             finish(index, (claim.decision or ClaimDecision(derivation, claim_, settings)).failed(
                 "internal error: the pool ended before this claim was decided"))
-
-
-class _Pool:
-    """A fork-based process pool whose workers are ended, not waited for, when this process is interrupted."""
-
-    def __init__(self, jobs, context):
-        self.jobs, self.context = jobs, context
-
-    def __enter__(self):
-        self.before = set(multiprocessing.active_children())
-        self.executor = concurrent.futures.ProcessPoolExecutor(max_workers=self.jobs, mp_context=self.context,
-                                                               initializer=_ignore_interrupt)
-        return self.executor
-
-    def __exit__(self, kind, value, traceback):
-        if kind is None:
-            self.executor.shutdown(wait=True)
-            return False
-        # Interrupted (or failed): end this pool's workers now rather than wait for their solver queries.
-        self.executor.shutdown(wait=False, cancel_futures=True)
-        workers = set(multiprocessing.active_children()) - self.before
-        for process in workers:
-            process.terminate()
-        for process in workers:
-            process.join(timeout=5)
-        return False

@@ -40,11 +40,16 @@ from dzsym.codegen.functions import compiled_loop_functions, loop_functions
 from dzsym.errors import ModelError, SimulationError
 from dzsym.simulate.plots import run_png
 
-__all__ = ["DEFAULT_LIMIT", "MEMORY_LIMIT", "METHODS", "Trajectory", "adaptive_for", "at_states", "functions_for",
+__all__ = ["DEFAULT_LIMIT", "MAX_STEPS", "MEMORY_LIMIT", "METHODS", "RTOL_RANGE", "Trajectory", "adaptive_for", "at_states", "functions_for",
            "simulate"]
 
 #: The magnitude above which any state or output counts as a blow-up, unless ``limits`` says otherwise.
 DEFAULT_LIMIT = 1e6
+#: The most steps of one run, ``t_final / dt`` (2**53: the largest count a double holds exactly).
+MAX_STEPS = float(2**53)
+#: The relative tolerances the adaptive method takes: double precision cannot deliver less than 1e-14,
+#: and a relative error of 1 or more is no accuracy at all.
+RTOL_RANGE = (1e-14, 1.0)
 #: The integration methods :func:`simulate` knows.
 METHODS = ("rk4", "adaptive", "cvodes")
 #: The bytes a run's kept samples may take unless told otherwise (states, outputs and time, float64).
@@ -379,6 +384,9 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
     if isinstance(decimation, bool) or not isinstance(decimation, int | np.integer) or decimation < 1:
         raise ModelError(f"decimation={decimation!r} must be an integer >= 1")
     decimation = int(decimation)
+    if t_final / dt > MAX_STEPS:
+        raise ModelError(f"t_final={t_final!r} at dt={dt!r} is {t_final / dt:.3g} steps; at most {MAX_STEPS:.3g} "
+                         "(2**53: beyond it a step's index is not exact in double precision)")
     n_steps = int(round(t_final / dt))
     if n_steps < 1 or abs(n_steps * dt - t_final) > 1e-9 * max(1.0, t_final):
         raise ModelError(f"t_final={t_final!r} is not a whole number of steps dt={dt!r}; "
@@ -401,8 +409,13 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
             value = _as_float(label, value)
             if not (math.isfinite(value) and value > 0):
                 raise ModelError(f"{label}={value!r} must be a finite number > 0")
-        if rtol < 1e-14:
+        if rtol < RTOL_RANGE[0]:
             raise ModelError(f"rtol={rtol!r} is below what double precision can deliver; use rtol >= 1e-14")
+        if rtol >= RTOL_RANGE[1]:
+            raise ModelError(f"rtol={rtol!r} must be < 1: a relative error of 1 is no accuracy at all")
+        if atol >= DEFAULT_LIMIT:
+            raise ModelError(f"atol={atol!r} must be < {DEFAULT_LIMIT:g}, the magnitude that counts as a blow-up: "
+                             "an error allowed that large controls nothing")
     if sample_times is not None:
         if method != "adaptive":
             raise ModelError("sample_times is for method='adaptive'; the fixed-step methods sample every decimation dt")

@@ -7,8 +7,12 @@ needs a display nor changes the backend of a user's notebook.
 from __future__ import annotations
 
 import io
+from pathlib import Path
 
-__all__ = ["SIGNALS", "plot_run", "run_png"]
+from dzsym.errors import ModelError
+from dzsym.files import atomic_write_bytes
+
+__all__ = ["SIGNALS", "plot_formats", "plot_path", "plot_run", "run_png", "save_plot"]
 
 #: The signals a run's picture shows, those the run has, top to bottom.
 SIGNALS = ("x_tilde_1", "s", "v", "V")
@@ -27,6 +31,45 @@ def plot_run(run, signals=SIGNALS) -> "matplotlib.figure.Figure":  # noqa: F821
     axes.flat[-1].set_xlabel("t [s]")
     fig.suptitle(run.name, fontsize=10)
     return fig
+
+
+def plot_formats() -> dict:
+    """``{extension: description}`` of the formats matplotlib writes (``png``, ``pdf``, ``svg``, ...)."""
+    from matplotlib.backend_bases import FigureCanvasBase  # deferred, as in plot_run
+
+    return dict(FigureCanvasBase.get_supported_filetypes())
+
+
+def plot_path(field: str, path) -> Path:
+    """``path`` if its extension names a format matplotlib writes, else a ModelError naming ``field``.
+
+    A path without an extension is refused rather than completed (matplotlib would write ``PATH.png``,
+    another file than the one named).
+    """
+    path = Path(path)
+    formats = plot_formats()
+    extension = path.suffix[1:].lower()
+    if not extension:
+        raise ModelError(f"{field} {str(path)!r} has no extension: name the format, e.g. {str(path)!r}.png "
+                         f"(known: {', '.join(sorted(formats))})")
+    if extension not in formats:
+        raise ModelError(f"{field} {str(path)!r}: matplotlib cannot write .{extension} files; use one of "
+                         f"{', '.join(sorted(formats))}")
+    return path
+
+
+def save_plot(run, path, *, dpi: int = 110) -> bool:
+    """Write :func:`plot_run` of ``run`` to ``path`` in the format of its extension, atomically.
+
+    An existing file is replaced whole (keeping its permissions), never left half-written. Returns
+    whether a file was replaced.
+    """
+    path = plot_path("plot", path)
+    buffer = io.BytesIO()
+    plot_run(run).savefig(buffer, format=path.suffix[1:].lower(), dpi=dpi, bbox_inches="tight")
+    replaced = path.exists()
+    atomic_write_bytes(path, buffer.getvalue())
+    return replaced
 
 
 def run_png(run, *, dpi: int = 80) -> bytes:

@@ -25,6 +25,7 @@ draw again.
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 import signal
@@ -306,12 +307,7 @@ def run_chunked_sweep(case, *, samples: int, seed: int = 0, target: str | None =
         stored = opened.stored_draws() if opened is not None else {}
         for number in stored:
             outcome.add(opened.chunk_table(number), spec.properties)
-        tasks = []
-        for number in range(math.ceil(samples / size)):
-            have = stored.get(number, set())
-            indices = [i for i in range(number * size, min((number + 1) * size, samples)) if i not in have]
-            if indices:
-                tasks.append((number, indices))
+        tasks = _tasks(samples, size, stored)
         outcome.skipped = outcome.done
         started = time.perf_counter()
 
@@ -333,6 +329,20 @@ def run_chunked_sweep(case, *, samples: int, seed: int = 0, target: str | None =
     finally:
         if opened is not None:
             opened.close()
+
+
+def _tasks(samples: int, size: int, stored: dict):
+    """``(chunk, draw indices)`` of every chunk with draws to run, one at a time: memory does not grow with
+    ``samples`` (a billion draws are five million chunks, never a list of them)."""
+    for number in range(math.ceil(samples / size)):
+        have = stored.get(number, ())
+        indices = [i for i in range(number * size, min((number + 1) * size, samples)) if i not in have]
+        if indices:
+            yield number, indices
+
+
+#: Chunks in flight on Dask per worker thread: enough to keep each busy, never the whole sweep submitted.
+IN_FLIGHT_PER_THREAD = 4
 
 
 def _take(outcome, opened, spec, number, table, worker, compiled, note):
@@ -385,17 +395,28 @@ def _run_on_dask(case, spec, tasks, opened, outcome, report, *, workers, schedul
         key, payload = case_payload(case)
         shared = client.scatter(payload, broadcast=True, hash=False)
         outcome.startup_seconds = time.perf_counter() - started
-        futures = [client.submit(run_chunk, shared, key, spec, number, indices, pure=False,
+        def submit(task):
+            number, indices = task
+            return client.submit(run_chunk, shared, key, spec, number, indices, pure=False,
                                  key=f"dzsym-sweep-{key}-{spec.seed}-{number}-{time.monotonic_ns()}")
-                   for number, indices in tasks]
+
+        threads = sum(client.nthreads().values()) or 1
+        window = max(2, IN_FLIGHT_PER_THREAD * threads)
+        tasks = iter(tasks)
+        pending = [submit(task) for task in itertools.islice(tasks, window)]
+        flowing = as_completed(pending)
         try:
-            for future in as_completed(futures):
+            for future in flowing:
                 result = future.result()
+                pending.remove(future)
                 _take(outcome, opened, spec, result.chunk, result.table, result.worker, result.compiled, result.note)
                 future.release()
                 report()
+                for task in itertools.islice(tasks, 1):  # one chunk in for each chunk out
+                    pending.append(submit(task))
+                    flowing.add(pending[-1])
         except KeyboardInterrupt:
-            client.cancel(futures)
+            client.cancel(pending)
             raise
     finally:
         with deferred_interrupt():

@@ -209,15 +209,49 @@ class ResultsStore:
 
     # -- what is there -------------------------------------------------------------------------
     def stored_draws(self) -> dict:
-        """``{chunk: set of draw indices}`` of the chunk files present."""
+        """``{chunk: set of draw indices}`` of the chunk files present.
+
+        Raises
+        ------
+        StoreError
+            A chunk file that is not this store's: truncated, not Parquet, of another schema, law or
+            source, or holding draws of another chunk. The message names the file and what to do.
+        """
         found = {}
+        size = self.identity.chunk
         for chunk, file in _chunk_files(self.path).items():
-            found[chunk] = set(pq.read_table(file, columns=["draw"]).column("draw").to_pylist())
+            table = self._read_chunk(file)
+            draws = table.column("draw").to_pylist()
+            stray = [d for d in draws if not chunk * size <= d < (chunk + 1) * size]
+            hashes = set(table.column("source_hash").to_pylist()) - {self.identity.source_hash}
+            if stray or hashes:
+                why = (f"draws {stray[:3]} are not chunk {chunk}'s" if stray
+                       else f"its rows are of another law's source (hash {sorted(hashes)[0]!r})")
+                raise self._foreign(file, why)
+            found[chunk] = set(draws)
         return found
+
+    def _foreign(self, file: Path, why: str) -> StoreError:
+        return StoreError(f"--store {str(self.path)!r}: chunk file {file.name!r} is not this sweep's ({why}); "
+                          f"move it out of the store (its draws run again on --resume), or name a new folder")
+
+    def _read_chunk(self, file: Path) -> pa.Table:
+        """A chunk file's rows in the store's schema, or a StoreError naming the file."""
+        try:
+            table = pq.read_table(file)
+        except (OSError, pa.ArrowException) as error:
+            raise self._foreign(file, f"it cannot be read: {' '.join(str(error).split())[:120]}") from None
+        missing = sorted(set(self.schema.names) - set(table.column_names))
+        if missing:
+            raise self._foreign(file, f"it lacks the columns {', '.join(missing[:3])}")
+        try:
+            return table.select(self.schema.names).cast(self.schema)
+        except (pa.ArrowException, ValueError) as error:
+            raise self._foreign(file, f"its columns have other types: {' '.join(str(error).split())[:120]}") from None
 
     def chunk_table(self, chunk: int) -> pa.Table | None:
         file = self.path / chunk_name(chunk)
-        return pq.read_table(file) if file.exists() else None
+        return self._read_chunk(file) if file.exists() else None
 
     # -- writing -------------------------------------------------------------------------------
     def write_chunk(self, chunk: int, table: pa.Table) -> int:

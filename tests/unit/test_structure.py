@@ -16,7 +16,7 @@ PACKAGE = Path(__file__).resolve().parents[2] / "dzsym"
 
 #: The layer of each top-level part of the package; an import may only go to the same part or a lower layer.
 LAYERS = {
-    "errors": 0, "status": 0, "files": 0, "model": 0,
+    "errors": 0, "status": 0, "files": 0, "interrupts": 0, "model": 0,
     "derive": 1,
     "prove": 2, "codegen": 2,
     "simulate": 3,
