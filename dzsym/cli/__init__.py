@@ -12,6 +12,7 @@ import os
 import select
 import sys
 import traceback
+import warnings
 
 from dzsym import interrupts
 
@@ -35,8 +36,16 @@ from dzsym.status import (
     EXIT_USAGE,
 )
 
-__all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAILED", "EXIT_UNKNOWN", "EXIT_USAGE", "EXIT_INTERNAL",
-           "EXIT_CODES_HELP"]
+__all__ = [
+    "EXIT_CODES_HELP",
+    "EXIT_FAILED",
+    "EXIT_INTERNAL",
+    "EXIT_OK",
+    "EXIT_UNKNOWN",
+    "EXIT_USAGE",
+    "build_parser",
+    "main",
+]
 
 #: The modules that register a command, in the order ``dzsym --help`` lists them.
 COMMAND_MODULES = (listing, verify, generate, simulate, sweep, check, mutate, experiment, bench)
@@ -75,9 +84,15 @@ def main(argv=None) -> int:
     set_hypothesis_home_dir(str(default_cache_directory().parent / "hypothesis"))
     interrupts.install()
     try:
-        return _main(argv)
+        with warnings.catch_warnings():  # a warning is one line on stderr, as an error is
+            warnings.showwarning = _warning_line
+            return _main(argv)
     finally:
         set_hypothesis_home_dir(None)
+
+
+def _warning_line(message, category, filename, lineno, file=None, line=None) -> None:
+    print(f"dzsym: {category.__name__}: {message}", file=sys.stderr if file is None else file)
 
 
 def _main(argv) -> int:
