@@ -294,6 +294,7 @@ CASE = Case(
     name="jasim_t1",
     title=LAW.title,
     source=LAW.source,
+    projection_source="paper 000 eqs. 12-13",
     derivations=derivations(),
     loop=LOOP,
     bounds=EXAMPLE.bounds,

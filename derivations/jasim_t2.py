@@ -119,6 +119,7 @@ CASE = Case(
     name="jasim_t2",
     title=LAW.title,
     source=LAW.source,
+    projection_source="paper 000 eqs. 12-13",
     derivations=derivations(),
     loop=LOOP,
     bounds=t1.EXAMPLE.bounds,

@@ -2,7 +2,7 @@
 
     plant   x'' = -a_1 x - a_2 x' + b u,   u = D(v) = m v + d(v),   |d| <= rho,   m >= m_min
     law     v = -k_d s + thetahat^T Y + phihat u_fd,   s = lambda x_tilde + x_tilde',   Y = (x, x')
-            thetahat_i' = -gamma (Y_i s + sigma thetahat_i),   phihat' = -eta (u_fd s + sigma phihat)
+            thetahat_i' = -gamma Y_i s - gamma sigma thetahat_i,   phihat' = -eta u_fd s - eta sigma phihat
     V       s^2/(2 b m) + |thetahat - a/(b m)|^2/(2 gamma) + (phihat - 1/(b m))^2/(2 eta)
     claims  G1a: V' <= W1 = -k_d s^2/2 - sigma/2 (|theta_tilde|^2 + phi_tilde^2) + sigma/2 (|theta|^2 + phi^2)
                  + rho^2/(2 k_d m_min^2)   (Young's inequality on s d/m and on each leakage term)
@@ -63,11 +63,12 @@ LAW = AdaptiveLaw(
     name="sigma_mod", title="Sigma-modification law for a mass-spring-damper with a dead zone",
     source="docs/examples/sigma_mod.py", plant_class="A",
     command=-k_d * s + sum(th * y for th, y in zip(thetahat, Y)) + phihat * u_fd,
-    estimates={**{th: -gamma * (y * s + sigma * th) for th, y in zip(thetahat, Y)},
-               phihat: -eta * (u_fd * s + sigma * phihat)},
+    # Each leakage term written as a term of its own: the one sigma-modification adds to the gradient law.
+    estimates={**{th: -gamma * y * s - gamma * sigma * th for th, y in zip(thetahat, Y)},
+               phihat: -eta * u_fd * s - eta * sigma * phihat},
     design=(k_d, gamma, eta, sigma, lam),
 )
-DESIGN_VALUES = {k_d: 4.0, gamma: 2.0, eta: 2.0, sigma: 0.1, lam: 2.0}
+DESIGN_VALUES = {k_d: 4.0, gamma: 2.0, eta: 2.0, sigma: 0.5, lam: 2.0}
 
 m, m_min, rho = sp.symbols("m m_min rho", positive=True)
 theta = tuple(a / (b * m) for a in PLANT.coefficients)
@@ -104,7 +105,7 @@ def derivation(law=LAW):
 def closed_loop(law=LAW):
     return class_a_closed_loop(law, EXAMPLE, SIGNALS, lam=lam, eps=None, lyapunov_terms=lyapunov, slope=m,
                                design_values=DESIGN_VALUES,
-                               initial_estimates={thetahat[0]: 0.0, thetahat[1]: 0.0, phihat: 0.5})
+                               initial_estimates={thetahat[0]: -2.0, thetahat[1]: 2.0, phihat: -1.0})
 
 
 def rebuild(law):
@@ -112,11 +113,22 @@ def rebuild(law):
     return replace(CASE, derivations=(derivation(law),), loop=closed_loop(law), law=law)
 
 
+# -- the claim in the loop's names: c0 and d0 at the true plant and slope, the known bounds -----------
+LOOP = closed_loop()
+m_true = next(p for p in LOOP.parameters if str(p) == "m_r")
+ALONG_LOOP = {m: m_true, m_min: EXAMPLE.bounds.named_values()["m_min"], rho: EXAMPLE.bounds.named_values()["rho"]}
+
 CASE = Case(
     name="sigma_mod", title=LAW.title, source=LAW.source,
     derivations=(derivation(),),
-    loop=closed_loop(),
+    loop=LOOP,
     bounds=EXAMPLE.bounds, state_box=EXAMPLE.state_box, horizons=EXAMPLE.horizons,
+    # Estimates start far from the truth too: V(0) above its ultimate bound d0/c0, so the comparison
+    # lemma's bound decays and an estimate that does not (no leakage) shows.
+    estimate_box=(-4.0, 4.0),
+    properties=("bounded", "dissipation", "energy", "rate", "ultimate"),
+    dissipation=Dissipation(rates=(), decay="c0", offset="d0", claim="G1: V' <= -c0 V + d0"),
+    property_values={"c0": c0.xreplace(ALONG_LOOP), "d0": d0.xreplace(ALONG_LOOP)},
     hypothesis_values=EXAMPLE.bounds.named_values(),
     law=LAW,
     rebuild=rebuild,

@@ -29,7 +29,7 @@ from dzsym.errors import DerivationError, ModelError
 from dzsym.model.deadzone import DeadZoneBounds
 from dzsym.model.examples import Horizons
 
-__all__ = ["STATE_SPREADS", "Benchmark", "Case", "DesignCheck", "Dissipation", "Preset", "Study", "Agreement", "check_agreement",
+__all__ = ["STATE_SPREADS", "Benchmark", "Case", "DesignCheck", "Dissipation", "Preset", "property_parts", "Study", "Agreement", "check_agreement",
            "PROPERTY_NAMES"]
 
 #: The claimed properties a case may name (see :mod:`dzsym.testing.properties`): each follows from
@@ -43,56 +43,95 @@ _RANGES_CHECKED: dict = {}
 #: 1's ``Z_hat_1``, within 0.02 in its box) grows large enough for a mistyped term beside it to show.
 STATE_SPREADS = (1.0, 3.0, 10.0)
 
-PROPERTY_NAMES = ("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate", "dissipation_windows")
+PROPERTY_NAMES = ("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate", "dissipation_windows", "ultimate")
 
 
 @dataclass(frozen=True)
 class Dissipation:
-    """The proved rate inequality along the loop, in the loop's own names, for the property checks.
+    """A proved rate inequality along the loop, in the loop's own names, for the property checks.
 
-    ``V' <= -sum_i rate_i signal_i^2 + gain^2 supply^2``: the claim (W1, T1, T2 with their
-    ``-Z_tilde^T D Q_z Z_tilde/2 <= 0`` dropped, or Sato's S1) read as numbers along a run. The
-    property checks integrate it (``V(t) + int_0^t sum rate_i signal_i^2 <= V(0) + gain^2 int_0^t
-    supply^2``) and derive from it the level sets, the energy bound and ``V(t) <= V(0)``.
+    ``V' <= -sum_i rate_i signal_i^2 - decay V + offset + gain^2 supply^2``: the claim (W1, T1, T2
+    with their ``-Z_tilde^T D Q_z Z_tilde/2 <= 0`` dropped, Sato's S1, a sigma-modification law's
+    ``V' <= -c0 V + d0``) read as numbers along a run. The property checks integrate it (``V(t) +
+    int_0^t (sum rate_i signal_i^2 + decay V) <= V(0) + offset t + gain^2 int_0^t supply^2``), derive
+    from it the level sets, the energy bound and ``V(t) <= V(0)``, and, with a decay rate, the
+    comparison lemma ``V(t) <= V(0) e^{-decay t} + (offset/decay)(1 - e^{-decay t})`` (``ultimate``).
 
     Parameters
     ----------
     rates : tuple of (str, str)
         ``(rate, signal)`` pairs: ``rate`` a loop parameter or a name in the case's
         ``property_values`` (``"k_d"``, ``"h"``, ``"delta"``), ``signal`` a loop output (``"s_eps"``).
+        May be empty when ``decay`` is given.
     supply : (str, str), optional
         ``(gain, signal)`` of a supply term ``gain^2 signal^2`` (Sato's ``gamma_inf^2 (d/m)^2``);
-        without one, ``V`` is nonincreasing.
+        without one (and without an offset), ``V`` is nonincreasing.
     claim : str
         The claim and its statement, named in every property result's ``source``
-        (``"W1: V' <= -k_d s_eps^2"``).
+        (``"W1: V' <= -k_d s_eps^2"``); the text before its first ``:`` is its id (``W1``), which a
+        second inequality's properties are named by (``rate@G2``).
+    decay, offset : str, optional
+        The names (loop parameters or ``property_values``) of ``c`` and ``d`` in ``V' <= -c V + d``:
+        ultimate boundedness, with the ultimate bound ``d/c``.
+    source : str, optional
+        Where the claim is proved (its paper's equations); the derivation's source by default.
 
     Examples
     --------
     >>> Dissipation(rates=(("k_d", "s_eps"),), claim="W1: V' <= -k_d s_eps^2")  # doctest: +SKIP
+    >>> Dissipation(rates=(), decay="c0", offset="d0", claim="G1: V' <= -c0 V + d0")  # doctest: +SKIP
     """
 
     rates: tuple
     claim: str
     supply: tuple | None = None
+    decay: str | None = None
+    offset: str | None = None
+    source: str = ""
 
     def __post_init__(self):
         rates = tuple(tuple(pair) for pair in self.rates)
-        if not rates or any(len(pair) != 2 or not all(isinstance(x, str) for x in pair) for pair in rates):
+        if (not rates and self.decay is None) or any(
+                len(pair) != 2 or not all(isinstance(x, str) for x in pair) for pair in rates):
             raise DerivationError(f"dissipation rates={self.rates!r} must be (rate name, signal name) pairs, "
-                                  "e.g. (('k_d', 's_eps'),)")
+                                  "e.g. (('k_d', 's_eps'),) (or empty with a decay rate)")
         object.__setattr__(self, "rates", rates)
         if self.supply is not None:
             supply = tuple(self.supply)
             if len(supply) != 2 or not all(isinstance(x, str) for x in supply):
                 raise DerivationError(f"dissipation supply={self.supply!r} must be (gain name, signal name)")
             object.__setattr__(self, "supply", supply)
+        for role in ("decay", "offset"):
+            value = getattr(self, role)
+            if value is not None and (not isinstance(value, str) or not value):
+                raise DerivationError(f"dissipation {role}={value!r} must be the name of a loop parameter or a "
+                                      "property value")
+        if self.offset is not None and self.decay is None:
+            raise DerivationError(f"dissipation offset={self.offset!r} needs a decay rate (V' <= -c V + d): "
+                                  "declare decay=...")
+
+    @property
+    def id(self) -> str:
+        """The claim's id: the text of ``claim`` before its first ``:``."""
+        return self.claim.split(":", 1)[0].strip()
 
     @property
     def names(self) -> tuple:
-        """``(rate and gain names, signal names)`` the inequality uses."""
+        """``(rate and gain names, signal names)`` the inequality uses (decay and offset among the first)."""
         pairs = self.rates + ((self.supply,) if self.supply else ())
-        return tuple(p[0] for p in pairs), tuple(p[1] for p in pairs)
+        extra = tuple(x for x in (self.decay, self.offset) if x is not None)
+        return tuple(p[0] for p in pairs) + extra, tuple(p[1] for p in pairs)
+
+    @property
+    def grows(self) -> bool:
+        """Whether ``V`` may grow (a supply or an offset): ``V(t) <= V(0)`` is then not claimed."""
+        return self.supply is not None or self.offset is not None
+
+
+def property_parts(name: str) -> tuple:
+    """``("rate", "G2")`` for ``"rate@G2"`` (the property of the inequality G2), ``("rate", None)`` for ``"rate"``."""
+    base, _, which = name.partition("@")
+    return base, (which or None)
 
 
 @dataclass(frozen=True)
@@ -181,9 +220,11 @@ class Case:
     property_values : dict
         Design values the property checks need that the loop does not carry (``gamma_inf``, ``h``
         of Sato's dissipation inequality), by name.
-    dissipation : Dissipation, optional
+    dissipation : Dissipation or tuple of Dissipation, optional
         The proved rate inequality in the loop's names (``V' <= -k_d s_eps^2``): the source of the
-        ``lyapunov``, ``dissipation``, ``bounded`` (level sets of ``V``) and ``energy`` checks. The
+        ``lyapunov``, ``dissipation``, ``bounded`` (level sets of ``V``), ``energy``, ``rate`` and
+        (with a decay rate) ``ultimate`` checks. Several are each checked: a property named
+        ``"rate@G2"`` reads the inequality whose claim id is ``G2``, a plain name the first. The
         terms of ``V`` are read from the loop's ``V`` output, a sum of nonnegative terms
         (:func:`dzsym.testing.properties.lyapunov_terms`).
     horizons : Horizons, optional
@@ -228,7 +269,7 @@ class Case:
     design_ranges: dict = field(default_factory=dict)
     properties: tuple = ()
     property_values: dict = field(default_factory=dict)
-    dissipation: Dissipation | None = None
+    dissipation: Dissipation | tuple | None = None
     horizons: Horizons | None = None
     presets: dict = field(default_factory=dict)
     preset: str | None = None
@@ -239,6 +280,7 @@ class Case:
     law: object = None
     rebuild: object = None
     origin: str = ""
+    projection_source: str = ""
     declaration: object = None
 
     def __post_init__(self):
@@ -261,7 +303,10 @@ class Case:
             raise DerivationError(f"case {self.name!r}: duplicate derivation names {names}")
         if self.loop is not None and not isinstance(self.loop, ClosedLoop):
             raise DerivationError(f"case {self.name!r}: loop is a {type(self.loop).__name__}, not a ClosedLoop")
-        unknown = [p for p in self.properties if p not in PROPERTY_NAMES]
+        if isinstance(self.dissipation, list | tuple):
+            several = tuple(self.dissipation)
+            object.__setattr__(self, "dissipation", several if several else None)
+        unknown = [p for p in self.properties if property_parts(p)[0] not in PROPERTY_NAMES]
         if unknown:
             raise DerivationError(f"case {self.name!r}: unknown properties {unknown}; known: {list(PROPERTY_NAMES)}")
         if self.loop is not None:
@@ -296,22 +341,60 @@ class Case:
         if needs and self.dissipation is None:
             raise DerivationError(f"case {self.name!r} claims {needs}, which follow from its rate inequality: "
                                   "declare dissipation=dzsym.Dissipation(rates=(('k_d', 's_eps'),), claim=...)")
-        if self.dissipation is not None:
-            if not isinstance(self.dissipation, Dissipation):
-                raise DerivationError(f"case {self.name!r}: dissipation is a {type(self.dissipation).__name__}, "
+        for law in self.dissipations:
+            if not isinstance(law, Dissipation):
+                raise DerivationError(f"case {self.name!r}: dissipation holds a {type(law).__name__}, "
                                       "not a dzsym Dissipation")
-            rates, signals = self.dissipation.names
+        ids = [law.id for law in self.dissipations]
+        if len(ids) != len(set(ids)):
+            raise DerivationError(f"case {self.name!r}: two dissipation inequalities share the claim id in {ids}")
+        for name in self.properties:
+            base, which = property_parts(name)
+            if which is not None and which not in ids:
+                raise DerivationError(f"case {self.name!r}: property {name!r} names the inequality {which!r}, but "
+                                      f"the case's dissipation inequalities are {ids}")
+            law = self.dissipation_of(name) if self.dissipations else None
+            if law is None:
+                continue
+            if base == "lyapunov" and law.grows:
+                raise DerivationError(f"case {self.name!r} claims {name!r} (V nonincreasing) but its rate "
+                                      "inequality has a supply term or an offset: claim 'dissipation' instead")
+            if base == "ultimate" and law.decay is None:
+                raise DerivationError(f"case {self.name!r} claims {name!r} (the comparison lemma) but its rate "
+                                      f"inequality {law.id} has no decay rate: declare Dissipation(decay=..., "
+                                      "offset=...) for V' <= -c V + d")
+        for law in self.dissipations:
+            rates, signals = law.names
             known = parameters | set(self.property_values)
             missing = sorted(set(rates) - known) + sorted(set(signals) - set(self.loop.outputs))
             if missing:
-                raise DerivationError(f"case {self.name!r}: dissipation names {missing}, which are neither loop "
-                                      "parameters, property_values nor loop outputs")
-            if "lyapunov" in self.properties and self.dissipation.supply is not None:
-                raise DerivationError(f"case {self.name!r} claims 'lyapunov' (V nonincreasing) but its rate "
-                                      "inequality has a supply term: claim 'dissipation' instead")
+                raise DerivationError(f"case {self.name!r}: dissipation {law.id} names {missing}, which are "
+                                      "neither loop parameters, property_values nor loop outputs")
             if "V" not in self.loop.outputs:
                 raise DerivationError(f"case {self.name!r} declares a dissipation inequality but its loop has "
                                       "no 'V' output")
+
+    @property
+    def dissipations(self) -> tuple:
+        """Every declared rate inequality (:class:`Dissipation`), the first the one plain property names read."""
+        law = self.dissipation
+        if law is None:
+            return ()
+        return tuple(law) if isinstance(law, tuple) else (law,)
+
+    def dissipation_of(self, name: str) -> Dissipation:
+        """The inequality property ``name`` reads: ``"rate@G2"`` G2's, a plain name the first's."""
+        _, which = property_parts(name)
+        laws = self.dissipations
+        if not laws:
+            raise ModelError(f"case {self.name!r} claims {name!r} but declares no dissipation inequality")
+        if which is None:
+            return laws[0]
+        for law in laws:
+            if law.id == which:
+                return law
+        raise ModelError(f"case {self.name!r} has no dissipation inequality {which!r}; it has "
+                         f"{[law.id for law in laws]}")
 
     def _check_design_ranges(self, parameters) -> None:
         # A case is rebuilt with dataclasses.replace often (presets, mutants' rebuilds) around one loop:

@@ -65,6 +65,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import sympy as sp
 
+from dzsym.derive.case import property_parts
 from dzsym.errors import ModelError, SimulationError
 from dzsym.model.filtered_error import omega_eps_bounds
 from dzsym.simulate.integrate import at_states, simulate
@@ -100,7 +101,7 @@ __all__ = [
 HOLDS, INCONCLUSIVE, VIOLATED = "holds", "inconclusive", "violated"
 #: Every check :func:`check_draw` knows: a case's claimed ones (PROPERTY_NAMES of dzsym.derive.case)
 #: and ``dissipation_windows``, the windowed form, which no bundled case claims (see the notes).
-CHECKS = ("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate", "dissipation_windows")
+CHECKS = ("bounded", "in_sets", "lyapunov", "dissipation", "energy", "rate", "dissipation_windows", "ultimate")
 #: The three outcomes, best first.
 OUTCOMES = (HOLDS, INCONCLUSIVE, VIOLATED)
 #: Tolerance = SAFETY_FACTOR x the estimated numerical error (see the module notes for the reason).
@@ -394,101 +395,181 @@ def _value(case, run, name):
     return np.broadcast_to(np.asarray(function(*arrays), dtype=float), run.t.shape)
 
 
-def _rate_terms(case, run):
-    """``(dissipated, supplied, magnitude)`` at every sample: ``sum rate_i signal_i^2``, ``gain^2 supply^2``
-    and the sum of the terms' magnitudes (for a rounding bound) of the case's rate inequality."""
-    law = case.dissipation
+def _rate_terms(case, run, law=None):
+    """``(dissipated, supplied, magnitude)`` at every sample of the rate inequality ``law`` (the case's
+    first by default): ``sum rate_i signal_i^2 + decay V``, ``gain^2 supply^2 + offset`` and the sum of
+    the terms' magnitudes (for a rounding bound)."""
+    law = case.dissipations[0] if law is None else law
     dissipated, magnitude = np.zeros_like(run.t), np.zeros_like(run.t)
     for rate, signal in law.rates:
         term = _value(case, run, rate) * np.asarray(run[signal], dtype=float) ** 2
+        dissipated, magnitude = dissipated + term, magnitude + np.abs(term)
+    if law.decay is not None:
+        term = _value(case, run, law.decay) * np.asarray(run["V"], dtype=float)
         dissipated, magnitude = dissipated + term, magnitude + np.abs(term)
     supplied = np.zeros_like(run.t)
     if law.supply:
         gain, signal = law.supply
         supplied = _value(case, run, gain) ** 2 * np.asarray(run[signal], dtype=float) ** 2
-    return dissipated, supplied, magnitude + supplied
+    if law.offset is not None:
+        supplied = supplied + _value(case, run, law.offset)
+    return dissipated, supplied, magnitude + np.abs(supplied)
 
 
-def _integrals(case, run, terms):
-    """``(D(t), S(t), rates text)``: dissipated and supplied integrals of the case's rate inequality, from
+def _dissipated_text(law) -> str:
+    terms = [f"{rate} {signal}^2" for rate, signal in law.rates]
+    if law.decay is not None:
+        terms.append(f"{law.decay} V")
+    return " + ".join(terms)
+
+
+def _supplied_text(law) -> str:
+    """`` + d0 t + gamma^2 int w^2``: what the inequality supplies, integrated from 0 to t."""
+    text = f" + {law.offset} t" if law.offset is not None else ""
+    return text + (f" + {law.supply[0]}^2 int {law.supply[1]}^2" if law.supply else "")
+
+
+def _integrals(case, run, terms, law=None):
+    """``(D(t), S(t), rates text)``: dissipated and supplied integrals of the rate inequality ``law``, from
     its :func:`_rate_terms` along ``run``."""
+    law = case.dissipations[0] if law is None else law
     dissipated, supplied, _ = terms
-    text = " + ".join(f"{rate} {signal}^2" for rate, signal in case.dissipation.rates)
-    return _cumulative_trapezoid(run.t, dissipated), _cumulative_trapezoid(run.t, supplied), text
+    return _cumulative_trapezoid(run.t, dissipated), _cumulative_trapezoid(run.t, supplied), _dissipated_text(law)
+
+
+def _comparison_bound(case, run, law, V0, terms):
+    """``(B(t), c, d)``: the comparison lemma's bound on ``V`` for ``V' <= -c V + d + g(t)``.
+
+    ``g = gain^2 supply^2 - sum rate_i signal_i^2`` (the inequality's other terms), so ``V(t) <= B(t) =
+    V(0) e^{-c t} + (d/c)(1 - e^{-c t}) + int_0^t e^{-c (t - tau)} g(tau) dtau``; the integral is the
+    trapezoid rule on the run's samples, exact for ``g = 0`` (then ``B`` is the closed form).
+    """
+    c = _value(case, run, law.decay)
+    d = _value(case, run, law.offset) if law.offset is not None else 0.0
+    if np.ndim(c) or np.ndim(d):
+        raise ModelError(f"case {case.name!r}: the decay rate {law.decay} and offset {law.offset} of {law.id} "
+                         "must be numbers along a run (expressions of the parameters), not signals")
+    c, d = float(c), float(d)
+    if not c > 0:
+        raise ModelError(f"case {case.name!r}: the decay rate {law.decay} of {law.id} is {c:g} on this run; "
+                         "the comparison lemma needs c > 0")
+    t = run.t - run.t[0]
+    decay = np.exp(-c * t)
+    closed = V0 * decay + (d / c) * (1.0 - decay)
+    dissipated, supplied, _ = terms
+    g = supplied - dissipated + c * np.asarray(run["V"], dtype=float) - d  # the other terms only
+    rest = np.zeros_like(t)
+    for k in range(1, t.size):
+        step = t[k] - t[k - 1]
+        factor = math.exp(-c * step)
+        rest[k] = factor * rest[k - 1] + 0.5 * step * (factor * g[k - 1] + g[k])
+    return closed + rest, c, d
 
 
 def _rounding(scale, samples) -> float:
     return ROUNDING_ULPS * np.finfo(float).eps * max(scale, 1.0) * (samples + 16)
 
 
+def _projection_source(case) -> str:
+    where = case.projection_source or case.source
+    return f"the projection of the update laws ({where}): estimates start inside their sets and stop at an edge"
+
+
 def _profiles(case, run, properties, loop=None) -> dict:
-    """``{property: _Profile}`` for ``properties`` along ``run`` (a run of ``loop``, the case's by default)."""
+    """``{property: _Profile}`` for ``properties`` along ``run`` (a run of ``loop``, the case's by default).
+
+    A name ``"rate@G2"`` reads the rate inequality whose claim id is ``G2``; a plain name the first.
+    """
     loop = case.loop if loop is None else loop
-    law = case.dissipation
-    claim = law.claim if law is not None else ""
     t = run.t
     out = {}
     V = np.asarray(run["V"], dtype=float) if "V" in run else None
-    if law is not None:
-        rate_terms = _rate_terms(case, run)
-        D, S, text = _integrals(case, run, rate_terms)
-        V0 = float(V[0])
-        scale = abs(V0) + abs(float(S[-1]))
-        floor = _rounding(scale, t.size)
-        supply = f" + {law.supply[0]}^2 int {law.supply[1]}^2" if law.supply else ""
+    computed = {}
     for name in properties:
-        if name == "in_sets":
+        base, _ = property_parts(name)
+        if base == "in_sets":
             sets = dict(run.metadata.get("projection", {}))
             sides = {}
             for estimate, (lower, upper) in sets.items():
                 values = np.asarray(run[estimate], dtype=float)
                 sides[f"{estimate} <= {upper:g}"] = (values, np.full_like(t, upper))
                 sides[f"{lower:g} <= {estimate}"] = (np.full_like(t, lower), values)
-            out[name] = _Profile(name, t, sides, "the projection of the update laws (paper 000 eqs. 12-13): "
-                                 "estimates start inside their sets and stop at an edge", 1.0,
+            out[name] = _Profile(name, t, sides, _projection_source(case), 1.0,
                                  f"sets {sets}" if sets else "the law has no projected estimates", exact=True,
                                  from_first=0)
             continue
-        if law is None:
-            raise ModelError(f"case {case.name!r} claims {name!r} but declares no dissipation inequality")
-        if name == "lyapunov":
+        law = case.dissipation_of(name)
+        if law.id not in computed:
+            terms = _rate_terms(case, run, law)
+            computed[law.id] = (terms, *_integrals(case, run, terms, law))
+        rate_terms, D, S, text = computed[law.id]
+        claim = law.claim + (f" ({law.source})" if law.source else "")
+        V0 = float(V[0])
+        scale = abs(V0) + abs(float(S[-1]))
+        floor = _rounding(scale, t.size)
+        supply = _supplied_text(law)
+        if base == "lyapunov":
             out[name] = _Profile(name, t, {"V": (V, V0 + floor)}, f"{claim}, so V' <= 0 and V(t) <= V(0)",
                                  scale, f"V(0) = {V0:.6g}")
-        elif name == "dissipation":
+        elif base == "dissipation":
             out[name] = _Profile(name, t, {"V + int(" + text + ")": (V + D, V0 + S + floor)},
                                  f"{claim}, integrated from 0 to t: V(t) + int({text}) <= V(0){supply}",
                                  scale, f"V(0) = {V0:.6g}, int over the run {D[-1]:.6g}"
-                                 + (f", supply {S[-1]:.6g}" if law.supply else ""))
-        elif name == "dissipation_windows":
+                                 + (f", supplied {S[-1]:.6g}" if law.grows else ""))
+        elif base == "dissipation_windows":
             W = V + D - S
             earlier = np.concatenate([[np.inf], np.minimum.accumulate(W)[:-1]])
+            zero = law.rates[0][1] if law.rates else "V"
             out[name] = _Profile(name, t, {"V + int(" + text + ")": (W, earlier + floor)},
                                  f"{claim}, integrated over every window [t1, t2]: V(t2) + int_t1^t2({text}) "
-                                 f"<= V(t1){' + supply' if law.supply else ''}", scale,
-                                 f"V(0) = {V0:.6g}; attained with equality where {law.rates[0][1]} = 0, so a "
+                                 f"<= V(t1){' + supplied' if law.grows else ''}", scale,
+                                 f"V(0) = {V0:.6g}; attained with equality where {zero} = 0, so a "
                                  "fixed-step run can refute it but not confirm it")
-        elif name == "rate":
+        elif base == "rate":
             along = rate_along_run(loop, run)
             dissipated, supplied, size = rate_terms
             bound = supplied - dissipated
-            rounding = along.rounding + (along.operations + 4 * len(law.rates) + 4) * UNIT_ROUNDOFF * size
+            rounding = along.rounding + (along.operations + 4 * len(law.rates) + 8) * UNIT_ROUNDOFF * size
             out[name] = _Profile(name, t, {"V'": (along.rate, bound + rounding)},
                                  f"{claim}, at every sample: V'(t, x(t)) by the chain rule through the loop's "
                                  "right-hand side", max(float(np.max(np.abs(along.rate))), 1e-300),
                                  f"V' exact up to rounding ({along.operations} operations; allowed includes "
                                  f"n u M, at most {float(np.max(rounding)):.3g})", exact=True, from_first=0)
-        elif name == "energy":
+        elif base == "energy":
+            signals = ", ".join(signal for _, signal in law.rates) or "V"
             out[name] = _Profile(name, t[-1:], {f"int_0^T({text})": (D[-1:], V0 + S[-1:] + floor)},
                                  f"{claim}, integrated over the run: int_0^T({text}) <= V(0){supply} "
-                                 "(the finite-horizon form of s_eps -> 0)", scale,
+                                 f"(the finite-horizon form of {signals} -> 0)" if not law.grows else
+                                 f"{claim}, integrated over the run: int_0^T({text}) <= V(0){supply}", scale,
                                  f"T = {t[-1]:g} s, V(0) = {V0:.6g}", from_first=0)
-        elif name == "bounded":
+        elif base == "ultimate":
+            bound, c, d = _comparison_bound(case, run, law, V0, rate_terms)
+            out[name] = _Profile(name, t, {"V": (V, bound + floor)},
+                                 f"{claim}, by the comparison lemma: V(t) <= V(0) e^(-{law.decay} t) + "
+                                 f"({law.offset or 0}/{law.decay})(1 - e^(-{law.decay} t))"
+                                 + (" + int e^(-c(t - tau)) (the other terms)" if law.rates or law.supply else ""),
+                                 scale + abs(d / c),
+                                 f"V(0) = {V0:.6g}, {law.decay} = {c:.6g}, {law.offset or 'offset'} = {d:.6g}: "
+                                 f"the ultimate bound {law.offset or 0}/{law.decay} = {d / c:.6g}; its level sets "
+                                 f"bound {', '.join(_level_bounds(loop, run, d / c))}")
+        elif base == "bounded":
             terms = _term_values(loop, run)
-            bounds = _level_bounds(loop, run, V0 + float(S[-1]))
-            out[name] = _Profile(name, t, {label: (value, V0 + S + floor) for label, value in terms.items()},
-                                 f"{claim}, so V(t) <= V(0){supply}, and every term of V is >= 0: each term "
-                                 "<= V(0) (level sets)", scale,
-                                 f"V(0) = {V0:.6g}; the level sets bound {', '.join(bounds)}")
+            if law.decay is not None:
+                level, _, _ = _comparison_bound(case, run, law, V0, rate_terms)
+                ceiling = float(np.max(level))
+                bounds = _level_bounds(loop, run, ceiling)
+                out[name] = _Profile(name, t, {label: (value, level + floor) for label, value in terms.items()},
+                                     f"{claim}, so by the comparison lemma V(t) <= V(0) e^(-{law.decay} t) + "
+                                     f"({law.offset or 0}/{law.decay})(1 - e^(-{law.decay} t)), and every term of V "
+                                     "is >= 0: each term is below that bound (level sets)", scale,
+                                     f"V(0) = {V0:.6g}; the level sets bound {', '.join(bounds)}")
+            else:
+                bounds = _level_bounds(loop, run, V0 + float(S[-1]))
+                below = f"V(0){supply}" if law.grows else "V(0)"
+                out[name] = _Profile(name, t, {label: (value, V0 + S + floor) for label, value in terms.items()},
+                                     f"{claim}, so V(t) <= {below}, and every term of V is >= 0: each term "
+                                     f"<= {below} (level sets)", scale,
+                                     f"V(0) = {V0:.6g}; the level sets bound {', '.join(bounds)}")
         else:
             raise ModelError(f"unknown property {name!r}; known: {', '.join(CHECKS)}")
     return out
@@ -593,7 +674,7 @@ def rate_excess(case, loop, t, state, *, parameters=None) -> float:
     rates, signals and supply are the case's, in the loop's names (a property value may be an
     expression of parameters and signals, as along a run).
     """
-    law = case.dissipation
+    law = case.dissipations[0]
     values = dict(zip(loop.parameters, loop.parameter_vector(parameters)))
     by_name = {str(p): p for p in loop.parameters} | {str(x): x for x in loop.states}
     outputs = {name: sp.sympify(expr) for name, expr in loop.outputs.items()}
@@ -608,11 +689,13 @@ def rate_excess(case, loop, t, state, *, parameters=None) -> float:
         return expr.xreplace({s: sp.sympify(numbers[str(s)]) if str(s) in numbers else
                               by_name.get(str(s), outputs.get(str(s), s)) for s in expr.free_symbols})
 
+    V = outputs["V"]
     claimed = -sum(term(rate) * term(signal) ** 2 for rate, signal in law.rates)
     if law.supply:
         gain, signal = law.supply
         claimed += term(gain) ** 2 * term(signal) ** 2
-    V = outputs["V"]
+    if law.decay is not None:
+        claimed += -term(law.decay) * V + (term(law.offset) if law.offset is not None else 0)
     excess = sp.diff(V, loop.time) + sum(sp.diff(V, x) * f for x, f in zip(loop.states, loop.rhs)) - claimed
     point = {loop.time: sp.Float(t, CONFIRM_DIGITS),
              **{x: sp.Float(float(v), CONFIRM_DIGITS) for x, v in zip(loop.states, state)},
