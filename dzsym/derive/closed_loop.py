@@ -28,7 +28,10 @@ class AdaptiveLaw:
     ----------
     name, title, source : str
     plant_class : str
-        ``"A"`` (paper 001) or ``"B"`` (paper 000).
+        Which plant the law is for: ``"A"`` (paper 001) or ``"B"`` (paper 000) for the builders of
+        those classes, or any other name (``"strict-feedback"``, ``"pendulum"``) for a law whose case
+        builds its derivations and loop itself (``Case.rebuild``): ``dzsym mutate`` edits every law
+        alike.
     command : Expr
         The dead-zone command ``v``.
     estimates : dict
@@ -52,8 +55,11 @@ class AdaptiveLaw:
     observer: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        if self.plant_class not in ("A", "B"):
-            raise ModelError(f"plant_class={self.plant_class!r} must be 'A' or 'B'")
+        if not isinstance(self.plant_class, str) or not self.plant_class.strip():
+            raise ModelError(f"plant_class={self.plant_class!r} must name the plant the law is for ('A', 'B', "
+                             "or a name of your own)")
+        if not isinstance(self.estimates, dict):
+            raise ModelError(f"law {self.name!r}: estimates={self.estimates!r} must be a dict {{estimate: rate}}")
 
 
 @dataclass(frozen=True)
