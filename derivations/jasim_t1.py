@@ -191,5 +191,6 @@ CASE = declare(
     property_values=observer_rates,
     presets=PRESETS,
     preset="consistent",
+    projection_source="paper 000 eqs. 12-13",
     design_conditions=design_conditions,
 )

@@ -76,6 +76,7 @@ CASE = declare(
     property_values=t1.observer_rates,
     presets=t1.PRESETS,
     preset="consistent",
+    projection_source="paper 000 eqs. 12-13",
     design_conditions=design_conditions,
     benchmark=Benchmark("theorem 2 on the LuGre link", Path(__file__).with_name("reference") / "jasim_t2_rk4.c",
                         speedup_target=100.0, adaptive_speedup_target=1000.0),

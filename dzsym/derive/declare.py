@@ -239,6 +239,7 @@ def declare(
     state_spreads=None,
     estimate_box=None,
     benchmark=None,
+    projection_source=None,
 ) -> Case:
     """Declare a law once and get the :class:`~dzsym.derive.case.Case` every stage takes.
 
@@ -289,7 +290,8 @@ def declare(
     findings : tuple of Derivation or Variant, optional
         Further derivations (findings, expected refutations) beside the one derived.
     state_box, tied_states, horizons, properties, dissipation, property_values, hypothesis_values, \
-design_conditions, design_ranges, presets, preset, studies, state_spreads, estimate_box, benchmark
+design_conditions, design_ranges, presets, preset, studies, state_spreads, estimate_box, benchmark, \
+projection_source
         The :class:`~dzsym.derive.case.Case` fields, each derived when left out (see the module
         notes). ``studies`` may be a callable ``studies(derivation) -> tuple of Study``, called with
         the derived derivation; ``dissipation`` and ``property_values`` may be callables of the loop.
@@ -710,7 +712,7 @@ class _Built:
         studies = values.get("studies", ())
         studies = tuple(studies(derivation) if callable(studies) else studies)
         options = {key: values[key] for key in ("tied_states", "design_ranges", "preset", "state_spreads",
-                                                "estimate_box", "benchmark") if key in values}
+                                                "estimate_box", "benchmark", "projection_source") if key in values}
         if "tied_states" not in options and example.tied_states:
             options["tied_states"] = dict(example.tied_states)
         declaration = Declaration(given=tuple(values), derived=dict(self.derived), where=self.fields.where,

@@ -25,8 +25,8 @@ from dzsym.load import load_case
 
 ROOT = Path(__file__).resolve().parents[2]
 LONG_FORM = Path(__file__).resolve().parent / "laws" / "first_order_long.py"
-#: The last commit with the bundled laws in the long form.
-BEFORE = "69003dc"
+#: The last commit with each bundled law in the long form.
+BEFORE = {"wang2004": "69003dc", "sato2005": "69003dc", "jasim_t1": "7642203", "jasim_t2": "7642203"}
 
 
 def _module(path: Path, name: str):
@@ -84,10 +84,10 @@ def test_a_bundled_law_declared_is_its_long_form(tmp_path, monkeypatch, name):
     (package / "__init__.py").write_text("", encoding="utf-8")
     for module in ("wang2004", "sato2005", "jasim_t1", "jasim_t2"):  # jasim_t2 imports jasim_t1 beside it
         try:
-            text = subprocess.run(["git", "show", f"{BEFORE}:derivations/{module}.py"], cwd=ROOT, capture_output=True,
-                                  text=True, check=True, timeout=60).stdout
+            text = subprocess.run(["git", "show", f"{BEFORE[module]}:derivations/{module}.py"], cwd=ROOT,
+                                  capture_output=True, text=True, check=True, timeout=60).stdout
         except (OSError, subprocess.CalledProcessError, subprocess.TimeoutExpired):
-            pytest.skip(f"no git history with the long form of {module} (commit {BEFORE})")
+            pytest.skip(f"no git history with the long form of {module} (commit {BEFORE[module]})")
         (package / f"{module}.py").write_text(text, encoding="utf-8")
     monkeypatch.syspath_prepend(str(tmp_path))
     old = importlib.import_module(f"long_form.{name}").CASE
