@@ -201,6 +201,17 @@ def test_a_supply_term_makes_the_properties_dissipative():
     assert case.hypothesis_values == {"gamma_inf": 0.1, "h": 1.0}  # no hypothesis uses the known bounds
 
 
+def test_a_decay_rate_and_an_offset_make_the_bound_ultimate():
+    c0, d0 = sp.symbols("c_0 d_0", positive=True)
+    V = dzsym.adaptive_lyapunov(PLANT, s_eps, (thetahat,), phihat, gamma, eta, m)
+    case = dzsym.declare("scalar", **fields(claims=(Claim("G1", -c0 * V + d0),)), lyapunov=V,
+                         claim_values={c0: 0.1, d0: 0.5})
+    law = case.dissipation
+    assert (law.rates, law.decay, law.offset, law.claim) == ((), "c_0", "d_0", "G1: V' <= -c_0 V + d_0")
+    assert "ultimate" in case.properties and "lyapunov" not in case.properties
+    assert case.property_values == {"c_0": 0.1, "d_0": 0.5}
+
+
 def test_a_claim_that_is_no_rate_inequality_claims_no_properties():
     case = dzsym.declare("scalar", **fields(claims=(Claim("C1", -k_d * s_eps**2 + s_eps * d),)))
     assert case.dissipation is None and case.properties == ()
@@ -249,6 +260,12 @@ REFUSALS = [
      "filter_pole=kappa is not one of design_values; add it there: design_values={..., kappa: 1.0}"),
     ("estimate count", lambda: dzsym.declare("scalar", **fields(estimates={thetahat: Estimate(0, gain=gamma)})),
      "the standard V needs 2 estimates"),
+    ("undeclared symbol", lambda: dzsym.declare("scalar", **fields(claims=(Claim("C1", -other * s_eps**2),))),
+     "claim 'C1' uses kappa, which is neither a signal, an estimate, an unknown nor a design value: add it to "
+     "design_values={..., kappa: 1.0} (a loop parameter) or claim_values={..., kappa: 1.0}"),
+    ("finding needs functions", lambda: dzsym.declare("scalar", **fields(), findings=(
+        dzsym.Variant("scalar-other", dzsym.signals_of(PLANT), ()),)),
+     "finding 'scalar-other' reads the law at other signals, so command, estimates, hypotheses must be functions"),
     ("estimate gain", lambda: dzsym.declare("scalar", **fields(estimates={thetahat: Estimate(0), phihat: Estimate(0, gain=eta)})),
      "the standard V needs the gain of thetahat: write thetahat: dzsym.Estimate(rate, gain=gamma, ...)"),
 ]
