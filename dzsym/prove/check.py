@@ -41,6 +41,7 @@ import sympy as sp
 import z3
 
 from dzsym.derive.derivation import ERROR, PROVED, REFUTED, UNKNOWN, VACUOUS, Assumption, Claim, Derivation
+from dzsym.errors import ModelError
 from dzsym.model.semantics import holds_for, sign_assumptions
 from dzsym.model.smooth import Abstraction, abstract, smooth_applications
 from dzsym.prove.coordinates import ClaimFrame, claim_frame
@@ -52,8 +53,14 @@ from dzsym.prove.to_cvc5 import CVC5Printer
 from dzsym.prove.to_z3 import Z3Printer
 from dzsym.prove.verdict import Premises, RegionVerdict, Verdict
 
-__all__ = ["prove_claim", "prove_derivation", "confirm_counterexample", "denominators", "ProverSettings",
+__all__ = ["MAX_QUERY_TIMEOUT", "prove_claim", "prove_derivation", "confirm_counterexample", "denominators", "ProverSettings",
            "premise_conflict", "ClaimDecision", "RegionResult"]
+
+
+#: The longest solver query, in seconds: z3 takes its timeout in milliseconds as a 32-bit unsigned
+#: integer (at most 4,294,967 s), and the cvc5 fallback's wall-clock deadline is twice the query's plus
+#: 5 s; 10**6 s (11.6 days) keeps both inside.
+MAX_QUERY_TIMEOUT = 1e6
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -98,6 +105,18 @@ class ProverSettings:
     box_seconds: float = 20.0
     max_boxes: int = 4000
     smooth_facts: dict | None = None
+
+    def __post_init__(self):
+        timeout = self.query_timeout
+        if isinstance(timeout, bool) or not isinstance(timeout, int | float) or not (
+                math.isfinite(timeout) and 0 < timeout <= MAX_QUERY_TIMEOUT):
+            raise ModelError(f"query_timeout={timeout!r} must be a number of seconds in (0, {MAX_QUERY_TIMEOUT:g}]")
+        seconds = self.box_seconds
+        if isinstance(seconds, bool) or not isinstance(seconds, int | float) or not (math.isfinite(seconds)
+                                                                                      and seconds > 0):
+            raise ModelError(f"box_seconds={seconds!r} must be a positive number of seconds")
+        if isinstance(self.max_boxes, bool) or not isinstance(self.max_boxes, int) or self.max_boxes < 1:
+            raise ModelError(f"max_boxes={self.max_boxes!r} must be a positive integer")
 
 
 def _positive(expr) -> bool:
