@@ -350,15 +350,25 @@ def polycarpou_ioannou_supremum() -> arb:
 
 
 # -- the box the premises bound ------------------------------------------------------------------
-def _numeric(expr):
+def _numeric(expr, direction: int):
+    """A rational bound for the number ``expr``: itself when rational, else rounded outward (``direction``
+    +1 up, -1 down: the box must hold the premises' set, so an upper bound ``pi/2`` becomes 1.570797)."""
     expr = sp.sympify(expr)
-    if expr.is_number and expr.is_real and expr.is_finite:
-        value = sp.nsimplify(expr) if not expr.is_Rational else expr
-        if value.is_Rational:
-            return Fraction(int(value.p), int(value.q))
-        # An irrational bound (pi/2): a rational just inside it keeps the box inside the premises.
+    if not (expr.is_number and expr.is_extended_real):
         return None
-    return None
+    if expr.is_Rational:
+        return Fraction(int(expr.p), int(expr.q))
+    if expr.is_Float:
+        return Fraction(str(exact_float(expr)))
+    if not expr.is_finite:
+        return None
+    ball = enclose(expr, {})
+    if not ball.is_finite():
+        return None
+    end = ball.upper() if direction > 0 else ball.lower()
+    scaled = end * 10**6
+    rounded = scaled.ceil() if direction > 0 else scaled.floor()
+    return Fraction(int(rounded.unique_fmpz()), 10**6)
 
 
 def _bounds_from(relation, found: dict) -> None:
@@ -372,7 +382,7 @@ def _bounds_from(relation, found: dict) -> None:
     lhs, rhs = relation.lhs, relation.rhs
     if isinstance(relation, (sp.GreaterThan, sp.StrictGreaterThan)):
         lhs, rhs = rhs, lhs  # now lhs <= rhs
-    high, low = _numeric(rhs), _numeric(lhs)
+    high, low = _numeric(rhs, +1), _numeric(lhs, -1)
     if isinstance(lhs, sp.Symbol) and high is not None:
         found.setdefault(lhs, [None, None])
         found[lhs][1] = high if found[lhs][1] is None else min(found[lhs][1], high)
@@ -556,14 +566,15 @@ def _short(value: Fraction, low: Fraction, high: Fraction) -> Fraction:
 
 
 def decide_on_boxes(residual, relations, box: dict, *, max_boxes: int = 4000, seconds: float = 20.0,
-                    min_width: Fraction = Fraction(1, 10**9), keep: int = 200) -> BoxDecision:
+                    min_width: Fraction = Fraction(1, 10**9), keep: int | None = None) -> BoxDecision:
     """Prove ``residual <= 0`` wherever every relation holds, on ``box`` (``{symbol: (low, high)}``),
     or find a point where it fails; see the module notes.
 
-    Symbols of ``box`` with ``low == high`` are fixed. ``keep`` limits the proved boxes kept as
-    records (their count is always exact in :attr:`BoxDecision.boxes`).
+    Symbols of ``box`` with ``low == high`` are fixed. Every proved box is kept as a record (a proof
+    certificate can be written from them), or the first ``keep``; :attr:`BoxDecision.boxes` counts all.
     """
     started = time.perf_counter()
+    keep = max_boxes if keep is None else keep
     residual = sp.sympify(residual)
     relations = [sp.sympify(r) for r in relations]
     widths = {s: high - low for s, (low, high) in box.items()}

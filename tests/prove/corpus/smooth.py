@@ -97,6 +97,15 @@ def polar():
                       lhs=(r * sp.cos(theta))**2 + (r * sp.sin(theta))**2),
                 Claim("polar-norm-half", r**2 / 2, "x1^2 + x2^2 <= r^2/2 (witness: r = 1)",
                       lhs=(r * sp.cos(theta))**2 + (r * sp.sin(theta))**2, expect=R)),
+    ), Derivation(
+        name="heading-cone", title="A heading within 60 degrees: a hypothesis on cos",
+        source="Khalil, sec. 2.6 (polar coordinates), a hypothesis written with cos",
+        dynamics={r: -c * r}, lyapunov=r**2 / 2, design=(c,), signals=(theta,),
+        hypotheses=(Assumption("heading", sp.cos(theta) >= sp.Rational(1, 2), "cos(theta) >= 1/2"),),
+        claims=(Claim("heading-cone", sp.Rational(3, 4), "sin^2 theta <= 3/4 (proof: sin^2 = 1 - cos^2)",
+                      lhs=sp.sin(theta)**2),
+                Claim("heading-cone-half", sp.Rational(1, 2), "sin^2 theta <= 1/2 (witness: theta = 1, "
+                      "cos 1 = 0.54)", lhs=sp.sin(theta)**2, expect=R)),
     )]
 
 
