@@ -454,6 +454,12 @@ class TaylorForm:
     def proves(self, box: dict, arb_box: dict) -> bool:
         if any(self.residual.has(f) for f in _NONSMOOTH):
             return False
+        try:
+            return self._proves(box, arb_box)
+        except TypeError:  # a derivative with a node no enclosure takes: the form does not apply
+            return False
+
+    def _proves(self, box: dict, arb_box: dict) -> bool:
         holding_zero = frozenset(s for s, (low, high) in box.items() if low <= 0 <= high and low < high)
         expansion = self._expansion(holding_zero)
         if expansion is None:
@@ -490,12 +496,15 @@ class MeanValueForm:
         if self._gradient is None:
             return None
         middle = _midpoint(bounds)
-        total = enclose(self.residual, {s: arb(_rational(v)) for s, v in middle.items()})
-        for symbol, derivative in self._gradient.items():
-            low, high = bounds[symbol]
-            if low == high:
-                continue
-            total += enclose(derivative, arb_box) * (arb_box[symbol] - arb(_rational(middle[symbol])))
+        try:
+            total = enclose(self.residual, {s: arb(_rational(v)) for s, v in middle.items()})
+            for symbol, derivative in self._gradient.items():
+                low, high = bounds[symbol]
+                if low == high:
+                    continue
+                total += enclose(derivative, arb_box) * (arb_box[symbol] - arb(_rational(middle[symbol])))
+        except TypeError:  # a derivative with a node no enclosure takes: the form does not apply
+            return None
         return total if total.is_finite() else None
 
 
