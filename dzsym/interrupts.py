@@ -22,7 +22,7 @@ import threading
 
 __all__ = ["ProcessPool", "ignore_interrupt", "install", "received", "uninstall"]
 
-_state = {"received": 0, "installed": None, "pending": False}
+_state = {"received": 0, "installed": None, "pending": False, "redelivering": False}
 
 
 def _swallowing_codes() -> set:
@@ -52,9 +52,15 @@ REDELIVER_AFTER = 0.005
 def _redeliver(signum: int) -> None:
     # From another thread, a moment later: asked from inside the handler, the interpreter would call the
     # handler again at once, inside itself. This reaches a loop that makes no calls.
-    timer = threading.Timer(REDELIVER_AFTER, _thread.interrupt_main, args=(signum,))
+    timer = threading.Timer(REDELIVER_AFTER, _again, args=(signum,))
     timer.daemon = True
     timer.start()
+
+
+def _again(signum: int) -> None:
+    if _state["pending"]:  # not delivered meanwhile (by _deliver): a late one would strike after the command
+        _state["redelivering"] = True
+        _thread.interrupt_main(signum)
 
 
 def _deliver(frame, event, arg):
@@ -72,6 +78,10 @@ def _deliver(frame, event, arg):
 
 
 def _handler(signum, frame):
+    if _state["redelivering"]:
+        _state["redelivering"] = False
+        if not _state["pending"]:  # the held-back Ctrl-C was delivered in between: this one is its echo
+            return
     if _inside_a_swallowing_call(frame):
         _state["pending"] = True  # raised by _deliver when the callback has returned, or by a later delivery
         sys.setprofile(_deliver)

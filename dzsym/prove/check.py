@@ -55,6 +55,11 @@ __all__ = ["MAX_QUERY_TIMEOUT", "prove_claim", "prove_derivation", "confirm_coun
            "premise_conflict", "ClaimDecision", "RegionResult"]
 
 
+# z3 puts its own SIGINT handler in place during every query and answers "unknown (interrupted from
+# keyboard)": a Ctrl-C would become an unknown verdict and the run would go on. Off, Ctrl-C is Python's
+# (dzsym.interrupts), acted on when the query returns, within its timeout.
+z3.set_param("ctrl_c", False)
+
 #: The longest solver query, in seconds: z3 takes its timeout in milliseconds as a 32-bit unsigned
 #: integer (at most 4,294,967 s), and the cvc5 fallback's wall-clock deadline is twice the query's plus
 #: 5 s; 10**6 s (11.6 days) keeps both inside.

@@ -291,3 +291,8 @@ def test_resume_names_a_damaged_or_foreign_chunk_file_and_what_to_do(how, two_ch
                                 "--resume"], "chunk file 'chunk-000001.parquet' is not this sweep's")
     assert "move it out of the store" in line
     assert (store / "chunk-000001.parquet").read_bytes() == before
+
+
+def test_the_help_lists_the_closed_stdout_code(capsys):
+    assert main([]) == 64
+    assert "\n  141  stdout was closed" in capsys.readouterr().out

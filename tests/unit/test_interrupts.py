@@ -132,3 +132,16 @@ def test_a_huge_sweep_into_a_store_starts_at_the_memory_of_a_small_one(tmp_path)
             assert code == 130 and "--resume" in err
     # 64 MiB: far above one chunk's list of indices, far below the gigabytes a list of 10**9 draws' tasks takes
     assert peaks[10**9] < peaks[10] + 64, peaks
+
+
+@pytest.mark.parametrize("attempt", range(3))
+def test_ctrl_c_while_claims_are_decided_stops_verify_every_time(attempt):
+    # The falsifier runs hypothesis, whose garbage-collector callback is where a Ctrl-C used to be dropped.
+    process = _start(["verify", "wang2004", "--jobs", "1"])
+    deadline = time.monotonic() + 120
+    while "claim" not in process.stdout.readline() and time.monotonic() < deadline:
+        pass  # until the table's header: the claims are being decided
+    time.sleep(0.5 + 0.7 * attempt)
+    code, err = _interrupt(process, timeout=20)
+    assert code == 130, err
+    assert "Traceback" not in err and "Exception ignored" not in err, err
