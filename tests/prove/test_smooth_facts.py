@@ -171,3 +171,16 @@ def test_a_wrong_fact_makes_a_false_claim_provable():
     # Claimed true, the cross-check's falsifier (after the proof) sees it: unknown, never proved.
     caught = prove_claim(derivation, replace(claim, expect="proved"), ProverSettings(smooth_facts=_wrong_sin_table()))
     assert caught.verdict == "unknown" and "prover bug" in caught.note
+
+
+@pytest.mark.solver
+def test_undecided_without_a_box_is_unknown_with_the_reason():
+    # atan x <= 1.5 fails only for x > 14.1, beyond the falsifier's draws; the facts allow a model that no
+    # real x confirms, and with no bound on x there is no box for the enclosures: unknown, saying so.
+    x = sp.Symbol("x", real=True)
+    derivation = Derivation(name="atan", title="atan x <= 1.5", source="a test", dynamics={x: -x},
+                            lyapunov=x**2 / 2, claims=(Claim("atan", sp.Rational(3, 2), "atan x <= 1.5",
+                                                             lhs=sp.atan(x)),))
+    verdict = prove_claim(derivation, derivation.claims[0], ProverSettings(falsify_examples=20))
+    assert verdict.verdict == "unknown"
+    assert "needs a numeric bound on x" in verdict.note
