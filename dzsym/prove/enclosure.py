@@ -92,9 +92,22 @@ class ArbPrinter(Printer):
 
     printmethod = "_dzsym_arb"
 
-    def __init__(self, box: dict):
+    def __init__(self, box: dict, *, partial: bool = False):
         super().__init__()
         self.box = box
+        #: Over a box, a root encloses its values where it is defined (its argument's nonnegative part):
+        #: arb's balls cannot hold a box [0, w] without reaching below 0, and a claim is decided where it
+        #: is defined. At a point (``partial=False``) the argument must be provably in the domain.
+        self.partial = partial
+
+    def _root_argument(self, value):
+        """``value`` when it is provably ``>= 0``; over a box its nonnegative part when it reaches ``>= 0``;
+        else ``None`` (undefined)."""
+        if value >= 0:
+            return value
+        if self.partial and value.is_finite() and not value < 0:
+            return value.nonnegative_part()
+        return None
 
     def emptyPrinter(self, expr):
         raise TypeError(f"no enclosure for {type(expr).__name__} ({expr})")
@@ -154,15 +167,19 @@ class ArbPrinter(Printer):
             if value.contains(0):
                 return arb.nan()
             return arb(1) / integer_power(value, -k)
+        if exponent.is_Rational and not exponent.is_Integer:
+            value = self._root_argument(value)
+            if value is None:
+                return arb.nan()
         if exponent == sp.S.Half:
-            return value.sqrt() if value >= 0 else arb.nan()
+            return value.sqrt()
         if exponent.is_Rational:
             p, q = int(exponent.p), int(exponent.q)
-            if not value >= 0 or (p < 0 and value.contains(0)):
+            if p < 0 and value.contains(0):
                 return arb.nan()
             root = value.sqrt() if q == 2 else (value.log() / q).exp() if value > 0 else \
                 _hull(arb(0), (value.upper().log() / q).exp())
-            return root**p if p > 0 else arb(1) / root ** (-p)
+            return integer_power(root, p) if p > 0 else arb(1) / integer_power(root, -p)
         if exponent.is_number:
             return (self._print(exponent) * value.log()).exp() if value > 0 else arb.nan()
         raise TypeError(f"no enclosure for the power {expr}")
@@ -312,14 +329,18 @@ def _sympy_arb(value) -> fmpq:
     return fmpq(int(value.p), int(value.q))
 
 
-def enclose(expr, box: dict) -> arb:
-    """A ball holding every value of ``expr`` on ``box`` (``{symbol: arb}``); nan where undefined."""
-    return ArbPrinter(box)(sp.sympify(expr))
+def enclose(expr, box: dict, *, partial: bool = False) -> arb:
+    """A ball holding every value of ``expr`` on ``box`` (``{symbol: arb}``); nan where undefined.
+
+    ``partial``: the values at the points of the box where ``expr`` is defined (a root whose argument is
+    negative on part of the box), as the branch and bound decides a claim where it is defined.
+    """
+    return ArbPrinter(box, partial=partial)(sp.sympify(expr))
 
 
-def decide(relation, box: dict):
+def decide(relation, box: dict, *, partial: bool = False):
     """``True`` (holds on all of ``box``), ``False`` (on none of it) or ``None`` (undecided)."""
-    return ArbPrinter(box)(sp.sympify(relation))
+    return ArbPrinter(box, partial=partial)(sp.sympify(relation))
 
 
 def point_enclosure(expr, point: dict, *, bits: int = 128) -> arb:
@@ -465,14 +486,14 @@ class TaylorForm:
         if expansion is None:
             return False
         order, at_zero, hessian = expansion
-        base = enclose(at_zero, arb_box)
+        base = enclose(at_zero, arb_box, partial=True)
         if not (base.is_finite() and base <= 0):
             return False
         for i in range(len(order)):
-            row = enclose(hessian[i][i], arb_box)
+            row = enclose(hessian[i][i], arb_box, partial=True)
             for j in range(len(order)):
                 if j != i:
-                    row += abs(enclose(hessian[i][j], arb_box))
+                    row += abs(enclose(hessian[i][j], arb_box, partial=True))
             if not (row.is_finite() and row <= 0):
                 return False
         return True
@@ -502,7 +523,7 @@ class MeanValueForm:
                 low, high = bounds[symbol]
                 if low == high:
                     continue
-                total += enclose(derivative, arb_box) * (arb_box[symbol] - arb(_rational(middle[symbol])))
+                total += enclose(derivative, arb_box, partial=True) * (arb_box[symbol] - arb(_rational(middle[symbol])))
         except TypeError:  # a derivative with a node no enclosure takes: the form does not apply
             return None
         return total if total.is_finite() else None
@@ -608,11 +629,11 @@ def decide_on_boxes(residual, relations, box: dict, *, max_boxes: int = 4000, se
         bounds = pending.popleft()
         boxes += 1
         ball = _arb_box(bounds)
-        holds = [decide(r, ball) for r in relations]
+        holds = [decide(r, ball, partial=True) for r in relations]
         if any(h is False for h in holds):
             record(bounds, "outside the hypotheses")
             continue
-        value = enclose(residual, ball)
+        value = enclose(residual, ball, partial=True)
         if value.is_finite() and value <= 0:
             record(bounds, "enclosure", value)
             continue
