@@ -77,6 +77,15 @@ def integer_power(value: arb, k: int) -> arb:
     return _hull(_repeated(value.lower(), k), _repeated(value.upper(), k))
 
 
+def ends(value: arb) -> tuple:
+    """``(low, high)``: exact rationals (text) around a ball, from arb's decimal midpoint and radius."""
+    if not value.is_finite():
+        return ("nan", "nan")
+    mid, rad, exponent = value.mid_rad_10exp()
+    scale = Fraction(10) ** int(exponent)
+    return (str((int(mid) - int(rad)) * scale), str((int(mid) + int(rad)) * scale))
+
+
 def show(value: arb) -> str:
     """``"[low, high]"``: decimal ends (exact, from arb's own decimal midpoint and radius) of a ball."""
     if not value.is_finite():
@@ -535,14 +544,17 @@ class BoxRecord:
     """One box and how it was decided: ``bounds`` ``{name: (low, high)}`` as exact rationals (text),
     ``how`` (``enclosure``, ``mean-value form``, ``Taylor form at 0``, ``outside the hypotheses``,
     ``unresolved``) and the
-    residual's enclosure there (text, arb's midpoint +/- radius)."""
+    residual's enclosure there (``enclosure`` rounded for reading, ``ends`` its exact rational ends, both
+    empty where the box was decided otherwise)."""
 
     bounds: dict
     how: str
     enclosure: str = ""
+    ends: tuple = ()
 
     def as_dict(self) -> dict:
-        return {"bounds": {k: list(v) for k, v in self.bounds.items()}, "how": self.how, "enclosure": self.enclosure}
+        return {"bounds": {k: list(v) for k, v in self.bounds.items()}, "how": self.how, "enclosure": self.enclosure,
+                "ends": list(self.ends)}
 
 
 @dataclass(frozen=True)
@@ -617,7 +629,8 @@ def decide_on_boxes(residual, relations, box: dict, *, max_boxes: int = 4000, se
     def record(bounds, how, value=None):
         counted[how] = counted.get(how, 0) + 1
         if len(proved) < keep:
-            proved.append(BoxRecord(_text(bounds), how, "" if value is None else show(value)))
+            proved.append(BoxRecord(_text(bounds), how, "" if value is None else show(value),
+                                    () if value is None else ends(value)))
 
     while pending:
         if boxes >= max_boxes or time.perf_counter() - started > seconds:
