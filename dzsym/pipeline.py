@@ -43,7 +43,9 @@ from dzsym.codegen.functions import loop_functions
 from dzsym.derive.formulas import formula_latex, formula_mathml
 from dzsym.errors import CodegenError, ModelError, SimulationError
 from dzsym.experiments.common import figure
+from dzsym.load import bundled_names
 from dzsym.mutate import run_mutants
+from dzsym.prove.certificates import certify
 from dzsym.prove.record import grouped_residual, verdict_dict
 from dzsym.prove.suite import claims_of, verify
 from dzsym.prove.weakest import run_weakest_studies
@@ -137,13 +139,22 @@ def _agreement_entry(agreement) -> dict:
             "tolerance": agreement.tolerance, "text": str(agreement)}
 
 
-def check_verify(cases, *, settings=None, progress=None, jobs: int = 1) -> dict:
+def law_name(case) -> str:
+    """How a certificate names a case's law: its bundled name, or its law file's absolute path."""
+    if case.name in bundled_names() and case.origin.startswith("derivations/"):
+        return case.name
+    return str(Path(case.origin).resolve())
+
+
+def check_verify(cases, *, settings=None, progress=None, jobs: int = 1, certificates=None) -> dict:
     """Decide every claim of ``cases`` (``dzsym verify``); ``claims`` holds one :func:`verdict_entry` each.
 
     ``agreement`` holds, per case with a loop, the check that the derivation it proves is the
     loop it simulates (:func:`dzsym.derive.case.check_agreement`); ``design`` each hypothesis of the
     claims at the loop's design values (:meth:`dzsym.derive.case.Case.design_check`): a design value
-    that breaks one fails the section.
+    that breaks one fails the section. With ``certificates`` (a folder), a certificate is written there for
+    every proved claim and checked (:func:`dzsym.prove.certificates.certify`): each entry's ``certificate``
+    says how many regions it certifies and how many rest on a solver's word.
     """
     started = time.perf_counter()
     pairs = claims_of(cases)
@@ -160,7 +171,14 @@ def check_verify(cases, *, settings=None, progress=None, jobs: int = 1) -> dict:
 
     _tick(progress, "verify", 0, len(pairs), "deciding the claims")
     # The rows in the order the claims are declared, whatever order parallel workers finish in.
-    entries = [verdict_entry(v) for v in verify(pairs, settings=settings, progress=done, jobs=jobs)]
+    verdicts = verify(pairs, settings=settings, progress=done, jobs=jobs)
+    entries = [verdict_entry(v) for v in verdicts]
+    if certificates is not None:
+        _tick(progress, "verify", len(pairs), len(pairs), "writing and checking the proof certificates")
+        laws = {d.name: law_name(case) for case in cases for d in case.derivations}
+        found = certify(pairs, verdicts, certificates, law_of=lambda d: laws[d.name])
+        for entry in entries:
+            entry["certificate"] = found.get((entry["derivation"], entry["id"]))
     statuses = [e["status"] for e in entries] + [a["status"] for a in agreement] + [d["status"] for d in design]
     return _section(combine_status(statuses), started, claims=entries, agreement=agreement, design=design)
 
@@ -407,7 +425,8 @@ def _assemble(sections: dict, seconds: float, *, partial: bool = False) -> dict:
 
 
 def run_checks(cases, *, experiments=(), skip=(), draws: int = 2, seed: int = 0, settings=None,
-               generated=None, progress=None, on_section=None, jobs: int = 1, include=()) -> dict:
+               generated=None, progress=None, on_section=None, jobs: int = 1, include=(),
+               certificates=None) -> dict:
     """Run every section of ``dzsym check`` for ``cases`` and return the results dictionary.
 
     Parameters
@@ -433,6 +452,8 @@ def run_checks(cases, *, experiments=(), skip=(), draws: int = 2, seed: int = 0,
     on_section : callable, optional
         ``on_section(results)`` after each section, with the results so far (``"partial": True``,
         the sections not run yet ``skipped``): what an interrupted run keeps.
+    certificates : path, optional
+        A folder for the proof certificates of the proved claims (:func:`check_verify`).
 
     Returns
     -------
@@ -448,7 +469,8 @@ def run_checks(cases, *, experiments=(), skip=(), draws: int = 2, seed: int = 0,
         raise ModelError(f"cannot include {stray}: the sections run on request are {', '.join(OPT_IN)}")
     started = time.perf_counter()
     runners = {
-        "verify": lambda: check_verify(cases, settings=settings, progress=progress, jobs=jobs),
+        "verify": lambda: check_verify(cases, settings=settings, progress=progress, jobs=jobs,
+                                       certificates=certificates),
         "weakest": lambda: check_weakest(cases, settings=settings, progress=progress),
         "generated": lambda: check_generated(cases, generated, progress=progress),
         "experiments": lambda: check_experiments(experiments, progress=progress),

@@ -14,7 +14,7 @@ import traceback
 from hypothesis.configuration import set_hypothesis_home_dir
 
 import dzsym
-from dzsym.cli import bench, check, experiment, generate, listing, mutate, simulate, sweep, verify
+from dzsym.cli import bench, certificate, check, experiment, generate, listing, mutate, simulate, sweep, verify
 from dzsym.codegen.config import default_cache_directory
 from dzsym.errors import DzsymError, SimulationError
 from dzsym.status import EXIT_FAILED, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_UNKNOWN, EXIT_USAGE
@@ -23,7 +23,7 @@ __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAILED", "EXIT_UNKNOWN", "EX
            "EXIT_CODES_HELP"]
 
 #: The modules that register a command, in the order ``dzsym --help`` lists them.
-COMMAND_MODULES = (listing, verify, generate, simulate, sweep, check, mutate, experiment, bench)
+COMMAND_MODULES = (listing, verify, certificate, generate, simulate, sweep, check, mutate, experiment, bench)
 
 EXIT_CODES_HELP = """exit codes (every command):
   0    everything passes

@@ -95,6 +95,9 @@ def register(commands) -> None:
                        help="seconds per z3 query (default: %(default)s)")
     check.add_argument("--certify", action="store_true",
                        help="re-decide every region z3 proved with cvc5 (as `dzsym verify --certify`)")
+    check.add_argument("--certificates", metavar="DIR", default=None,
+                       help="write a proof certificate for every proved claim into DIR and check it without any "
+                       "solver; the report says how many regions each certifies (docs/CERTIFICATES.md; minutes)")
     check.add_argument("--generated", metavar="DIR", default=None,
                        help="the generated folder to compare with (default: the checkout's generated/ for "
                        "bundled laws; for a law file, its C is generated and compiled instead)")
@@ -262,7 +265,8 @@ def _run_all(args) -> dict:
                               seed=args.seed, settings=ProverSettings(query_timeout=args.timeout,
                                                                    certify=getattr(args, "certify", False)),
                               generated=generated, progress=progress, on_section=keep,
-                              jobs=default_jobs(), include=include)
+                              jobs=default_jobs(), include=include,
+                              certificates=getattr(args, "certificates", None))
     except KeyboardInterrupt:
         if "results" in finished:
             write_report(finished["results"], out)

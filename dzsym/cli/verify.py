@@ -6,12 +6,15 @@ import argparse
 import json
 import sys
 import time
+from pathlib import Path
 
 from dzsym.cli.options import default_jobs, positive
 from dzsym.errors import DerivationError
 from dzsym.load import bundled_names, is_law_file, load_cases
+from dzsym.pipeline import law_name
+from dzsym.prove.certificates import certify, summary_line
 from dzsym.prove.check import ProverSettings
-from dzsym.prove.record import record_latex, record_markdown, record_text, verdict_dict
+from dzsym.prove.record import latex_escape, record_latex, record_markdown, record_text, verdict_dict
 from dzsym.prove.suite import claims_of, select_claims, summary_exit_code, verify
 from dzsym.prove.weakest import run_weakest_studies
 
@@ -25,6 +28,8 @@ EPILOG = """examples:
   dzsym verify wang2004 --weakest  also the weakest k* under which W1 holds
   dzsym verify S1-eq21 --format latex   a record for a paper's appendix
   dzsym verify --certify           every bundled claim, z3's proofs re-decided by cvc5
+  dzsym verify wang2004 --certificates certs   a proof certificate per proved claim, checked
+                                   (dzsym certificate check certs checks them again, alone)
 
 exit codes: 0 every claim passes (expected refutations refuted with a confirmed
 counterexample), 1 a claim is refuted (or an expected refutation is proved), 2 some
@@ -54,6 +59,9 @@ def register(commands) -> None:
     parser.add_argument("--certify", action="store_true",
                         help="re-decide every region z3 proved with cvc5, the second solver (a disagreement "
                         "makes the verdict unknown)")
+    parser.add_argument("--certificates", metavar="DIR",
+                        help="write a proof certificate for every proved claim into DIR and check it without any "
+                        "solver (docs/CERTIFICATES.md); the report says how many regions each certifies")
     parser.add_argument("--as-written", action="store_true",
                         help="decide each claim in the variables it is written in: no search for a change of "
                         "variables (a derivation's declared coordinates are still used)")
@@ -85,9 +93,19 @@ def _targets(target):
     return load_cases(target), None
 
 
+def _certificate_text(certificates, verdict, form) -> str:
+    summary = certificates.get((verdict.derivation, verdict.claim_id))
+    if summary is None:
+        return ""
+    line = f"certificate: {summary_line(summary)}"
+    return {"text": f"\n  {line}", "markdown": f"\n- {line}\n", "latex": f"\n{latex_escape(line)}"}[form]
+
+
 def run(args) -> int:
     settings = ProverSettings(query_timeout=positive("--timeout", args.timeout), certify=args.certify,
                               coordinates=not args.as_written)
+    if args.certificates and Path(args.certificates).exists() and not Path(args.certificates).is_dir():
+        raise DerivationError(f"--certificates {args.certificates!r} is a file, not a folder")
     cases, selector = _targets(args.target)
     if not any(case.claims for case in cases):
         raise DerivationError(f"{args.target} declares no claims: give a Derivation claims=(Claim(...), ...)")
@@ -107,6 +125,10 @@ def run(args) -> int:
     if args.jobs < 1:
         raise DerivationError(f"--jobs {args.jobs} must be >= 1")
     verdicts = verify(pairs, settings=settings, progress=progress, jobs=args.jobs)
+    certificates = {}
+    if args.certificates:
+        laws = {d.name: law_name(case) for case in cases for d in case.derivations}
+        certificates = certify(pairs, verdicts, args.certificates, law_of=lambda d: laws[d.name])
     total = time.perf_counter() - started
     weakest = []
     if args.weakest:
@@ -119,7 +141,8 @@ def run(args) -> int:
             weakest = run_weakest_studies(studies, settings,
                                           progress=lambda row: _print_weakest(row, stream=progress_stream))
     if args.json:
-        print(json.dumps({"claims": [verdict_dict(v) for v in verdicts], "seconds": round(total, 3),
+        rows = [dict(verdict_dict(v), certificate=certificates.get((v.derivation, v.claim_id))) for v in verdicts]
+        print(json.dumps({"claims": rows, "seconds": round(total, 3),
                           "weakest": weakest}, indent=2))
     elif args.format == "summary":
         for verdict in verdicts:
@@ -128,11 +151,13 @@ def run(args) -> int:
                 print(f"  {verdict.claim_id}: counterexample (confirmed, V'-W = {verdict.residual_value}): {point}")
             if verdict.note:
                 print(f"  {verdict.claim_id}: {verdict.note}")
+            if (verdict.derivation, verdict.claim_id) in certificates:
+                print(f"  {verdict.claim_id}: {summary_line(certificates[verdict.derivation, verdict.claim_id])}")
         passed = sum(v.passed for v in verdicts)
         print(f"{passed} passed, {len(verdicts) - passed} failed or unknown, of {len(verdicts)} claims "
               f"in {total:.1f} s")
     else:
         render = {"text": lambda v: record_text(v, full=True), "markdown": record_markdown,
                   "latex": record_latex}[args.format]
-        print("\n\n".join(render(v) for v in verdicts))
+        print("\n\n".join(render(v) + _certificate_text(certificates, v, args.format) for v in verdicts))
     return summary_exit_code(verdicts)

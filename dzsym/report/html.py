@@ -11,6 +11,7 @@ from html import escape
 
 from dzsym.mutate import STAGES, percent
 from dzsym.pipeline import section_summary
+from dzsym.prove.certificates import summary_line as certificate_line
 
 __all__ = ["STYLE", "render_html"]
 
@@ -155,6 +156,9 @@ def _claim_card(claim) -> str:
     )
     hypotheses = ", ".join(claim.get("hypotheses") or []) or "sign assumptions only"
     note = f'<p class="note">Note: {escape(claim["note"])}</p>' if claim.get("note") else ""
+    if claim.get("certificate"):
+        note += f'<p class="note">Certificate: {escape(certificate_line(claim["certificate"]))}</p>'
+
     return (
         f'<div class="claim" id="claim-{escape(claim["id"])}">'
         f'<h3>{escape(claim["id"])} <span class="note">({escape(claim["derivation"])})</span> {_pill(claim["status"])}</h3>'

@@ -7,6 +7,7 @@ are referenced as ``<figures>/<key>.png`` (written by :func:`dzsym.report.build.
 from __future__ import annotations
 
 from dzsym.mutate import STAGES, percent
+from dzsym.prove.certificates import summary_line as certificate_line
 
 __all__ = ["figure_files", "render_markdown"]
 
@@ -56,6 +57,8 @@ def _verify(section, lines):
             lines += [f"Counterexample (re-evaluated exactly, V' - W = {c['residual_at_counterexample']}): {point}", ""]
         if c.get("note"):
             lines += [f"Note: {c['note']}", ""]
+        if c.get("certificate"):
+            lines += [f"Certificate: {certificate_line(c['certificate'])}", ""]
 
 
 def _weakest(section, lines):

@@ -1,0 +1,208 @@
+"""Proof certificates (docs/CERTIFICATES.md): found for proved claims, accepted by the checker, and every
+kind of tampering rejected with its reason."""
+
+from __future__ import annotations
+
+import copy
+import json
+import subprocess
+import sys
+
+import pytest
+import sympy as sp
+
+from dzsym import Assumption, Claim, Derivation, sat
+from dzsym.cli import main
+from dzsym.load import load_cases
+from dzsym.prove.certificate_check import check_certificate, evident_sign, gram_value, Rejected
+from dzsym.prove.certificates import find_certificate
+
+x = sp.Symbol("x", real=True)
+k, eps, rho = sp.symbols("k epsilon rho", positive=True)
+d = sp.Symbol("d", real=True)
+
+#: A small law of its own: x' = -k sat(x/eps) + d with |d| <= rho; V = x^2/2 and V' <= rho |x| (the
+#: saturated gain only helps): three pieces of sat, and Abs split where its sign is not forced.
+OWN = Derivation(
+    name="own_sat", title="a saturated gain against a bounded disturbance", source="tests",
+    dynamics={x: -k * sat(x / eps) + d}, lyapunov=x**2 / 2, signals=(d,), design=(k, eps, rho),
+    hypotheses=(Assumption("bounded", sp.Abs(d) <= rho), Assumption("gain", k >= rho)),
+    claims=(Claim("OWN1", rho * sp.Abs(x), "V' <= rho |x|"),))
+
+
+def _pair(law, claim_id):
+    for case in load_cases(law):
+        for derivation, claim in case.claims:
+            if claim.id == claim_id:
+                return derivation, claim
+    raise AssertionError(f"{law} has no claim {claim_id}")
+
+
+@pytest.fixture(scope="module")
+def sato():
+    derivation, claim = _pair("sato2005", "S1")
+    return derivation, claim, find_certificate(derivation, claim, law="sato2005")
+
+
+@pytest.fixture(scope="module")
+def own():
+    claim = OWN.claims[0]
+    return OWN, claim, find_certificate(OWN, claim, law="tests")
+
+
+def _leaves(node):
+    if "split" in node:
+        for branch in node["branches"]:
+            yield from _leaves(branch)
+    else:
+        yield node
+
+
+def test_sato_s1_is_certified_by_a_gram_block(sato):
+    derivation, claim, certificate = sato
+    result = check_certificate(json.loads(json.dumps(certificate)), derivation, claim)
+    assert result.accepted and result.certified == len(result.leaves) == 1, result.reason
+    (leaf,) = _leaves(certificate["tree"])
+    assert leaf["kind"] == "sign" and leaf["gram"], "S1 needs its completed square"
+
+
+def test_own_law_every_region_certified(own):
+    derivation, claim, certificate = own
+    result = check_certificate(certificate, derivation, claim)
+    assert result.accepted, result.reason
+    assert result.solver_word == 0 and result.certified == len(result.leaves) >= 3
+
+
+def test_changed_coefficient_is_rejected(sato):
+    derivation, claim, certificate = sato
+    tampered = copy.deepcopy(certificate)
+    (leaf,) = _leaves(tampered["tree"])
+    leaf["gram"][0]["matrix"][0][0] = f"2*({leaf['gram'][0]['matrix'][0][0]})"  # a changed coefficient
+    result = check_certificate(tampered, derivation, claim)
+    assert not result.accepted
+    assert "not a sum of evidently nonnegative terms" in result.reason
+
+
+def test_gram_matrix_not_psd_is_rejected(sato):
+    derivation, claim, certificate = sato
+    tampered = copy.deepcopy(certificate)
+    (leaf,) = _leaves(tampered["tree"])
+    matrix = leaf["gram"][0]["matrix"]
+    matrix[0][0] = f"-({matrix[0][0]})"
+    result = check_certificate(tampered, derivation, claim)
+    assert not result.accepted and "not PSD" in result.reason
+
+
+def test_dropped_constraint_is_rejected(own):
+    derivation, claim, certificate = own
+    tampered = copy.deepcopy(certificate)
+    leaf = next(leaf for leaf in _leaves(tampered["tree"]) if leaf.get("premises"))
+    dropped = leaf["premises"].pop(0)
+    result = check_certificate(tampered, derivation, claim)
+    assert not result.accepted and f"premise {dropped!r} is missing" in result.reason
+
+
+def test_step_on_a_premise_the_region_lacks_is_rejected(own):
+    derivation, claim, certificate = own
+    tampered = copy.deepcopy(certificate)
+    leaf = next(leaf for leaf in _leaves(tampered["tree"]) if leaf.get("steps"))
+    leaf["steps"][0]["premise"] = "x - 1000 >= 0"
+    result = check_certificate(tampered, derivation, claim)
+    assert not result.accepted and "not among the region's premises" in result.reason
+
+
+def test_missing_branch_is_rejected(own):
+    derivation, claim, certificate = own
+    tampered = copy.deepcopy(certificate)
+    tampered["tree"]["branches"].pop()
+    result = check_certificate(tampered, derivation, claim)
+    assert not result.accepted and "would not cover the domain" in result.reason
+
+
+def test_certificate_for_another_claim_is_rejected(sato):
+    derivation, claim, certificate = sato
+    other = _pair("sato2005", "S1-eq21-corrected")
+    result = check_certificate(certificate, *other)
+    assert not result.accepted and "is for claim 'S1'" in result.reason
+    relabelled = dict(certificate, claim=other[1].id, derivation=other[0].name)
+    result = check_certificate(relabelled, *other)
+    assert not result.accepted and "not this region's V' - W" in result.reason
+
+
+def test_solver_word_is_counted_not_accepted(own):
+    derivation, claim, certificate = own
+    tampered = copy.deepcopy(certificate)
+    leaf = next(_leaves(tampered["tree"]))
+    leaf.clear()
+    leaf.update({"kind": "solver", "solver": "z3", "reason": "test"})
+    result = check_certificate(tampered, derivation, claim)
+    assert result.accepted and result.solver_word == 1 and result.certified == len(result.leaves) - 1
+
+
+def test_floats_and_unknown_names_are_refused(own):
+    derivation, claim, certificate = own
+    for bad in ("0.5*x", "__import__('os')", "y + x"):
+        tampered = copy.deepcopy(certificate)
+        leaf = next(_leaves(tampered["tree"]))
+        leaf["residual"] = bad
+        result = check_certificate(tampered, derivation, claim)
+        assert not result.accepted
+
+
+def test_evident_sign_and_ldl():
+    a = sp.Symbol("a", nonnegative=True)
+    assert evident_sign(k * x**2 + a) == "nonneg"
+    assert evident_sign(k / eps + a) == "pos"
+    assert evident_sign(x * k) is None
+    assert evident_sign(-(k + 1) / (eps + k)) == "neg"
+    assert gram_value([x, d], [[k, -k], [-k, k + eps]]) == sp.expand(k * x**2 - 2 * k * x * d + (k + eps) * d**2)
+    with pytest.raises(Rejected, match="not PSD"):
+        gram_value([x, d], [[1, 2], [2, 1]])
+    with pytest.raises(Rejected, match="not symmetric"):
+        gram_value([x, d], [[1, 0], [1, 1]])
+
+
+def test_checker_imports_no_solver_and_no_float_library():
+    code = ("import sys, dzsym.prove.certificate_check; "
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('z3', 'cvc5', 'scipy', 'cvxpy', 'casadi')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+
+
+@pytest.mark.solver
+def test_verify_writes_and_certificate_check_reads(tmp_path, capsys):
+    folder = tmp_path / "certs"
+    assert main(["verify", "sato2005", "--certificates", str(folder), "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["claims"]
+    proved = [r for r in rows if r["verdict"] == "proved"]
+    assert proved and all(r["certificate"]["accepted"] and r["certificate"]["certified"] == r["certificate"]["regions"]
+                          for r in proved)
+    assert main(["certificate", "check", str(folder)]) == 0
+    out = capsys.readouterr().out
+    assert "certificates accepted" in out
+    path = next(folder.glob("*.json"))
+    data = json.loads(path.read_text())
+    (leaf,) = _leaves(data["tree"])
+    leaf["gram"][0]["matrix"][0][0] = "-1"
+    path.write_text(json.dumps(data))
+    assert main(["certificate", "check", str(folder)]) == 1
+    assert "REJECTED" in capsys.readouterr().out
+
+
+def test_certificate_check_bad_input(tmp_path, capsys):
+    assert main(["certificate", "check", str(tmp_path)]) == 64
+    (tmp_path / "x.json").write_text("{not json")
+    assert main(["certificate", "check", str(tmp_path)]) == 64
+    (tmp_path / "x.json").write_text(json.dumps({"format": "other"}))
+    assert main(["certificate", "check", str(tmp_path)]) == 64
+    assert "certificate" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("law", "claim_id"), [("wang2004", "W1"), ("sato2005", "S1"), ("jasim_t1", "T1"),
+                                               ("jasim_t2", "T2"), ("docs/examples/first_order.py", "F1")])
+def test_bundled_claims_share_certified(law, claim_id):
+    derivation, claim = _pair(law, claim_id)
+    result = check_certificate(find_certificate(derivation, claim, law=law), derivation, claim)
+    assert result.accepted, result.reason
+    assert result.certified >= 0.9 * len(result.leaves), [leaf for leaf in result.leaves if not leaf.accepted]
