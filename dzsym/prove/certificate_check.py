@@ -43,9 +43,28 @@ from sympy.parsing.sympy_parser import parse_expr
 from dzsym.errors import DzsymError
 from dzsym.model.filtered_error import sat
 
-__all__ = ["FORMAT", "VERSION", "CertificateError", "LeafResult", "CheckResult", "check_certificate",
-           "check_directory", "claim_statement", "premise_text", "normalise", "evident_sign", "pieces_of",
-           "substitute_premise", "solve_premise", "multiply_premise", "gram_value", "apply_state", "apply_coordinates", "Reader", "Rejected"]
+__all__ = [
+    "FORMAT",
+    "VERSION",
+    "CertificateError",
+    "CheckResult",
+    "LeafResult",
+    "Reader",
+    "Rejected",
+    "apply_coordinates",
+    "apply_state",
+    "check_certificate",
+    "check_directory",
+    "claim_statement",
+    "evident_sign",
+    "gram_value",
+    "multiply_premise",
+    "normalise",
+    "pieces_of",
+    "premise_text",
+    "solve_premise",
+    "substitute_premise",
+]
 
 FORMAT = "dzsym-certificate"
 VERSION = 1

@@ -19,6 +19,7 @@ like any other. At a leaf:
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
 import time
@@ -27,18 +28,41 @@ from pathlib import Path
 import sympy as sp
 
 from dzsym.files import atomic_write_text
-from dzsym.prove.certificate_check import (FORMAT, VERSION, Reader, Rejected, apply_coordinates, apply_state,
-                                           check_certificate, claim_statement, evident_sign, gram_value, normalise, pieces_of,
-                                           premise_text, multiply_premise, solve_premise,
-                                           substitute_premise)
+from dzsym.prove.certificate_check import (
+    FORMAT,
+    VERSION,
+    Reader,
+    Rejected,
+    apply_coordinates,
+    apply_state,
+    check_certificate,
+    claim_statement,
+    evident_sign,
+    gram_value,
+    multiply_premise,
+    normalise,
+    pieces_of,
+    premise_text,
+    solve_premise,
+    substitute_premise,
+)
 from dzsym.prove.coordinates import find_change_of_variables
 from dzsym.prove.regions import _innermost_atom
 
-__all__ = ["find_certificate", "write_certificates", "certificate_name", "certify", "certificate_summary",
-           "summary_line"]
+__all__ = [
+    "certificate_name",
+    "certificate_summary",
+    "certify",
+    "find_certificate",
+    "summary_line",
+    "write_certificates",
+]
 
 _MAX_STEPS = 40
 _ABS_DEPTH = 2
+#: Multipliers tried after a substitution that gains nothing by itself; bad terms at most for a Gram block.
+_LOOKAHEAD = 8
+_GRAM_BAD = 3
 _TRACE = bool(os.environ.get("DZSYM_CERTIFICATE_TRACE"))
 
 
@@ -93,7 +117,7 @@ def _candidates(state, wanted):
     """``(premise, variable)`` pairs a step may use: linear in a variable of ``wanted``, coefficient of evident sign."""
     for premise in state[1]:
         g = premise[0]
-        numerator, denominator = sp.fraction(sp.together(g))
+        numerator, denominator = sp.fraction(sp.together(g)) if _compound_denominator(g) else (g, sp.S.One)
         for variable in sorted(g.free_symbols & wanted, key=str):
             if variable in denominator.free_symbols:
                 continue
@@ -126,10 +150,12 @@ def _search(state, names, goal):
             score = _bad_terms(-residual)
             if score == 0:
                 return state, steps, None
-            gram = _gram(residual)
+            gram = _gram(residual) if score <= _GRAM_BAD else None
             if gram is not None:
                 return state, steps, gram
-            numerator = sp.expand(sp.fraction(sp.together(-residual))[0])
+            numerator = sp.expand(-residual)
+            if _compound_denominator(numerator):
+                numerator = sp.expand(sp.fraction(sp.together(numerator))[0])
             wanted = set().union(*(t.free_symbols for t in sp.Add.make_args(numerator)
                                    if evident_sign(t) not in ("pos", "nonneg", "zero")))
         best = None
@@ -148,8 +174,8 @@ def _search(state, names, goal):
                     bad = _bad_terms(-after)
                     if bad >= score and bad <= score + 1:  # no gain by itself: does a multiplier then pay?
                         trial = substitute_premise(state, premise, variable, slack)
-                        bad = min([bad + 0.5] + [_bad_terms(-(trial[0] + m * p[0])) + 0.5
-                                                 for p, m in _multipliers(trial, sp.expand(-trial[0]))])
+                        follow = itertools.islice(_multipliers(trial, sp.expand(-trial[0])), _LOOKAHEAD)
+                        bad = min([bad + 0.5] + [_bad_terms(-(trial[0] + m * p[0])) + 0.5 for p, m in follow])
                     rank = (bad, variable not in unsigned, len(steps))
             except Rejected:
                 continue

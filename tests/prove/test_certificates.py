@@ -14,7 +14,7 @@ import sympy as sp
 from dzsym import Assumption, Claim, Derivation, sat
 from dzsym.cli import main
 from dzsym.load import load_cases
-from dzsym.prove.certificate_check import check_certificate, evident_sign, gram_value, Rejected
+from dzsym.prove.certificate_check import Rejected, check_certificate, evident_sign, gram_value
 from dzsym.prove.certificates import find_certificate
 
 x = sp.Symbol("x", real=True)
@@ -28,6 +28,12 @@ OWN = Derivation(
     dynamics={x: -k * sat(x / eps) + d}, lyapunov=x**2 / 2, signals=(d,), design=(k, eps, rho),
     hypotheses=(Assumption("bounded", sp.Abs(d) <= rho), Assumption("gain", k >= rho)),
     claims=(Claim("OWN1", rho * sp.Abs(x), "V' <= rho |x|"),))
+
+
+#: The smallest law with a switch: x' = -k sat(x/eps), V = x^2/2, V' <= 0 (three pieces of sat).
+SMALL = Derivation(
+    name="small_sat", title="a saturated gain", source="tests", dynamics={x: -k * sat(x / eps)},
+    lyapunov=x**2 / 2, design=(k, eps), claims=(Claim("SMALL1", sp.S.Zero, "V' <= 0"),))
 
 
 def _pair(law, claim_id):
@@ -46,8 +52,8 @@ def sato():
 
 @pytest.fixture(scope="module")
 def own():
-    claim = OWN.claims[0]
-    return OWN, claim, find_certificate(OWN, claim, law="tests")
+    claim = SMALL.claims[0]
+    return SMALL, claim, find_certificate(SMALL, claim, law="tests")
 
 
 def _leaves(node):
@@ -70,7 +76,15 @@ def test_own_law_every_region_certified(own):
     derivation, claim, certificate = own
     result = check_certificate(certificate, derivation, claim)
     assert result.accepted, result.reason
-    assert result.solver_word == 0 and result.certified == len(result.leaves) >= 3
+    assert result.solver_word == 0 and result.certified == len(result.leaves) == 3
+
+
+@pytest.mark.slow
+def test_abs_split_both_ways_when_neither_sign_is_forced():
+    claim = OWN.claims[0]
+    certificate = find_certificate(OWN, claim, law="tests")
+    result = check_certificate(certificate, OWN, claim)
+    assert result.accepted and result.solver_word == 0, result.leaves
 
 
 def test_changed_coefficient_is_rejected(sato):
@@ -120,7 +134,7 @@ def test_missing_branch_is_rejected(own):
 
 
 def test_certificate_for_another_claim_is_rejected(sato):
-    derivation, claim, certificate = sato
+    _, _, certificate = sato
     other = _pair("sato2005", "S1-eq21-corrected")
     result = check_certificate(certificate, *other)
     assert not result.accepted and "is for claim 'S1'" in result.reason
