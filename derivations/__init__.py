@@ -1,8 +1,9 @@
 """The bundled laws: one module per paper's law, each declaring its ``CASE`` (:class:`dzsym.Case`).
 
-Each module writes its law once (``LAW``), its pointwise derivations and claims, findings included
-(``derivations()``), its closed loop on the paper's example plant with its design values
-(``closed_loop()``), and the ``CASE`` that carries them and everything else every stage needs.
+Each module declares its law once, ``CASE = declare(...)`` (:func:`dzsym.derive.declare.declare`):
+the paper's example plant, the command and the update laws, the design values, the hypotheses and
+the claims, findings included; the derivation, the closed loop, ``V`` and the rest of the ``CASE``
+are derived from them.
 It installs as ``dzsym.bundled`` (the repository keeps it at its top level); only :mod:`dzsym.load`
 imports it.
 """

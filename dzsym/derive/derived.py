@@ -409,10 +409,17 @@ class Builder:
             "the claim values the rate inequality names")
         property_values = property_values(loop) if callable(property_values) else property_values
         uses_bounds = any(s in sp.sympify(h.relation).free_symbols for h in self.hypotheses for s in KNOWN_BOUNDS)
+        # A claim value is a hypothesis value where it makes a hypothesis a condition on the design values
+        # (HJI's gamma_inf and h), not where the hypothesis holds at every point (A3's Q_z beside B(x)).
+        pointwise = {*self.signals.all, *self.estimates, *self.observer, *(self.unknowns.Z_tilde if self.class_b else ())}
+        conditions = [sp.sympify(h.relation).free_symbols for h in self.hypotheses]
+        conditions = [symbols for symbols in conditions if not symbols & pointwise]
+        design_claims = {str(k): v for k, v in self.claim_values.items() if any(k in symbols for symbols in conditions)}
         hypothesis_values = self._pick(
             "hypothesis_values",
-            lambda: {**(example.bounds.named_values() if uses_bounds else {}), **claim_numbers},
-            "the known bounds m_min, m_max, rho (where a hypothesis uses them) and the claim values")
+            lambda: {**(example.bounds.named_values() if uses_bounds else {}), **design_claims},
+            "the known bounds m_min, m_max, rho (where a hypothesis uses them) and the claim values of the "
+            "hypotheses on design values")
         state_box = self._pick("state_box", lambda: dict(example.state_box) or self._state_box(),
                                "the example's" if example.state_box else
                                "each plant state within the next whole number beyond |x(0)|")

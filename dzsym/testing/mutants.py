@@ -151,7 +151,7 @@ def mutants(case) -> list:
     """Every mutant of the catalogue (see the module notes) for a case with a law and a rebuild."""
     if case.law is None or case.rebuild is None or case.loop is None:
         raise ModelError(f"case {case.name!r} declares no law to mutate: give its Case law=... and rebuild=... "
-                         "(the class A and B builders make both; see docs/examples/first_order.py)")
+                         "(dzsym.declare makes both; see docs/examples/first_order.py)")
     found = _law_mutants(case)
     for parameter in case.law.design:
         if parameter in case.loop.defaults and float(case.loop.defaults[parameter]) != 0.0:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
-import importlib.util
 import subprocess
 from pathlib import Path
 
@@ -29,19 +28,12 @@ LONG_FORM = Path(__file__).resolve().parent / "laws" / "first_order_long.py"
 BEFORE = {"wang2004": "69003dc", "sato2005": "69003dc", "jasim_t1": "7642203", "jasim_t2": "7642203"}
 
 
-def _module(path: Path, name: str):
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def assert_same_case(old, new, *, class_b=False):
     """Every field equal; the callables compared by what they give (design checks, a rebuild of the law).
 
-    ``class_b``: two differences the declaration makes on purpose, neither read by any stage: the
-    derivations' ``design`` symbols are the same set in another order (``Derivation.declared`` is a set),
-    and ``hypothesis_values`` also holds the claim values ``Q_z`` of assumption A3.
+    ``class_b``: one difference the declaration makes, read by no stage: the derivations' ``design``
+    symbols are the same set in another order (``Derivation.declared`` is a set, and the order of the
+    long form's tuple, ``w`` among the gains, follows no rule a declaration could state).
     """
     for item in dataclasses.fields(old):
         if item.name in ("rebuild", "declaration", "origin"):
@@ -55,10 +47,6 @@ def assert_same_case(old, new, *, class_b=False):
         if class_b and item.name == "derivations":
             assert [set(d.design) for d in a] == [set(d.design) for d in b]
             a, b = [_but_design(d) for d in a], [_but_design(d) for d in b]
-        if class_b and item.name == "hypothesis_values":
-            assert {k: v for k, v in b.items() if not k.startswith("Q_")} == a
-            assert {k for k in b if k.startswith("Q_")} == {"Q_1", "Q_2"}
-            continue
         assert a == b, f"field {item.name} differs"
     rebuilt_old, rebuilt_new = old.rebuild(old.law), new.rebuild(new.law)
     assert [_but_design(d) for d in rebuilt_old.derivations] == [_but_design(d) for d in rebuilt_new.derivations]
@@ -71,7 +59,7 @@ def _but_design(derivation) -> dict:
 
 
 def test_the_tour_law_declared_is_its_long_form():
-    old = _module(LONG_FORM, "first_order_long").CASE
+    old = load_case(str(LONG_FORM))  # the long form still loads, agreement check and all
     new = load_case(str(ROOT / "docs" / "examples" / "first_order.py"))
     assert_same_case(old, new)
     assert old.declaration is None and new.declaration is not None  # the long form still loads, as it was
