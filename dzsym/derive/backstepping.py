@@ -44,8 +44,14 @@ from dzsym.derive.closed_loop import AdaptiveLaw, ClosedLoop, true_dead_zone
 from dzsym.derive.derivation import Assumption, Claim, Derivation
 from dzsym.errors import ModelError
 
-__all__ = ["StrictFeedbackPlant", "TuningFunctionDesign", "tuning_function_design", "backstepping_derivations",
-           "backstepping_closed_loop", "BACKSTEPPING_SYMBOLS"]
+__all__ = [
+    "BACKSTEPPING_SYMBOLS",
+    "StrictFeedbackPlant",
+    "TuningFunctionDesign",
+    "backstepping_closed_loop",
+    "backstepping_derivations",
+    "tuning_function_design",
+]
 
 #: The derivation's unknown slope, the known bounds and the dead zone's ``d(v)`` at the point.
 BACKSTEPPING_SYMBOLS = {"m": sp.Symbol("m", positive=True), "m_min": sp.Symbol("m_min", positive=True),

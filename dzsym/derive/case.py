@@ -30,8 +30,19 @@ from dzsym.files import require_safe_name
 from dzsym.model.deadzone import DeadZoneBounds
 from dzsym.model.examples import Horizons
 
-__all__ = ["STATE_SPREADS", "Benchmark", "Case", "DesignCheck", "Dissipation", "Preset", "property_parts", "Study", "Agreement", "check_agreement",
-           "PROPERTY_NAMES"]
+__all__ = [
+    "PROPERTY_NAMES",
+    "STATE_SPREADS",
+    "Agreement",
+    "Benchmark",
+    "Case",
+    "DesignCheck",
+    "Dissipation",
+    "Preset",
+    "Study",
+    "check_agreement",
+    "property_parts",
+]
 
 #: The claimed properties a case may name (see :mod:`dzsym.testing.properties`): each follows from
 #: the case's proved rate inequality (:class:`Dissipation`) and the form of ``V``.

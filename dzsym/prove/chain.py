@@ -32,11 +32,11 @@ from fractions import Fraction
 import sympy as sp
 
 from dzsym.derive.derivation import PROVED, REFUTED, UNKNOWN, Assumption, Claim, Derivation
-from dzsym.prove.check import ProverSettings, _verdict, confirm_counterexample, prove_claim
+from dzsym.prove.check import ProverSettings, _verdict, confirm_counterexample, prove_inequality
 from dzsym.prove.falsify import falsify
 from dzsym.prove.regions import conjuncts
 
-__all__ = ["decide_chain", "chain_order", "RATE_SYMBOL"]
+__all__ = ["RATE_SYMBOL", "chain_order", "decide_chain"]
 
 #: The name of the fresh symbol that stands for ``V'`` in the composition.
 RATE_SYMBOL = "Vdot"
@@ -90,16 +90,10 @@ def _implied(name: str, derivation: Derivation, facts: list, goal_lhs, goal_boun
     symbols = set(sp.sympify(goal_lhs).free_symbols | sp.sympify(goal_bound).free_symbols)
     for h in hypotheses:
         symbols |= h.relation.free_symbols
-    known = set(derivation.declared) | {rate}
-    stray = symbols - known
+    stray = symbols - (set(derivation.declared) | {rate})
     if stray:
         raise ValueError(f"composition uses undeclared symbols {sorted(map(str, stray))}")
-    composed = Derivation(
-        name=name, title=name, source=derivation.source, dynamics={}, lyapunov=sp.Integer(0),
-        signals=tuple(sorted(symbols, key=str)), hypotheses=tuple(hypotheses),
-        claims=(Claim(name, goal_bound, lhs=goal_lhs),),
-    )
-    return prove_claim(composed, composed.claims[0], settings)
+    return prove_inequality(name, derivation.source, goal_lhs, goal_bound, hypotheses, settings)
 
 
 def _conjunct_implied(relation, established: list) -> bool:
@@ -155,8 +149,9 @@ def _close(derivation: Derivation, claim: Claim, settings, rate) -> tuple:
                 pending.remove(link_id)
                 progressed = True
         if not progressed:
-            return [f"the hypotheses of {', '.join(pending)} are not discharged by the conclusion's hypotheses "
-                    "and the other links"], steps
+            reason = (f"the hypotheses of {', '.join(pending)} are not discharged by the conclusion's hypotheses "
+                      "and the other links")
+            return [reason], steps
     lhs = rate if claim.lhs is None else claim.lhs
     # The links summed first: lhs_C - bound_C <= sum_i (lhs_i - bound_i) gives lhs_C - bound_C <= 0 from
     # the links alone, and for a chain V' <= W1 <= ... <= W_n the difference is identically zero.

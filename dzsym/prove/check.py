@@ -51,8 +51,17 @@ from dzsym.prove.to_cvc5 import CVC5Printer
 from dzsym.prove.to_z3 import Z3Printer
 from dzsym.prove.verdict import Premises, RegionVerdict, Verdict
 
-__all__ = ["MAX_QUERY_TIMEOUT", "prove_claim", "prove_derivation", "confirm_counterexample", "denominators", "ProverSettings",
-           "premise_conflict", "ClaimDecision", "RegionResult"]
+__all__ = [
+    "MAX_QUERY_TIMEOUT",
+    "ClaimDecision",
+    "ProverSettings",
+    "RegionResult",
+    "confirm_counterexample",
+    "denominators",
+    "premise_conflict",
+    "prove_claim",
+    "prove_derivation",
+]
 
 
 #: The longest solver query, in seconds: z3 takes its timeout in milliseconds as a 32-bit unsigned
@@ -568,6 +577,27 @@ def prove_claim(derivation: Derivation, claim: Claim | str, settings: ProverSett
         return decision.conclude(results)
     except Exception as error:  # no crash loses a claim: report it and let the others go on
         return decision.failed(" ".join(f"{type(error).__name__}: {error}".split()))
+
+
+def prove_inequality(name: str, source: str, lhs, bound, hypotheses, settings: ProverSettings | None = None) -> Verdict:
+    """Decide ``lhs <= bound`` under ``hypotheses`` (Assumptions) for every value of every symbol, as a claim.
+
+    A side condition of a proof (a chain's composition, a completed square's maximum) has no
+    dynamics: it is decided as the claim ``lhs <= bound`` of a derivation whose one state (a fresh
+    placeholder, its own candidate) appears nowhere in it, with every symbol a signal.
+    """
+    symbols = set(sp.sympify(lhs).free_symbols | sp.sympify(bound).free_symbols)
+    for hypothesis in hypotheses:
+        symbols |= sp.sympify(hypothesis.relation).free_symbols
+    taken = {str(s) for s in symbols}
+    placeholder = "placeholder"
+    while placeholder in taken:
+        placeholder += "_"
+    state = sp.Symbol(placeholder, real=True)
+    derivation = Derivation(name=name, title=name, source=source or name, dynamics={state: sp.Integer(0)},
+                            lyapunov=state, signals=tuple(sorted(symbols, key=str)), hypotheses=tuple(hypotheses),
+                            claims=(Claim(name, bound, lhs=lhs),))
+    return prove_claim(derivation, derivation.claims[0], settings)
 
 
 def _verdict(derivation, claim, seconds, state, kind, method, regions=(), point=None, value=None, note="",

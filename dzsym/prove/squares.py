@@ -33,10 +33,11 @@ import time
 import sympy as sp
 
 from dzsym.derive.derivation import PROVED, Assumption, Claim, Derivation
-from dzsym.prove.check import ProverSettings, _verdict, premise_conflict, prove_claim
+from dzsym.errors import DzsymError
+from dzsym.prove.check import ProverSettings, _verdict, premise_conflict, prove_inequality
 from dzsym.prove.regions import conjuncts, split_regions
 
-__all__ = ["complete_squares", "SquaresOutcome", "min_max_pieces"]
+__all__ = ["SquaresOutcome", "complete_squares", "min_max_pieces"]
 
 #: The most pieces (regions times Min/Max branches) the tactic decides before it gives up.
 MAX_PIECES = 16
@@ -145,7 +146,7 @@ def complete_squares(derivation: Derivation, claim: Claim, settings: ProverSetti
     try:
         regions = split_regions(residual, max_regions=MAX_PIECES)
         pieces = [(tuple(r.conditions) + extra, expr) for r in regions for extra, expr in min_max_pieces(r.residual)]
-    except Exception:  # too many switches, or an atom with no pieces: the tactic does not apply
+    except (DzsymError, TypeError, ValueError):  # too many switches, or an atom without pieces: no tactic
         return None
     if len(pieces) > MAX_PIECES:
         return None
@@ -158,15 +159,9 @@ def complete_squares(derivation: Derivation, claim: Claim, settings: ProverSetti
         if not eliminated:
             return None
         eliminated_all.extend(z for z in eliminated if z not in eliminated_all)
-        symbols = sp.sympify(bound).free_symbols.union(*(sp.sympify(f).free_symbols for f in local))
         extra = tuple(Assumption(f"condition {k + 1}", c) for k, c in enumerate(conditions))
-        piece = Derivation(
-            name=f"{derivation.name}:{claim.id} maximum {index + 1}", title="completed square",
-            source=derivation.source, dynamics={}, lyapunov=sp.Integer(0),
-            signals=tuple(sorted(symbols, key=str)), hypotheses=tuple(hypotheses) + extra,
-            claims=(Claim(f"{claim.id} maximum {index + 1}", sp.Integer(0), lhs=bound),),
-        )
-        verdict = prove_claim(piece, piece.claims[0], settings)
+        verdict = prove_inequality(f"{derivation.name}:{claim.id} maximum {index + 1}", derivation.source, bound,
+                                   sp.Integer(0), tuple(hypotheses) + extra, settings)
         decided.append(verdict)
         if verdict.verdict != PROVED:
             return SquaresOutcome(False, tuple(eliminated_all), decided,
@@ -179,7 +174,10 @@ def squares_verdict(derivation: Derivation, claim: Claim, settings: ProverSettin
                     *, before: str = ""):
     """The verdict ``proved`` by :func:`complete_squares`, or ``None`` when it does not prove the claim."""
     started = time.perf_counter()
-    outcome = complete_squares(derivation, claim, settings)
+    try:
+        outcome = complete_squares(derivation, claim, settings)
+    except (DzsymError, sp.PolynomialError, TypeError, ValueError, ZeroDivisionError):
+        return None  # the tactic failed on this claim: it keeps the provers' verdict
     if outcome is None or not outcome.proved:
         return None
     state = {"lhs": derivation.lhs(claim), "residual": derivation.residual(claim)}

@@ -6,12 +6,12 @@ import multiprocessing
 
 from dzsym.errors import DerivationError
 from dzsym.prove.chain import chain_order, decide_chain
-from dzsym.prove.check import ProverSettings, prove_claim
+from dzsym.prove.check import ClaimDecision, ProverSettings, prove_claim
 from dzsym.prove.parallel import decide_in_pool
 from dzsym.prove.squares import squares_verdict
 from dzsym.status import UNKNOWN, combine_status, exit_code
 
-__all__ = ["claims_of", "select_claims", "verify", "verify_case", "summary_exit_code", "ultimate_bound"]
+__all__ = ["claims_of", "select_claims", "summary_exit_code", "ultimate_bound", "verify", "verify_case"]
 
 
 def claims_of(cases) -> list:
@@ -79,7 +79,12 @@ def verify(pairs, *, settings: ProverSettings | None = None, progress=None, jobs
     for derivation, claim, wanted in ordered:
         if claim.follows:
             links = {link: decided[(id(derivation), link)] for link in claim.follows}
-            finish(derivation, claim, decide_chain(derivation, claim, links, settings), wanted)
+            try:
+                verdict = decide_chain(derivation, claim, links, settings)
+            except Exception as error:  # noqa: BLE001 - no crash loses a claim, as in prove_claim
+                verdict = ClaimDecision(derivation, claim, settings or ProverSettings()).failed(
+                    " ".join(f"{type(error).__name__}: {error}".split()))
+            finish(derivation, claim, verdict, wanted)
     return [decided[(id(d), c.id)] for d, c in pairs]
 
 

@@ -17,7 +17,10 @@ V = x**2 / 2
 YOUNG = -k * x**2 / 2 + d**2 / (2 * k)  # x d <= k x^2/2 + d^2/(2k)
 
 
-def _derivation(*claims, hypotheses=(Assumption("disturbance", sp.Abs(d) <= rho),)):
+DISTURBANCE = (Assumption("disturbance", sp.Abs(d) <= rho),)
+
+
+def _derivation(*claims, hypotheses=DISTURBANCE):
     return Derivation(name="scalar", title="scalar", source="tests", dynamics={x: -k * x + d}, lyapunov=V,
                       signals=(d,), design=(k, rho, r0), hypotheses=hypotheses, claims=claims)
 

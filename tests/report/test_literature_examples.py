@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 import sympy as sp
 
-from dzsym.derive.derivation import PROVED, REFUTED, Claim
+from dzsym.derive.derivation import PROVED, REFUTED
 from dzsym.load import load_case
 from dzsym.prove.suite import verify
 from dzsym.testing.properties import HOLDS, VIOLATED, check_draw
