@@ -135,7 +135,7 @@ def test_simulate_with_an_unusable_cache_runs_compiled_and_says_so_once(tmp_path
     wanted = _unusable_cases(tmp_path)[kind]
     env = {**os.environ, "DZSYM_CACHE_DIR": str(wanted)}
     done = subprocess.run([sys.executable, "-m", "dzsym.cli", "simulate", TOUR_LAW, "--t-final", "0.05", "--json"],
-                          capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
+                          capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300, check=False)
     assert done.returncode == 0, done.stderr
     assert done.stderr.count("compile cache folder") == 1 and str(wanted) in done.stderr
     assert '"properties"' in done.stdout

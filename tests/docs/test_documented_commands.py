@@ -53,8 +53,12 @@ TOUR_LAW = "first_order.py"  # docs/examples/first_order.py, copied to the folde
 BUNDLED_LAW = "wang2004"
 VENV_BIN = Path(sys.executable).parent
 
-#: Lines not run, each with the reason (matched on the line as written).
+#: Lines not run, each with the reason (matched on the line as written, or on ``file: line as written``).
 NOT_RUN = {
+    "docs/TOUR.md: dzsym verify my_law.py":
+        "the tour's my_law.py there is a declaration without its source, not shown whole; its one-line "
+        "refusal is shown below it and asserted by tests/unit/test_declare.py (the README's my_law.py, "
+        "written out whole, runs)",
     'python3 -m venv .venv && .venv/bin/pip install -e . && .venv/bin/dzsym check':
         "installs dzsym into a fresh virtual environment from the registries: what .ci/run does on a clean "
         "clone (its `dzsym check` runs here as `dzsym check`)",
@@ -174,9 +178,9 @@ def documented_lines(file: str) -> tuple[list, dict]:
         for number, text in body:
             if session and not text.startswith("$ "):
                 continue
-            text = text[2:] if text.startswith("$ ") else text
-            if not _COMMAND.match(text.strip()):
-                continue
+            text = text.removeprefix("$ ")
+            if not _COMMAND.match(text.strip()) or re.match(r"\S*dzsym [\w-]+: ", text.strip()):
+                continue  # not a command, or dzsym's own message ("dzsym verify: error: ...") shown as output
             command, code = _strip_comment(text)
             if command.endswith("&"):
                 background.append(command)
@@ -432,7 +436,7 @@ def runs() -> list:
     stated = {_plain(d.text): d.exit_code for d in commands if d.synopsis is False and d.exit_code}
     found = {}  # (command, exit code, background) -> [sources], first instances
     for documented in commands:
-        if documented.text in NOT_RUN or documented.synopsis is None:
+        if _not_run(documented) or documented.synopsis is None:
             continue
         expansions = expand(documented.text) if documented.synopsis else [documented.text.split()]
         required = len(_required(documented.text)) if documented.synopsis else 1
@@ -454,6 +458,10 @@ def runs() -> list:
         slow = _is_slow(words) or not any(first) or command in SLOW_LINES
         out.append(Run(tuple(sources), command, slow, _prerequisites(words), code))
     return out
+
+
+def _not_run(documented: Documented) -> bool:
+    return documented.text in NOT_RUN or f"{documented.file}: {documented.text}" in NOT_RUN
 
 
 def _plain(command: str) -> str:
@@ -489,7 +497,7 @@ def _tail(text: str, lines: int = 12) -> str:
 
 
 def _run(command: str, work: Path, env: dict, timeout: float) -> subprocess.CompletedProcess:
-    return subprocess.run(["bash", "-c", command], cwd=work, env=env, capture_output=True, text=True,
+    return subprocess.run(["bash", "-c", command], check=False, cwd=work, env=env, capture_output=True, text=True,
                           timeout=timeout)
 
 
@@ -559,10 +567,10 @@ def test_every_command_named_in_the_docs_is_a_command_with_a_synopsis_in_the_rea
 def test_every_documented_line_is_run_in_some_tier_or_listed_with_its_reason():
     commands, _ = everything()
     ran = {d.where for run in runs() for d in run.sources}
-    left = [d.where + ": " + d.text for d in commands
-            if d.synopsis is not None and d.text not in NOT_RUN and d.where not in ran]
+    left = [d.where + ": " + d.text for d in commands if d.synopsis is not None and not _not_run(d)
+            and d.where not in ran]
     assert not left
-    stale = sorted(set(NOT_RUN) - {d.text for d in commands})
+    stale = sorted(set(NOT_RUN) - {d.text for d in commands} - {f"{d.file}: {d.text}" for d in commands})
     assert not stale, f"NOT_RUN lists lines no document shows any more: {stale}"
 
 
