@@ -23,6 +23,11 @@ __version__ = "0.1.0"
 #: Every public name and the module that defines it.
 _HOMES = {
     # the declaration of a law
+    "declare": "dzsym.derive.declare",
+    "Estimate": "dzsym.derive.declare",
+    "signals_of": "dzsym.derive.declare",
+    "Variant": "dzsym.derive.declare",
+    "class_b_unknowns": "dzsym.derive.declare",
     "Case": "dzsym.derive.case",
     "Preset": "dzsym.derive.case",
     "Dissipation": "dzsym.derive.case",
@@ -44,6 +49,10 @@ _HOMES = {
     "class_a_signals": "dzsym.derive.class_a",
     "class_a_dynamics": "dzsym.derive.class_a",
     "class_a_closed_loop": "dzsym.derive.class_a",
+    "StrictFeedbackPlant": "dzsym.derive.backstepping",
+    "tuning_function_design": "dzsym.derive.backstepping",
+    "backstepping_derivations": "dzsym.derive.backstepping",
+    "backstepping_closed_loop": "dzsym.derive.backstepping",
     "adaptive_lyapunov": "dzsym.derive.class_a",
     "initial_estimate_presets": "dzsym.derive.class_a",
     "class_b_signals": "dzsym.derive.class_b",

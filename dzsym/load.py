@@ -15,6 +15,7 @@ declares, in order of preference:
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import importlib.util
 import sys
@@ -113,7 +114,8 @@ def _derivation_list(found, origin: str) -> list:
 def _call(function, origin: str):
     """A user's ``derivations()`` or ``cases()``: its own error is reported as the file's, in one line."""
     try:
-        return function()
+        with contextlib.redirect_stdout(sys.stderr):  # its prints must not mix with a command's (JSON) output
+            return function()
     except DerivationError:
         raise
     except SystemExit as exit_:
@@ -152,6 +154,17 @@ def _cases_of(module, origin: str) -> list:
     return [replace(case, origin=case.origin or origin) for case in declared]
 
 
+def _line_of(error: BaseException, path: Path) -> str:
+    """``path:line`` of the last line of the user's file that the error passed through (its declaration)."""
+    target, line = str(path.resolve()), None
+    trace = error.__traceback__
+    while trace is not None:
+        if str(Path(trace.tb_frame.f_code.co_filename).resolve()) == target:
+            line = trace.tb_lineno
+        trace = trace.tb_next
+    return f"{path}:{line}" if line is not None else str(path)
+
+
 def _load_file(path: Path) -> list:
     if not path.is_file():
         raise DerivationError(f"law file {str(path)!r} does not exist")
@@ -163,13 +176,16 @@ def _load_file(path: Path) -> list:
     folder = str(path.resolve().parent)
     sys.path.insert(0, folder)  # the file's helpers beside it import as they would for the user
     try:
-        spec.loader.exec_module(module)
-    except DerivationError:
-        raise
+        # A law file's prints go to stderr: stdout is the command's own (``--json``: JSON and nothing else).
+        with contextlib.redirect_stdout(sys.stderr):
+            spec.loader.exec_module(module)
+    except DerivationError as error:  # a declaration refused: said at the file and line that declared it
+        raise DerivationError(f"{_line_of(error, path)}: {error}") from None
     except SystemExit as exit_:  # the file called sys.exit(): its own choice, reported, not ours to exit with
         raise DerivationError(f"executing {str(path)!r} stopped: it called sys.exit({exit_.code!r})") from None
     except Exception as error:  # a user's file: report its own error, not ours
-        raise DerivationError(f"executing {str(path)!r} failed: {type(error).__name__}: {error}") from error
+        raise DerivationError(f"executing {str(path)!r} failed at {_line_of(error, path)}: "
+                              f"{type(error).__name__}: {error}") from error
     finally:
         if sys.path and sys.path[0] == folder:
             sys.path.pop(0)
@@ -184,10 +200,14 @@ def _require_agreement(case: Case) -> None:
     for agreement in case.agreement():
         if not agreement.holds:
             point = ", ".join(f"{k}={v:.4g}" for k, v in agreement.point.items())
-            raise DerivationError(
-                f"{case.origin}: {agreement} (at {point}): the derivation's rates are not the closed loop's "
-                "error dynamics; a law was retyped differently in one of them"
-            )
+            if agreement.state.startswith("V "):
+                hint = (f"derivation {agreement.derivation!r}'s candidate is not the loop's V output; if it is a "
+                        "step's own candidate (backstepping's V1), declare Derivation(loop_candidate=False) on "
+                        "it, or loop_candidate=True on the derivation whose V the loop simulates")
+            else:
+                hint = (f"the derivation's rate of {agreement.state} is not the closed loop's along its "
+                        "realization")
+            raise DerivationError(f"{case.origin}: {agreement} (at {point}): {hint}")
 
 
 def load_cases(target: str | None = None) -> tuple:

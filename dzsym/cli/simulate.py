@@ -6,15 +6,18 @@ import argparse
 import json
 import sys
 
-from dzsym.cli.options import add_preset, pairs, positive, writable
+from dzsym.cli.options import add_preset, pairs, positive, steps, writable
 from dzsym.errors import ModelError
 from dzsym.load import load_case
-from dzsym.simulate.integrate import MEMORY_LIMIT, simulate
-from dzsym.simulate.plots import plot_run
+from dzsym.simulate.integrate import DEFAULT_LIMIT, MEMORY_LIMIT, RTOL_RANGE, simulate
+from dzsym.simulate.plots import plot_path, save_plot
 from dzsym.status import EXIT_FAILED, EXIT_OK, EXIT_UNKNOWN
-from dzsym.testing.properties import CHECKS, HOLDS, INCONCLUSIVE, check_draw, check_run
+from dzsym.testing.properties import CHECKS, HOLDS, INCONCLUSIVE, check_draw, check_pair
 
 __all__ = ["register", "run"]
+
+#: How much tighter the tolerances of the run that estimates ``--method adaptive``'s error are.
+TOLERANCE_RATIO = 10.0
 
 
 def register(commands) -> None:
@@ -42,8 +45,9 @@ def register(commands) -> None:
     parser.add_argument("--dt", type=float, default=None,
                         help="RK4 step, or the output spacing of --method adaptive (default: the law's)")
     parser.add_argument("--method", choices=("rk4", "adaptive"), default="rk4",
-                        help="fixed-step RK4 (default) or the compiled adaptive Dormand-Prince 5(4) with the "
-                        "law's switching surfaces located as events")
+                        help="fixed-step RK4 (default; run at dt and dt/2) or the compiled adaptive Dormand-Prince 5(4) "
+                        "with the law's switching surfaces located as events (run at rtol, atol and at a tenth "
+                        "of them: the pair estimates the error)")
     parser.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance of --method adaptive (1e-6)")
     parser.add_argument("--atol", type=float, default=1e-8, help="absolute tolerance of --method adaptive (1e-8)")
     add_preset(parser)
@@ -58,11 +62,6 @@ def register(commands) -> None:
     parser.set_defaults(handler=run)
 
 
-def _plot(run, path) -> None:
-    fig = plot_run(run)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-
-
 def run(args) -> int:
     case = load_case(args.target)
     case.require_loop("simulated")
@@ -74,11 +73,21 @@ def run(args) -> int:
         raise ModelError(f"case {case.name!r} declares no horizons: pass --t-final and --dt")
     positive("--t-final", t_final)
     positive("--dt", dt)
+    steps("--t-final", t_final, dt)
     if args.method == "adaptive":
         positive("--rtol", args.rtol)
+        if not RTOL_RANGE[0] <= args.rtol < RTOL_RANGE[1]:
+            raise ModelError(f"--rtol {args.rtol!r} must be in [{RTOL_RANGE[0]:g}, {RTOL_RANGE[1]:g}): below, double "
+                             "precision cannot deliver it; at 1, a relative error as large as the state")
         positive("--atol", args.atol)
-    if args.plot:
-        writable("--plot", args.plot)
+        if args.atol >= DEFAULT_LIMIT:
+            raise ModelError(f"--atol {args.atol!r} must be < {DEFAULT_LIMIT:g}, the magnitude that counts as a "
+                             "blow-up")
+        if args.rtol / TOLERANCE_RATIO < 1e-14:
+            raise ModelError(f"--rtol {args.rtol!r}: the error estimate runs at rtol/{TOLERANCE_RATIO:g}, below "
+                             f"what double precision can deliver; use --rtol >= {1e-14 * TOLERANCE_RATIO:g}")
+    if args.plot:  # the path and its format are checked before the run, so the run is never lost to them
+        writable("--plot", plot_path("--plot", args.plot))
     parameters = {**chosen.parameters, **pairs(args.set, "set")}
     initial = {**chosen.initial_state, **pairs(args.init, "init")}
     broken = [row for row in case.design_check(parameters, preset=args.preset) if not row.holds]
@@ -88,15 +97,17 @@ def run(args) -> int:
     if unknown:
         raise ModelError(f"--property {unknown}: unknown; known: {', '.join(CHECKS)}")
     wanted = [*case.properties, *(p for p in args.extra_properties if p not in case.properties)]
-    if args.method == "adaptive":  # one run at the given tolerances (its error is bounded by them, not paired)
-        run_ = simulate(case.require_loop("simulated"), t_final=t_final, dt=dt, parameters=parameters, initial_state=initial or None,
-                        compiled=not args.in_memory, memory_limit=None if args.force else MEMORY_LIMIT,
-                        method=args.method, rtol=args.rtol, atol=args.atol)
-        results = check_run(case, run_, properties=wanted)
+    if args.method == "adaptive":
+        # The error estimate: the same draw at a tenth of the tolerances, sampled at the same times.
+        runs = [simulate(case.require_loop("simulated"), t_final=t_final, dt=dt, parameters=parameters,
+                         initial_state=initial or None, compiled=not args.in_memory,
+                         memory_limit=None if args.force else MEMORY_LIMIT, method=args.method,
+                         rtol=args.rtol / scale, atol=args.atol / scale) for scale in (1, TOLERANCE_RATIO)]
+        check = check_pair(case, *runs, properties=wanted)
     else:
         check = check_draw(case, parameters=parameters, initial_state=initial or None, t_final=t_final, dt=dt,
                            properties=wanted, compiled=not args.in_memory)
-        run_, results = check.run, check.results
+    run_, results = check.run, check.results
     summary = {"name": case.name, "t_final": t_final, "dt": dt, "preset": args.preset or case.preset,
                "method": args.method, **({"rtol": args.rtol, "atol": args.atol,
                                           "integrator": {k: v for k, v in run_.metadata["adaptive"].items()
@@ -108,8 +119,6 @@ def run(args) -> int:
                "properties": {k: r.as_dict() for k, r in results.items()},
                "measured": {k: m.value for k, m in check.measurements.items()},
                "steps": list(check.steps), "simulations": check.simulations}
-    if args.plot:
-        _plot(run_, args.plot)
     if args.json:
         print(json.dumps(summary, indent=2, default=str))
     else:
@@ -121,6 +130,10 @@ def run(args) -> int:
             print(f"  {result}")
         for measurement in check.measurements.values():
             print(f"  measured {measurement}")
+    if args.plot:  # after the results are printed: they are kept even if the plot fails
+        sys.stdout.flush()
+        replaced = save_plot(run_, args.plot)
+        print(f"plot: {args.plot}{' (replaced the existing file)' if replaced else ''}", file=sys.stderr)
     if check.outcome == HOLDS:
         return EXIT_OK
     return EXIT_UNKNOWN if check.outcome == INCONCLUSIVE else EXIT_FAILED
