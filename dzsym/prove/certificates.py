@@ -418,8 +418,8 @@ def find_certificate(derivation, claim, *, law: str, solver: str = "z3", coordin
 
 
 def certificate_name(derivation, claim) -> str:
-    """The file a claim's certificate is written to: ``DERIVATION.CLAIM.json`` (unsafe characters as ``_``)."""
-    safe = "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in f"{derivation.name}.{claim.id}")
+    """The file a claim's certificate is written to: ``DERIVATION_CLAIM.json`` (other unsafe characters as ``_``)."""
+    safe = "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in f"{derivation.name}_{claim.id}")
     return f"{safe}.json"
 
 
