@@ -20,6 +20,12 @@ argument ``a`` of ``sat`` at ``a = +-1`` (``|s| = eps``), of ``sign`` (``s_eps =
 ``Heaviside``, ``a - b`` of ``Min``/``Max``, and both edges of each estimate of
 ``loop.projection``. Surfaces equal up to sign are listed once. The tuning error ``s_eps`` is
 translated as the code generator does (exactly 0 inside the boundary layer).
+
+Two additions let a caller read properties as the run goes, in memory independent of the horizon:
+*quadratures* ``q(t, x, p)``, integrated as extra states after the loop's (so an integral such as
+``int_0^t k_d s_eps^2`` comes with the integrator's own error control, not a trapezoid over the
+samples), and a *monitor* ``(t, [x; int q], p) -> [f; g]``, evaluated at the end of every accepted
+step, of which the driver keeps the smallest ``g_k - f_k`` with its time (:attr:`AdaptiveRun.monitor`).
 """
 
 from __future__ import annotations
@@ -43,7 +49,7 @@ from dzsym.derive.closed_loop import ClosedLoop
 from dzsym.errors import CodegenError
 from dzsym.model.filtered_error import sat
 
-__all__ = ["ADAPTIVE_CODES", "AdaptiveIntegrator", "AdaptiveRun", "compiled_adaptive", "event_function", "event_jacobian",
+__all__ = ["ADAPTIVE_CODES", "AdaptiveIntegrator", "AdaptiveRun", "Watch", "compiled_adaptive", "event_function", "event_jacobian",
            "switching_surfaces"]
 
 DRIVER = Path(__file__).with_name("adaptive_driver.c")
@@ -68,12 +74,14 @@ def _relations(condition):
             yield from _relations(argument)
 
 
-def switching_surfaces(loop: ClosedLoop) -> tuple:
+def switching_surfaces(loop: ClosedLoop, extra=()) -> tuple:
     """The switching functions of ``loop``'s right-hand side and projection, ``((label, g), ...)``.
 
     Parameters
     ----------
     loop : ClosedLoop
+    extra : sequence of sympy.Expr
+        Further expressions integrated along (quadratures) whose switches are located too.
 
     Returns
     -------
@@ -90,7 +98,7 @@ def switching_surfaces(loop: ClosedLoop) -> tuple:
         seen.add(g)
         found.append((label, g))
 
-    for expr in loop.rhs:
+    for expr in (*loop.rhs, *extra):
         for node in sp.preorder_traversal(expr):
             if isinstance(node, sp.Piecewise):
                 for _, condition in node.args:
@@ -112,11 +120,14 @@ def switching_surfaces(loop: ClosedLoop) -> tuple:
     return tuple(found)
 
 
-def event_function(loop: ClosedLoop, surfaces=None) -> casadi.Function:
-    """``["t", "x", "p"] -> ["g"]``: the switching functions (:func:`switching_surfaces`) as one SX Function."""
+def event_function(loop: ClosedLoop, surfaces=None, *, n_states: int | None = None) -> casadi.Function:
+    """``["t", "x", "p"] -> ["g"]``: the switching functions (:func:`switching_surfaces`) as one SX Function.
+
+    ``n_states`` sizes ``x`` when quadrature states follow the loop's (they enter no surface).
+    """
     surfaces = switching_surfaces(loop) if surfaces is None else surfaces
     t = casadi.SX.sym("t")
-    x = casadi.SX.sym("x", len(loop.states))
+    x = casadi.SX.sym("x", len(loop.states) if n_states is None else n_states)
     p = casadi.SX.sym("p", len(loop.parameters))
     symbols = {loop.time: t}
     symbols.update({s: x[i] for i, s in enumerate(loop.states)})
@@ -137,6 +148,29 @@ def event_jacobian(events: casadi.Function) -> casadi.Function:
                            ["t", "x", "p"], ["g", "g_x", "g_t"])
 
 
+@dataclass(frozen=True, eq=False)
+class Watch:
+    """What to integrate and read along a run besides the loop's states (see the module's last paragraph).
+
+    Parameters
+    ----------
+    quadratures : casadi.Function or None
+        ``(t, x, p) -> q``: integrated as states after the loop's, named ``quadrature_names``.
+    quadrature_names : tuple of str
+    monitor : casadi.Function or None
+        ``(t, [x; int q], p) -> [f_1..f_K, g_1..g_K]``, its pairs named ``monitor_labels``.
+    monitor_labels : tuple of str
+    switches : tuple of sympy.Expr
+        The expressions behind both, whose switching surfaces are located with the loop's.
+    """
+
+    quadratures: object = None
+    quadrature_names: tuple = ()
+    monitor: object = None
+    monitor_labels: tuple = ()
+    switches: tuple = ()
+
+
 @dataclass(frozen=True)
 class AdaptiveRun:
     """What one call of the driver returns.
@@ -153,12 +187,17 @@ class AdaptiveRun:
     events : tuple of (float, str)
         The first located crossings: the time just past each (within ``event_tol`` of it) and the
         surface's label.
+    monitor : ndarray, shape (n_monitored, 4)
+        With a monitor: per pair ``k``, the smallest ``g_k - f_k`` over the accepted steps (``-inf``
+        where one was NaN or infinite; ``inf`` when no step was accepted), its time, ``f_k`` and ``g_k``
+        there.
     """
 
     X: np.ndarray
     code: int
     stats: dict
     events: tuple = ()
+    monitor: np.ndarray | None = None
 
     @property
     def message(self) -> str:
@@ -176,12 +215,16 @@ class AdaptiveIntegrator:
         The shared library (driver, rhs and events compiled together).
     surfaces : tuple of (str, sympy.Expr)
         The event functions, in the order of the generated ``g``.
+    n_quadratures, n_monitored : int
+        Quadrature states after the loop's, and monitored pairs ``(f_k, g_k)``.
     """
 
     loop: ClosedLoop
     library: Path
     surfaces: tuple
     _run: object
+    n_quadratures: int = 0
+    n_monitored: int = 0
 
     @property
     def event_labels(self) -> tuple:
@@ -197,6 +240,7 @@ class AdaptiveIntegrator:
         Parameters
         ----------
         x0, p : array_like
+            ``x0`` holds the loop's states, then (optionally: zero when left out) the quadratures' values.
         t0 : float
         sample_times : array_like
             Where the state is written (dense output between steps).
@@ -223,8 +267,10 @@ class AdaptiveIntegrator:
         log_size : int
             How many located crossings :attr:`AdaptiveRun.events` keeps (time, surface label).
         """
-        n = len(self.loop.states)
+        n = len(self.loop.states) + self.n_quadratures
         x0 = np.ascontiguousarray(x0, dtype=float).ravel()
+        if x0.size == len(self.loop.states) and self.n_quadratures:
+            x0 = np.concatenate([x0, np.zeros(self.n_quadratures)])
         p = np.ascontiguousarray(p, dtype=float).ravel()
         times = np.ascontiguousarray(sample_times, dtype=float).ravel()
         if x0.shape != (n,) or p.shape != (len(self.loop.parameters),):
@@ -244,19 +290,22 @@ class AdaptiveIntegrator:
         index = np.ascontiguousarray(list(projection), dtype=np.int64)
         lower = np.ascontiguousarray([b[0] for b in projection.values()], dtype=float)
         upper = np.ascontiguousarray([b[1] for b in projection.values()], dtype=float)
-        limit = np.full(n, np.inf) if limits is None else np.ascontiguousarray(limits, dtype=float)
+        limit = np.full(n, np.inf)
+        if limits is not None:
+            limit[:len(limits)] = np.asarray(limits, dtype=float)
         X = np.empty((times.size, n))
         stats = np.zeros(len(_STATS))
         n_ev = len(self.surfaces)
         crossings = np.zeros(2 * max(n_ev, 1))
         log = np.zeros(2 * max(int(log_size), 1))
+        monitor = np.zeros(4 * max(self.n_monitored, 1))
         if not delta > 0:
             raise CodegenError(f"delta={delta!r} must be > 0")
         code = self._run(n, _ptr(p), _ptr(x0), float(t0), times.size, _ptr(times), _ptr(X), float(rtol), float(atol),
                          float(h_init), float(h_max) if np.isfinite(h_max) else 1e300, int(max_steps), index.size,
                          index.ctypes.data_as(_LONG_P), _ptr(lower), _ptr(upper), _ptr(limit), n_ev,
                          int(bool(events) and n_ev > 0), event_tol, min_dwell, int(chatter_count), int(bool(sliding)), float(delta), _ptr(stats),
-                         _ptr(crossings), int(log_size), _ptr(log))
+                         _ptr(crossings), int(log_size), _ptr(log), self.n_monitored, _ptr(monitor))
         table = dict(zip(_STATS, stats.tolist()))
         for key in _STATS:
             if key not in ("t_reached", "smallest_step", "largest_step", "time_sliding"):
@@ -267,14 +316,15 @@ class AdaptiveIntegrator:
         written = table["samples_written"]
         logged = min(int(table["crossings_logged"]), int(log_size))
         events_seen = tuple((float(log[2 * k]), self.surfaces[int(log[2 * k + 1])][0]) for k in range(logged))
-        return AdaptiveRun(X[:written].T.copy(), int(code), table, events_seen)
+        watched = monitor[:4 * self.n_monitored].reshape(self.n_monitored, 4) if self.n_monitored else None
+        return AdaptiveRun(X[:written].T.copy(), int(code), table, events_seen, watched)
 
 
 def _ptr(array: np.ndarray):
     return array.ctypes.data_as(_DOUBLE_P)
 
 
-def _library(rhs, events, jacobian, basename: str, config: CodegenConfig) -> Path:
+def _library(rhs, events, jacobian, basename: str, config: CodegenConfig, monitor=None) -> Path:
     compiler = find_c_compiler()
     if compiler is None:
         raise CompilerNotFound("no C compiler found (looked at $CC, then cc, gcc, clang on PATH)")
@@ -282,12 +332,16 @@ def _library(rhs, events, jacobian, basename: str, config: CodegenConfig) -> Pat
     root.mkdir(parents=True, exist_ok=True, mode=0o700)
     driver = DRIVER.read_text()
     with tempfile.TemporaryDirectory(dir=root, prefix=".adaptive-") as staging:
-        generated, _ = write_c([rhs, events, jacobian], basename, staging, config=config)
+        generated, _ = write_c([rhs, events, jacobian, *([monitor] if monitor is not None else [])], basename, staging,
+                               config=config)
+        watched = (f"#define DZ_MONITOR {monitor.name()}\n#define DZ_MONITOR_WORK {monitor.name()}_work\n"
+                   if monitor is not None else "")
         glue = (f"/* dzsym adaptive integrator of {basename}: generated; do not edit */\n"
                 f'#include "{generated.name}"\n'
                 f"#define DZ_RHS {rhs.name()}\n#define DZ_RHS_WORK {rhs.name()}_work\n"
                 f"#define DZ_EVENTS {events.name()}\n#define DZ_EVENTS_WORK {events.name()}_work\n"
-                f"#define DZ_EVJAC {jacobian.name()}\n#define DZ_EVJAC_WORK {jacobian.name()}_work\n") + driver
+                f"#define DZ_EVJAC {jacobian.name()}\n#define DZ_EVJAC_WORK {jacobian.name()}_work\n"
+                + watched) + driver
         digest = hashlib.sha256(generated.read_bytes() + glue.encode()
                                 + " ".join(config.compiler_flags).encode()).hexdigest()[:16]
         target = root / f"{basename}-{digest}"
@@ -304,7 +358,8 @@ def _library(rhs, events, jacobian, basename: str, config: CodegenConfig) -> Pat
                                   flags=config.compiler_flags)
 
 
-def compiled_adaptive(loop: ClosedLoop, *, functions=None, config: CodegenConfig = DEFAULT_CONFIG) -> AdaptiveIntegrator:
+def compiled_adaptive(loop: ClosedLoop, *, functions=None, config: CodegenConfig = DEFAULT_CONFIG,
+                      quadratures=None, monitor=None, switches=()) -> AdaptiveIntegrator:
     """The compiled adaptive integrator of ``loop`` (cached by the hash of its C).
 
     Parameters
@@ -313,6 +368,14 @@ def compiled_adaptive(loop: ClosedLoop, *, functions=None, config: CodegenConfig
     functions : LoopFunctions, optional
         In-memory Functions of ``loop`` (built when not given).
     config : CodegenConfig, keyword-only
+    quadratures : casadi.Function, optional
+        ``(t, x, p) -> q`` (SX, ``x`` the loop's states): integrated as states after the loop's,
+        inside the step-size control (their error counts in each step's norm).
+    switches : sequence of sympy.Expr
+        The sympy expressions behind the quadratures and monitor: their switching surfaces are located too.
+    monitor : casadi.Function, optional
+        ``(t, [x; int q], p) -> m`` (SX, ``m`` of even length ``2 K``: ``f_1..f_K, g_1..g_K``), read at
+        every accepted step (:attr:`AdaptiveRun.monitor`).
 
     Raises
     ------
@@ -325,14 +388,39 @@ def compiled_adaptive(loop: ClosedLoop, *, functions=None, config: CodegenConfig
         functions = functions.compile_from
     if functions is None or not functions.rhs.is_a("SXFunction"):
         functions = loop_functions(loop)
-    surfaces = switching_surfaces(loop)
-    events = event_function(loop, surfaces)
-    library = _library(functions.rhs, events, event_jacobian(events), f"{c_basename(loop.name)}_adaptive", config)
+    surfaces = switching_surfaces(loop, switches)
+    rhs, n_q, n_mon, basename = functions.rhs, 0, 0, f"{c_basename(loop.name)}_adaptive"
+    if quadratures is not None or monitor is not None:
+        rhs, n_q = _augmented(loop, functions.rhs, quadratures)
+        basename += "_watched"
+        if monitor is not None:
+            if monitor.size1_out(0) % 2:
+                raise CodegenError(f"the monitor of {loop.name!r} returns {monitor.size1_out(0)} values; it needs "
+                                   "an even number (f_1..f_K, g_1..g_K)")
+            n_mon = monitor.size1_out(0) // 2
+            monitor = casadi.Function(function_name(loop.name, "monitor"), [monitor.sx_in(i) for i in range(3)],
+                                      monitor.call(monitor.sx_in()), ["t", "x", "p"], ["m"])
+    events = event_function(loop, surfaces, n_states=len(loop.states) + n_q)
+    library = _library(rhs, events, event_jacobian(events), basename, config, monitor)
     handle = ctypes.CDLL(str(library))
     run = handle.dz_adaptive_run
     L, D = ctypes.c_long, ctypes.c_double
     run.argtypes = [L, _DOUBLE_P, _DOUBLE_P, D, L, _DOUBLE_P, _DOUBLE_P, D, D, D, D, L, L, _LONG_P, _DOUBLE_P,
                     _DOUBLE_P, _DOUBLE_P, L, ctypes.c_int, D, D, L, ctypes.c_int, D,
-                    _DOUBLE_P, _DOUBLE_P, L, _DOUBLE_P]
+                    _DOUBLE_P, _DOUBLE_P, L, _DOUBLE_P, L, _DOUBLE_P]
     run.restype = L
-    return AdaptiveIntegrator(loop, library, surfaces, run)
+    return AdaptiveIntegrator(loop, library, surfaces, run, n_q, n_mon)
+
+
+def _augmented(loop: ClosedLoop, rhs: casadi.Function, quadratures) -> tuple:
+    """``((t, [x; z], p) -> [f(t, x, p); q(t, x, p)], n_q)``: the loop's rhs with the quadratures after it."""
+    n_x = len(loop.states)
+    n_q = 0 if quadratures is None else int(quadratures.size1_out(0))
+    t = casadi.SX.sym("t")
+    x = casadi.SX.sym("x", n_x + n_q)
+    p = casadi.SX.sym("p", len(loop.parameters))
+    parts = [rhs(t, x[:n_x], p)]
+    if n_q:
+        parts.append(quadratures(t, x[:n_x], p))
+    return casadi.Function(function_name(loop.name, "rhs_watched"), [t, x, p], [casadi.vertcat(*parts)],
+                           ["t", "x", "p"], ["dx"]), n_q

@@ -26,6 +26,11 @@
  *
  * Projection: after every accepted step (and every hop and sample) each projected estimate is
  * clipped onto [lo, hi]; the first stage is re-evaluated when a clip moved the state.
+ *
+ * Monitor (when the including file defines DZ_MONITOR, DZ_MONITOR_WORK): a function of (t, x, p)
+ * returning 2 n_mon values, f_1..f_n_mon then g_1..g_n_mon, evaluated at the end of every accepted
+ * step and every hop; for each k the driver keeps the smallest g_k - f_k (NaN or infinity counts as
+ * -infinity), its time and f_k, g_k there, so a property read at every step costs no memory.
  */
 
 #include <math.h>
@@ -143,13 +148,15 @@ enum { DZ_OK = 0, DZ_STEP_TOO_SMALL = 1, DZ_TOO_MANY_STEPS = 2, DZ_BAD_STATE = 3
  * 8 event function calls, 9 steps retaken to an event, 10 smallest step, 11 largest step,
  * 12 sliding phases, 13 time spent sliding, 14 crossings logged. event_log (out, 2 log_size): the
  * first log_size located crossings as (time just past the crossing, event index). crossings (out, 2 n_ev, may be NULL): per event, the
- * crossings located, then the crossings stepped over (guarded or coupled). */
+ * crossings located, then the crossings stepped over (guarded or coupled). mon_out (out, 4 n_mon,
+ * with DZ_MONITOR): per monitored pair k, the smallest g_k - f_k over the accepted steps, its time,
+ * f_k and g_k there (mon_out[4k .. 4k + 3]). */
 CASADI_SYMBOL_EXPORT long dz_adaptive_run(
     long n, const double* p, const double* x0, double t0, long n_out, const double* t_out, double* X_out,
     double rtol, double atol, double h_init, double h_max, long max_steps,
     long n_proj, const long* proj_idx, const double* proj_lo, const double* proj_hi, const double* limits,
     long n_ev, int locate, double event_tol, double min_dwell, long chatter_count, int sliding, double delta,
-    double* stats, double* crossings, long log_size, double* event_log) {
+    double* stats, double* crossings, long log_size, double* event_log, long n_mon, double* mon_out) {
   static const double c2 = 0.2, c3 = 0.3, c4 = 0.8, c5 = 8.0 / 9.0;
   static const double a21 = 0.2, a31 = 3.0 / 40.0, a32 = 9.0 / 40.0, a41 = 44.0 / 45.0, a42 = -56.0 / 15.0,
       a43 = 32.0 / 9.0, a51 = 19372.0 / 6561.0, a52 = -25360.0 / 2187.0, a53 = 64448.0 / 6561.0,
@@ -184,8 +191,17 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
     if (i2 > sz_iw) sz_iw = i2;
     if (w2 > sz_w) sz_w = w2;
   }
+#ifdef DZ_MONITOR
+  DZ_MONITOR_WORK(&a2, &r2, &i2, &w2);
+  if (a2 > sz_arg) sz_arg = a2;
+  if (r2 > sz_res) sz_res = r2;
+  if (i2 > sz_iw) sz_iw = i2;
+  if (w2 > sz_w) sz_w = w2;
+#else
+  n_mon = 0;
+#endif
   long m = n_ev > 0 ? n_ev : 1;
-  double* work = (double*)calloc((size_t)(19 * n + 7 * m + m * n + sz_w + 8), sizeof(double));
+  double* work = (double*)calloc((size_t)(19 * n + 7 * m + m * n + 2 * n_mon + sz_w + 8), sizeof(double));
   int* mode = (int*)calloc((size_t)m, sizeof(int));
   int* coupled = (int*)calloc((size_t)m, sizeof(int));
   long* count = (long*)calloc((size_t)m, sizeof(long));
@@ -200,7 +216,7 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
          *k6 = k5 + n, *k7 = k6 + n, *ys = k7 + n, *r1 = ys + n, *rc2 = r1 + n, *rc3 = rc2 + n, *rc4 = rc3 + n,
          *rc5 = rc4 + n, *xm = rc5 + n, *xp = xm + n, *fm = xp + n, *fp = fm + n,
          *g = fp + n, *gm = g + m, *window = gm + m, *guard = window + m, *jg = guard + m, *jt = jg + m,
-         *gs = jt + m, *jx = gs + m, *cw = jx + m * n;
+         *gs = jt + m, *jx = gs + m, *mon = jx + m * n, *cw = mon + 2 * n_mon;
   dz_ctx ctx = {n, n_ev, p, arg, res, iw, cw, 0, 0, 0, -1, delta, xm, xp, fm, fp, jg, jx, jt, gs};
 
 /* (after dz_slides at T on surface I, which left the two sides in xm, xp) */
@@ -230,6 +246,31 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
       mode[i] = s_;                                                                              \
     }                                                                                            \
   } while (0)
+
+  for (i = 0; i < n_mon; i++) {
+    mon_out[4 * i] = INFINITY; mon_out[4 * i + 1] = NAN; mon_out[4 * i + 2] = NAN; mon_out[4 * i + 3] = NAN;
+  }
+
+/* the monitored pairs at (T, Y): the running minimum of each g_k - f_k */
+#ifdef DZ_MONITOR
+#define DZ_WATCH(T, Y) do {                                                                      \
+    if (n_mon > 0) {                                                                             \
+      double t_ = (T);                                                                           \
+      ctx.arg[0] = &t_; ctx.arg[1] = (Y); ctx.arg[2] = p; ctx.res[0] = mon;                      \
+      if (DZ_MONITOR(ctx.arg, ctx.res, ctx.iw, ctx.w, 0)) ctx.failed = 1;                        \
+      for (i = 0; i < n_mon; i++) {                                                              \
+        double gap_ = mon[n_mon + i] - mon[i];                                                   \
+        if (!isfinite(gap_)) gap_ = -INFINITY;                                                   \
+        if (gap_ < mon_out[4 * i] || isnan(mon_out[4 * i + 1])) {                                \
+          mon_out[4 * i] = gap_; mon_out[4 * i + 1] = t_;                                        \
+          mon_out[4 * i + 2] = mon[i]; mon_out[4 * i + 3] = mon[n_mon + i];                      \
+        }                                                                                        \
+      }                                                                                          \
+    }                                                                                            \
+  } while (0)
+#else
+#define DZ_WATCH(T, Y) do { } while (0)
+#endif
 
   memcpy(y, x0, (size_t)n * sizeof(double));
   dz_clip(n_proj, proj_idx, proj_lo, proj_hi, y);
@@ -407,6 +448,7 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
       if (!isfinite(y[i]) || fabs(y[i]) > limits[i]) { code = DZ_BAD_STATE; stats[5] = (double)i; break; }
     }
     if (code != DZ_OK) break;
+    DZ_WATCH(t, y);
     if (hopped) { /* at tr: restart on the new side */
       hopped = 0;
       DZ_REFRESH_MODES(t, y);
@@ -435,6 +477,7 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
       while (j < n_out && t_out[j] <= t_hop) { memcpy(X_out + j * n, y, (size_t)n * sizeof(double)); j++; }
       t = t_hop;
       to_event = 0;
+      DZ_WATCH(t, y);
       DZ_REFRESH_MODES(t, y);
       dz_f(&ctx, t, y, k1);
       reject = 0;
@@ -465,4 +508,5 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
   free(work); free(mode); free(coupled); free(count); free(arg); free(res); free(iw);
   return code;
 #undef DZ_REFRESH_MODES
+#undef DZ_WATCH
 }

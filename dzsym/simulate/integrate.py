@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from dzsym.codegen.adaptive import ADAPTIVE_CODES, compiled_adaptive
+from dzsym.codegen.adaptive import ADAPTIVE_CODES, Watch, compiled_adaptive
 from dzsym.codegen.build import CompilerNotFound
 from dzsym.codegen.config import CodegenConfig
 from dzsym.codegen.evaluate import evaluate
@@ -148,23 +148,27 @@ def functions_for(loop, *, compiled: bool = True, directory=None):
     return built
 
 
-def adaptive_for(loop, *, directory=None):
+def adaptive_for(loop, *, directory=None, watch: Watch | None = None):
     """The (cached) compiled adaptive integrator of ``loop``, or ``None`` without a C compiler (warned).
 
-    See :func:`dzsym.codegen.adaptive.compiled_adaptive`.
+    ``watch`` adds quadratures and a monitor (:class:`~dzsym.codegen.adaptive.Watch`; cached by the
+    object, so keep one per loop). See :func:`dzsym.codegen.adaptive.compiled_adaptive`.
     """
-    hit = _ADAPTIVE_CACHE.get(id(loop))
-    if hit is not None and hit[0] is loop:
+    key = (id(loop), id(watch))
+    hit = _ADAPTIVE_CACHE.get(key)
+    if hit is not None and hit[0] is loop and hit[2] is watch:
         return hit[1]
+    extra = {} if watch is None else {"quadratures": watch.quadratures, "monitor": watch.monitor,
+                                      "switches": watch.switches}
     try:
-        built = compiled_adaptive(loop, functions=functions_for(loop, compiled=False), **(
+        built = compiled_adaptive(loop, functions=functions_for(loop, compiled=False), **extra, **(
             {} if directory is None else {"config": CodegenConfig(cache_directory=directory)}))
     except CompilerNotFound as missing:
         warnings.warn(f"{missing}; integrating {loop.name!r} with scipy's RK45 and the in-memory right-hand "
                       "side instead of the compiled adaptive integrator (no event location)", RuntimeWarning,
                       stacklevel=3)
         built = None
-    _ADAPTIVE_CACHE[id(loop)] = (loop, built)
+    _ADAPTIVE_CACHE[key] = (loop, built, watch)
     return built
 
 
@@ -291,7 +295,7 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
              limits: Mapping | None = None, default_limit: float = DEFAULT_LIMIT, method: str = "rk4",
              functions=None, tolerance: float = 1e-8, memory_limit: float | None = MEMORY_LIMIT,
              rtol: float = 1e-6, atol: float = 1e-8, events: bool = True, sample_times=None,
-             adaptive_options: Mapping | None = None) -> Trajectory:
+             adaptive_options: Mapping | None = None, watch: Watch | None = None) -> Trajectory:
     """Integrate ``loop`` from ``t0`` to ``t0 + t_final`` and return every state and output.
 
     Parameters
@@ -341,6 +345,10 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
     memory_limit : float or None
         Bytes the kept samples may take (:data:`MEMORY_LIMIT`); a run that would keep more is
         refused before it starts, saying how much it needs (``None``: no limit).
+    watch : Watch, optional
+        Adaptive only: quadratures integrated along (their values become signals of the run, named
+        by the watch) and a monitor read at every accepted step (``metadata["monitor"]``: per label,
+        the smallest ``g - f``, its time, ``f`` and ``g``); see :class:`~dzsym.codegen.adaptive.Watch`.
 
     Returns
     -------
@@ -385,9 +393,10 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
                          f"use t_final = k * dt (k = {max(1, n_steps)} gives {max(1, n_steps) * dt!r})")
     if n_steps % decimation:
         raise ModelError(f"t_final/dt = {n_steps} steps is not a multiple of decimation={decimation}")
-    needed = 8.0 * (n_steps // decimation + 1) * (len(loop.states) + len(loop.outputs) + 1)
+    kept = n_steps // decimation + 1 if sample_times is None else np.size(sample_times) + 1
+    needed = 8.0 * kept * (len(loop.states) + len(loop.outputs) + 1)
     if memory_limit is not None and needed > memory_limit:
-        raise ModelError(f"t_final={t_final!r} at dt={dt!r} keeps {n_steps // decimation + 1} samples of "
+        raise ModelError(f"t_final={t_final!r} at dt={dt!r} keeps {kept} samples of "
                          f"{len(loop.states) + len(loop.outputs)} signals, about {needed / 2**30:.1f} GiB (limit "
                          f"{memory_limit / 2**30:.1f} GiB): raise dt or decimation, shorten t_final, or lift "
                          "the limit (memory_limit=None; --force on the command line)")
@@ -411,6 +420,8 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
                 or grid[-1] > t0 + t_final * (1 + 1e-12):
             raise ModelError(f"sample_times must be increasing finite times in (t0, t0 + t_final] = ({t0!r}, "
                              f"{t0 + t_final!r}]")
+    if watch is not None and method != "adaptive":
+        raise ModelError("watch (quadratures and a monitor) is for method='adaptive'")
     if method == "cvodes" and bounds:
         raise ModelError(f"method='cvodes' cannot project the estimates of {loop.name!r} "
                          f"({[str(loop.states[i]) for i in bounds]}); use method='rk4'")
@@ -430,14 +441,15 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
     elif method == "adaptive":
         grid = t0 + dt * decimation * np.arange(1, n_steps // decimation + 1) if sample_times is None else grid
         times, X, Y, extra = _adaptive(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol, events,
-                                       dict(adaptive_options or {}), compiled)
+                                       dict(adaptive_options or {}), compiled, watch)
     else:
         times, X, Y = _cvodes(functions, loop.name, x0, p, t0, dt, n_steps, decimation, names, table, tolerance)
     times = np.concatenate([[t0], times])
-    X = np.hstack([x0[:, None], X])
+    X = np.hstack([np.concatenate([x0, np.zeros(X.shape[0] - x0.size)])[:, None], X])
     Y = np.hstack([y0, Y])
     signals = {name: X[i] for i, name in enumerate(state_names)}
     signals.update({name: Y[i] for i, name in enumerate(output_names)})
+    signals.update({name: X[x0.size + i] for i, name in enumerate(extra.pop("quadrature_names", ()))})
     return Trajectory(
         name=loop.name, t=times, signals=signals,
         parameters={str(s): v for s, v in zip(loop.parameters, p)},
@@ -502,18 +514,22 @@ def _cvodes(functions, loop_name, x0, p, t0, dt, n_steps, decimation, names, tab
     return np.concatenate(times), np.hstack(states), np.hstack(outputs)
 
 
-def _adaptive(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol, events, options, compiled):
+def _adaptive(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol, events, options, compiled,
+              watch=None):
     n_x = x0.size
-    integrator = adaptive_for(loop) if compiled else None
+    integrator = adaptive_for(loop, watch=watch) if compiled else None
     state_limits = np.array([table[n] for n in names[:n_x]])
     if integrator is None:
+        if watch is not None:
+            raise ModelError(f"closed loop {loop.name!r}: quadratures and a monitor need the compiled adaptive "
+                             "integrator (a C compiler; compiled=True)")
         return _adaptive_fallback(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol)
     result = integrator.run(x0, p, t0, grid, rtol=rtol, atol=atol, projection=bounds, limits=state_limits,
                             events=events, **options)
     X = result.X
     times = grid[:X.shape[1]]
-    Y = _outputs_block(functions, times, X, p) if X.shape[1] else np.empty((len(names) - n_x, 0))
-    _screen(times, np.vstack([X, Y]), names, table, loop.name)
+    Y = _outputs_block(functions, times, X[:n_x], p) if X.shape[1] else np.empty((len(names) - n_x, 0))
+    _screen(times, np.vstack([X[:n_x], Y]), names, table, loop.name)
     if result.code != 0:
         stats = result.stats
         t_bad = stats["t_reached"]
@@ -527,8 +543,14 @@ def _adaptive(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol
         raise SimulationError(f"closed loop {loop.name!r}: the adaptive integrator stopped at t = {t_bad:.6g} s: "
                               f"{ADAPTIVE_CODES.get(result.code, result.code)} (after {stats['accepted_steps']} "
                               f"steps); loosen rtol/atol, shorten t_final or use method='rk4'")
-    return times, X, Y, {"adaptive": {**result.stats, "crossings": result.events}, "rtol": rtol, "atol": atol,
-                         "events": bool(events), "compiled": True}
+    extra = {"adaptive": {**result.stats, "crossings": result.events}, "rtol": rtol, "atol": atol,
+             "events": bool(events), "compiled": True}
+    if watch is not None:
+        extra["quadrature_names"] = tuple(watch.quadrature_names)
+        if result.monitor is not None:
+            extra["monitor"] = {label: tuple(float(v) for v in row) for label, row in zip(watch.monitor_labels,
+                                                                                       result.monitor)}
+    return times, X, Y, extra
 
 
 def _adaptive_fallback(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol):

@@ -20,7 +20,7 @@ Write ``D(t) = int_0^t sum_i rate_i signal_i^2`` (dissipated) and ``S(t) = gain^
   infinite term violates it;
 - **energy**: ``D(T) <= V(0) + S(T)``, i.e. ``int_0^T s_eps^2 <= V(0)/k_d``: the finite-horizon
   consequence of ``s_eps -> 0`` (Barbalat) and so of ``x_tilde -> Omega_eps``;
-- **in_sets**: every projected estimate inside its set (projection is exact: the RK4 step clips).
+- **in_sets**: every projected estimate inside its set (projection is exact: both integrators clip).
 - **rate**: the claim itself at every sample, ``V'(t, x(t)) <= -sum_i rate_i signal_i^2 + supply``,
   with ``V'`` by the chain rule through the loop's own right-hand side (:mod:`dzsym.testing.rate`):
   no step-size error, only rounding (bounded there), so it holds on a correct law to the last
@@ -42,15 +42,21 @@ inequality). Samples at ``t = 0``, where the integrated inequality is the identi
 are left out. ``allowed`` includes a rounding floor, :data:`ROUNDING_ULPS` ulps of the scale per
 sample (the trapezoid sums accumulate one rounding per sample; ``V`` is a sum of a few rounded terms).
 
-**Numerical error.** The same draw is run at ``dt`` and ``dt/2`` (:func:`check_draw`); the error
-estimate is ``max_t |(g - f)_dt - (g - f)_dt/2|`` over the coarse samples, which bounds the change
-of the margin between the two steps (``|min a - min b| <= max |a - b|``). Richardson: for a method
-of order ``p`` the coarse run's error is ``2^p/(2^p - 1)`` times that difference, at most 2 for any
-``p >= 1`` (RK4 is only first or second order across the sat/sgn/dead-zone/projection switches);
-:data:`SAFETY_FACTOR` = 4 doubles that again because one pair of steps is not yet in the
-asymptotic regime. The margin of a single step's extreme is not used as its own error estimate: the
-switches are crossed at phases that change with the step, so the worst sample jumps (we measured
-law W's largest rise of ``V`` as 1.2e-6, 3.3e-5 and 2.8e-6 at dt, dt/2, dt/4 on one draw).
+**Numerical error.** The same draw is run twice (:func:`check_draw`). By default with the compiled
+adaptive integrator at two tolerances (``rtol, atol`` and both ten times smaller, on the same
+samples; the integrals ``D``, ``S`` integrated as states and every pointwise side watched at each
+accepted step, :mod:`dzsym.testing.running`): the error estimate is the largest change of the slack
+between the two runs, over the samples and of each watched minimum; check_draw's Notes say why
+that bounds the coarse run's error up to the factor 1/(1 - 1/10). With ``method="rk4"`` at ``dt``
+and ``dt/2``; the error estimate is ``max_t |(g - f)_dt - (g - f)_dt/2|`` over the coarse samples,
+which bounds the change of the margin between the two steps (``|min a - min b| <= max |a - b|``).
+Richardson: for a method of order ``p`` the coarse run's error is ``2^p/(2^p - 1)`` times that
+difference, at most 2 for any ``p >= 1`` (RK4 is only first or second order across the
+sat/sgn/dead-zone/projection switches). In both, :data:`SAFETY_FACTOR` = 4 doubles that again
+because one pair of runs is not yet in the asymptotic regime. The margin of a single RK4 step's
+extreme is not used as its own error estimate: the switches are crossed at phases that change with
+the step, so the worst sample jumps (we measured law W's largest rise of ``V`` as 1.2e-6, 3.3e-5
+and 2.8e-6 at dt, dt/2, dt/4 on one draw); the adaptive integrator locates each switch instead.
 
 Outcomes: ``holds`` when ``margin >= 0``; ``inconclusive`` when it fails by less than the tolerance
 (``-tolerance <= margin < 0``: the run cannot tell a violation from its own numerical error; never a
@@ -67,9 +73,11 @@ import sympy as sp
 
 from dzsym.errors import ModelError, SimulationError
 from dzsym.model.filtered_error import omega_eps_bounds
-from dzsym.simulate.integrate import at_states, simulate
+from dzsym.simulate.integrate import adaptive_for, at_states, simulate
 from dzsym.testing.rate import UNIT_ROUNDOFF, rate_along_run
 from dzsym.testing.strategies import state_points
+from dzsym.testing.running import has_integrals, integrals, monitor_extremes, offset, property_of, watch_for
+from dzsym.testing.terms import LyapunovTerm, lyapunov_terms
 
 __all__ = [
     "PropertyResult",
@@ -85,6 +93,11 @@ __all__ = [
     "lyapunov_terms",
     "check_case",
     "check_draw",
+    "CHECK_ATOL",
+    "CHECK_METHODS",
+    "CHECK_RTOL",
+    "CHECK_SAMPLES",
+    "TOLERANCE_RATIO",
     "DrawCheck",
     "check_run",
     "check_rate_at_states",
@@ -207,84 +220,6 @@ def combine_outcomes(outcomes) -> str:
     return worst
 
 
-# -- the terms of V ---------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class LyapunovTerm:
-    """One nonnegative term of ``V``: ``coefficient * base^2`` (or another nonnegative expression).
-
-    ``label`` names it after the loop output it squares (``s_eps``, ``Ztilde_1``) or the states it
-    involves (``thetahat_1, thetahat_2, thetahat_3``).
-    """
-
-    label: str
-    expression: sp.Expr
-    base: sp.Expr | None = None
-    coefficient: sp.Expr | None = None
-
-
-def _split_sum(expr) -> list:
-    """The summands of ``expr``, splitting ``c * (a + b)`` with ``c`` free of states into ``c a + c b``."""
-    expr = sp.sympify(expr)
-    if expr.is_Add:
-        return [t for arg in expr.args for t in _split_sum(arg)]
-    if expr.is_Mul:
-        sums = [f for f in expr.args if f.is_Add]
-        if len(sums) == 1:
-            rest = sp.Mul(*[f for f in expr.args if f is not sums[0]])
-            return [t for arg in sums[0].args for t in _split_sum(rest * arg)]
-    return [expr]
-
-
-def _square(term):
-    """``(coefficient, base)`` when ``term = coefficient * base^2`` with one squared factor, else None."""
-    factors = sp.Mul.make_args(term)
-    squares = [f for f in factors if f.is_Pow and f.exp == 2]
-    if len(squares) != 1:
-        return None
-    coefficient = sp.Mul(*[f for f in factors if f is not squares[0]])
-    return coefficient, squares[0].base
-
-
-def lyapunov_terms(loop) -> tuple:
-    """The nonnegative terms of the loop's ``V`` output, each a :class:`LyapunovTerm`.
-
-    ``V`` is split as a sum (a common factor distributes over its parenthesised sum, so
-    ``|thetahat - theta|^2/(2 gamma)`` gives one term per estimate). A term is kept when it is
-    ``c * base^2`` with ``c`` of known positive sign at positive parameters (sympy decides it from
-    the symbols' assumptions, or at the loop's defaults); anything else makes this raise, since the
-    level-set bounds need every term ``>= 0``.
-
-    Raises
-    ------
-    ModelError
-        If the loop has no ``V`` output or a term of it is not a positive multiple of a square.
-    """
-    if "V" not in loop.outputs:
-        raise ModelError(f"closed loop {loop.name!r} has no 'V' output to read the level sets from")
-    states = set(loop.states)
-    named = {}
-    for name, expr in loop.outputs.items():
-        if name != "V":
-            named.setdefault(sp.sympify(expr), name)
-    terms = []
-    for term in _split_sum(loop.outputs["V"]):
-        square = _square(term)
-        coefficient, base = square if square else (None, None)
-        positive = coefficient is not None and (coefficient.is_positive or (
-            coefficient.free_symbols <= set(loop.parameters)
-            and float(coefficient.xreplace(loop.defaults)) > 0))
-        if not positive:
-            raise ModelError(f"closed loop {loop.name!r}: the term {term} of V is not a positive multiple of a "
-                             "square, so the level sets V(t) <= V(0) do not bound it; write V as a sum of "
-                             "c * (...)^2 with c > 0")
-        label = named.get(base) or named.get(-base)
-        if label is None:
-            involved = sorted((str(s) for s in base.free_symbols & states), key=[str(s) for s in loop.states].index)
-            label = ", ".join(involved) or str(base)
-        terms.append(LyapunovTerm(label, term, base, coefficient))
-    return tuple(terms)
-
-
 _NUMERIC = [{"sat": lambda c: np.clip(c, -1.0, 1.0), "Heaviside": lambda c, h0=0.5: np.heaviside(c, h0)}, "numpy"]
 _TERM_CACHE: dict = {}
 
@@ -332,6 +267,7 @@ class _Profile:
     detail: str = ""
     exact: bool = False
     from_first: int = 1  # the first sample checked (0: include t = 0)
+    constants: tuple = (0.0, 0.0)  # (V(0), rounding floor): what a watched run's monitor left out of g
 
     def slack(self) -> dict:
         """``{signal: g - f}`` from ``from_first`` on (NaN or infinity counts as -inf: violated)."""
@@ -413,6 +349,9 @@ def _integrals(case, run, terms):
     its :func:`_rate_terms` along ``run``."""
     dissipated, supplied, _ = terms
     text = " + ".join(f"{rate} {signal}^2" for rate, signal in case.dissipation.rates)
+    if has_integrals(run):  # integrated by the adaptive integrator, under its error control
+        D, S = integrals(run)
+        return D, S, text
     return _cumulative_trapezoid(run.t, dissipated), _cumulative_trapezoid(run.t, supplied), text
 
 
@@ -433,7 +372,9 @@ def _profiles(case, run, properties, loop=None) -> dict:
         D, S, text = _integrals(case, run, rate_terms)
         V0 = float(V[0])
         scale = abs(V0) + abs(float(S[-1]))
-        floor = _rounding(scale, t.size)
+        # one rounding per sample, and per accepted step where the monitor read the run
+        floor = _rounding(scale, t.size + int(run.metadata.get("adaptive", {}).get("accepted_steps", 0)
+                                               if monitor_extremes(run) else 0))
         supply = f" + {law.supply[0]}^2 int {law.supply[1]}^2" if law.supply else ""
     for name in properties:
         if name == "in_sets":
@@ -490,16 +431,33 @@ def _profiles(case, run, properties, loop=None) -> dict:
                                  f"V(0) = {V0:.6g}; the level sets bound {', '.join(bounds)}")
         else:
             raise ModelError(f"unknown property {name!r}; known: {', '.join(CHECKS)}")
+    if law is not None:
+        out = {k: v if v.exact else replace(v, constants=(V0, floor)) for k, v in out.items()}
     return out
 
 
-def _single(profile: _Profile, dt: float) -> PropertyResult:
+def _watched(profile: _Profile, extremes) -> dict:
+    """``{signal: (margin, time, measured, allowed)}`` the monitor found for ``profile``'s property at the
+    accepted steps of a watched run (empty otherwise), its left-out constants added back."""
+    V0, floor = profile.constants
+    found = {}
+    for label, (gap, time, f, g) in (extremes or {}).items():
+        if property_of(label) == profile.name:
+            c = offset(label, V0, floor)
+            found[label.split("|", 1)[1]] = (gap + c, time, f, g + c)
+    return found
+
+
+def _single(profile: _Profile, dt: float, extremes=None) -> PropertyResult:
     margin, signal, index, measured, allowed = profile.worst()
+    time = float(profile.t[index]) if profile.t.size else np.nan
+    for label, (gap, when, f, g) in _watched(profile, extremes).items():
+        if gap < margin:  # the worst of an accepted step between the samples
+            margin, signal, time, measured, allowed = gap, label, when, f, g
     outcome = HOLDS if margin >= 0 else VIOLATED
     error = 0.0 if profile.exact else float("nan")
     return PropertyResult(profile.name, outcome, measured, allowed, margin, error, 0.0 if profile.exact else error,
-                          profile.source, profile.scale, float(profile.t[index]) if profile.t.size else np.nan,
-                          signal, profile.detail, dt)
+                          profile.source, profile.scale, time, signal, profile.detail, dt)
 
 
 def _decide(margin, tolerance) -> str:
@@ -510,9 +468,10 @@ def _decide(margin, tolerance) -> str:
     return VIOLATED
 
 
-def _paired(coarse: _Profile, fine: _Profile, dt: float) -> PropertyResult:
-    """The coarse run's result with the error estimated from the fine run (samples every other step)."""
-    result = _single(coarse, dt)
+def _paired(coarse: _Profile, fine: _Profile, dt: float, extremes=(None, None)) -> PropertyResult:
+    """The coarse run's result with the error estimated from the fine run (samples every other step, or
+    the same samples for two tolerances); with watched runs, the change of each monitored minimum too."""
+    result = _single(coarse, dt, extremes[0])
     if coarse.exact:
         return result
     slack_c, slack_f = coarse.slack(), fine.slack()
@@ -529,6 +488,11 @@ def _paired(coarse: _Profile, fine: _Profile, dt: float) -> PropertyResult:
             difference = np.abs(gap - matched)
         difference = np.where(np.isfinite(difference), difference, np.inf)
         error = max(error, float(np.max(difference)) if difference.size else 0.0)
+    watched_c, watched_f = _watched(coarse, extremes[0]), _watched(fine, extremes[1])
+    for label, (gap, *_) in watched_c.items():
+        other = watched_f.get(label, (np.nan,))[0]
+        difference = abs(gap - other)
+        error = max(error, difference if math.isfinite(difference) else math.inf)
     tolerance = SAFETY_FACTOR * error
     return replace(result, outcome=_decide(result.margin, tolerance), error=error, tolerance=tolerance)
 
@@ -541,7 +505,8 @@ def check_run(case, run, *, properties=None, loop=None) -> dict:
     rerun at ``dt/2`` and tell numerical error from a violation.
     """
     wanted = case.properties if properties is None else properties
-    return {name: _single(profile, run.dt) for name, profile in _profiles(case, run, wanted, loop).items()}
+    extremes = monitor_extremes(run)
+    return {name: _single(profile, run.dt, extremes) for name, profile in _profiles(case, run, wanted, loop).items()}
 
 
 def check_rate_at_states(case, draw, *, loop=None, count: int = STATE_COUNT, spreads=None,
@@ -630,51 +595,115 @@ def check_case(case, run, *, properties=None, loop=None) -> dict:
 
 @dataclass(frozen=True)
 class DrawCheck:
-    """What :func:`check_draw` found: the results, the runs' steps, the simulations it took and the figures."""
+    """What :func:`check_draw` found: the results, the runs' steps, the simulations it took and the figures.
+
+    ``steps`` are the RK4 steps of the runs (``(dt, dt/2)``), or for the adaptive method the spacing of
+    the kept samples; ``tolerances`` the adaptive runs' ``(rtol, atol)``, coarse first (empty for RK4).
+    """
 
     results: dict
     steps: tuple
     simulations: int
     measurements: dict = field(default_factory=dict)
     run: object = None
+    method: str = "rk4"
+    tolerances: tuple = ()
 
     @property
     def outcome(self) -> str:
         return combine_outcomes(r.outcome for r in self.results.values())
 
 
+#: The methods :func:`check_draw` runs a draw with.
+CHECK_METHODS = ("adaptive", "rk4")
+#: The adaptive check's default tolerances (coarse run): 5th-order steps cost little more at tight
+#: tolerances (steps grow as tolerance^(-1/5)), and a margin near zero needs a small error to be decided.
+CHECK_RTOL, CHECK_ATOL = 1e-8, 1e-10
+#: The fine run of the adaptive check has both tolerances divided by this (see check_draw's Notes).
+TOLERANCE_RATIO = 10.0
+#: Samples kept by an adaptive check (its trajectory, for the figures and the sample-read checks); the
+#: monitor reads every accepted step whatever this is, so it sets memory, not what is checked.
+CHECK_SAMPLES = 1000
+
+
+def _failed_fine(coarse_profiles, step, error, extremes):
+    """No error estimate (the finer run failed): a failure cannot be told from numerical error."""
+    results = {}
+    for key, profile in coarse_profiles.items():
+        single = _single(profile, step, extremes)
+        results[key] = replace(single, outcome=HOLDS if single.holds else INCONCLUSIVE,
+                               detail=f"{single.detail}; the finer run failed: {error}")
+    return results
+
+
 def check_draw(case, *, parameters=None, initial_state=None, t_final=None, dt=None, properties=None,
-               refinements: int = 1, compiled: bool = True, pair: bool = True) -> DrawCheck:
-    """Simulate one draw at ``dt`` and ``dt/2`` and check the case's properties with numerical tolerances.
+               refinements: int = 1, compiled: bool = True, pair: bool = True, method: str = "adaptive",
+               rtol: float = CHECK_RTOL, atol: float = CHECK_ATOL, samples: int = CHECK_SAMPLES,
+               loop=None) -> DrawCheck:
+    """Simulate one draw twice and check the case's properties with numerical tolerances.
 
     Parameters
     ----------
     case : Case
     parameters, initial_state : dict, optional
         The draw (overrides of the loop's defaults, by name).
-    t_final, dt : float, optional
-        The case's ``horizons.t_final`` and ``horizons.dt`` by default.
+    t_final : float, optional
+        The case's ``horizons.t_final`` by default.
+    dt : float, optional
+        RK4: the step (``horizons.dt`` by default). Adaptive: the spacing of the kept samples
+        (``t_final / samples`` by default).
     properties : sequence of str, optional
         The case's claimed properties by default.
     refinements : int
-        While a property is ``inconclusive``, halve both steps again, at most this many times (the
-        result then comes from the finer pair).
+        While a property is ``inconclusive``, refine both runs again (RK4: halve both steps; adaptive:
+        divide both tolerances by :data:`TOLERANCE_RATIO`), at most this many times.
     compiled : bool
-        Compiled C (fast once built) or CasADi's virtual machine (no compiler).
+        RK4: compiled C or CasADi's virtual machine. The adaptive method is compiled C; without a
+        C compiler it falls back to RK4 (warned, as :func:`~dzsym.simulate.integrate.adaptive_for` does).
     pair : bool
-        Run the ``dt/2`` comparison (``False``: one run, no error estimate, every failure ``violated``;
-        the targeted search's cheap evaluations).
+        Run the finer comparison (``False``: one run, no error estimate, every failure ``violated``;
+        the targeted search's and the sweep's rows).
+    method : {"adaptive", "rk4"}
+        The compiled adaptive Dormand-Prince 5(4) with events, the integrals as quadratures and every
+        pointwise side watched at each accepted step (:mod:`dzsym.testing.running`; memory
+        independent of the horizon), or fixed-step RK4 at ``dt`` and ``dt/2``.
+    rtol, atol : float
+        The adaptive coarse run's tolerances (:data:`CHECK_RTOL`, :data:`CHECK_ATOL`).
+    samples : int
+        The adaptive run's kept samples when ``dt`` is not given (:data:`CHECK_SAMPLES`).
+    loop : ClosedLoop, optional
+        The loop to run when it is not the case's own (a mutant's), checked against the case's claims.
 
     Raises
     ------
     SimulationError
         When the coarse run blows up (the caller reports it as a blow-up).
+
+    Notes
+    -----
+    **The adaptive error estimate.** The draw is run at ``(rtol, atol)`` and again at both divided by
+    ``r =`` :data:`TOLERANCE_RATIO` on the same sample times; the error of a margin is estimated as
+    the largest change of its slack over the samples and of each monitored minimum between the two
+    runs. Why that bounds the coarse run's error: the local error per step is held below the
+    tolerance, so the global error of a stable run grows in proportion to it, ``e(tol) ~ C tol``
+    (Hairer, Norsett and Wanner, I, II.4: tolerance proportionality; the events restart the steps at
+    each switch, so the switches do not break it as they break RK4's order). Then the difference of
+    the two runs is ``e_c - e_f = (1 - 1/r) e_c``, i.e. ``e_c = difference / (1 - 1/r)``, 1.11 times the
+    difference for ``r = 10``; :data:`SAFETY_FACTOR` = 4 leaves room for a run whose error is not yet
+    proportional (measured on the bundled laws: the coarse margins move by less than the estimate when
+    the tolerance is cut again, docs/BENCHMARKS.md). The integrator's own embedded estimate (``b5 - b4``
+    per step) is not used alone: it bounds each step's local error, not the margin's global error.
     """
+    if method not in CHECK_METHODS:
+        raise ModelError(f"method={method!r} must be one of {CHECK_METHODS}")
     horizons = case.horizons
     t_final = horizons.t_final if t_final is None else t_final
-    dt = horizons.dt if dt is None else dt
     wanted = tuple(case.properties if properties is None else properties)
-    loop = case.require_loop("checked")
+    loop = case.require_loop("checked") if loop is None else loop
+    if method == "adaptive" and adaptive_for(loop, watch=watch_for(case, wanted, loop=loop)) is not None:
+        return _check_adaptive(case, loop, parameters, initial_state, t_final, dt, wanted, refinements, pair, rtol,
+                               atol, samples)
+    dt = horizons.dt if dt is None else dt
 
     def run_at(step, decimation):
         return simulate(loop, t_final=t_final, dt=step, parameters=parameters, initial_state=initial_state,
@@ -683,7 +712,7 @@ def check_draw(case, *, parameters=None, initial_state=None, t_final=None, dt=No
     coarse = run_at(dt, 1)
     simulations = 1
     measurements = _measurements(case, coarse)
-    coarse_profiles = _profiles(case, coarse, wanted)
+    coarse_profiles = _profiles(case, coarse, wanted, loop)
     if not pair:
         results = {k: _single(p, dt) for k, p in coarse_profiles.items()}
         return DrawCheck(results, (dt,), simulations, measurements, coarse)
@@ -692,19 +721,54 @@ def check_draw(case, *, parameters=None, initial_state=None, t_final=None, dt=No
         try:
             fine = run_at(step / 2, 1)
         except SimulationError as error:
-            # No error estimate: a failure cannot be told from numerical error, so it is inconclusive.
-            results = {}
-            for key, profile in coarse_profiles.items():
-                single = _single(profile, step)
-                results[key] = replace(single, outcome=HOLDS if single.holds else INCONCLUSIVE,
-                                       detail=f"{single.detail}; the run at dt/2 failed: {error}")
-            return DrawCheck(results, (step,), simulations + 1, measurements, coarse)
+            return DrawCheck(_failed_fine(coarse_profiles, step, error, None), (step,), simulations + 1, measurements,
+                             coarse)
         simulations += 1
-        fine_profiles = _profiles(case, fine, wanted)
+        fine_profiles = _profiles(case, fine, wanted, loop)
         results = {k: _paired(coarse_profiles[k], fine_profiles[k], step) for k in wanted}
         if level == refinements or not any(r.outcome == INCONCLUSIVE for r in results.values()):
             return DrawCheck(results, (step, step / 2), simulations, measurements, coarse)
         coarse, coarse_profiles, step = fine, fine_profiles, step / 2
+    raise AssertionError("unreachable")  # pragma: no cover
+
+
+def _check_adaptive(case, loop, parameters, initial_state, t_final, dt, wanted, refinements, pair, rtol, atol,
+                    samples) -> DrawCheck:
+    """:func:`check_draw` on watched adaptive runs (two tolerances)."""
+    watch = watch_for(case, wanted, loop=loop)
+    if dt is None:
+        if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
+            raise ModelError(f"samples={samples!r} must be an integer >= 1")
+        dt = float(t_final) / samples
+
+    def run_at(r, a):
+        return simulate(loop, t_final=t_final, dt=dt, parameters=parameters, initial_state=initial_state,
+                        method="adaptive", rtol=r, atol=a, watch=watch, memory_limit=None)
+
+    coarse = run_at(rtol, atol)
+    simulations = 1
+    measurements = _measurements(case, coarse)
+    coarse_profiles = _profiles(case, coarse, wanted, loop)
+    if not pair:
+        extremes = monitor_extremes(coarse)
+        results = {k: _single(p, dt, extremes) for k, p in coarse_profiles.items()}
+        return DrawCheck(results, (dt,), simulations, measurements, coarse, "adaptive", ((rtol, atol),))
+    for level in range(refinements + 1):
+        fine_rtol, fine_atol = rtol / TOLERANCE_RATIO, atol / TOLERANCE_RATIO
+        try:
+            fine = run_at(fine_rtol, fine_atol)
+        except SimulationError as error:
+            return DrawCheck(_failed_fine(coarse_profiles, dt, error, monitor_extremes(coarse)), (dt,),
+                             simulations + 1, measurements, coarse, "adaptive", ((rtol, atol),))
+        simulations += 1
+        fine_profiles = _profiles(case, fine, wanted, loop)
+        extremes = (monitor_extremes(coarse), monitor_extremes(fine))
+        results = {k: _paired(coarse_profiles[k], fine_profiles[k], dt, extremes) for k in wanted}
+        if level == refinements or not any(r.outcome == INCONCLUSIVE for r in results.values()) \
+                or fine_rtol / TOLERANCE_RATIO < 1e-14:
+            return DrawCheck(results, (dt,), simulations, measurements, coarse, "adaptive",
+                             ((rtol, atol), (fine_rtol, fine_atol)))
+        coarse, coarse_profiles, rtol, atol = fine, fine_profiles, fine_rtol, fine_atol
     raise AssertionError("unreachable")  # pragma: no cover
 
 

@@ -33,7 +33,7 @@ from dzsym.codegen.to_casadi import CasadiTranslator
 from dzsym.errors import ModelError
 from dzsym.simulate.integrate import functions_for
 
-__all__ = ["RateAlongRun", "magnitude", "rate_along_run", "UNIT_ROUNDOFF"]
+__all__ = ["RateAlongRun", "magnitude", "rate_along_run", "rate_function", "UNIT_ROUNDOFF"]
 
 UNIT_ROUNDOFF = 2.0**-53
 
@@ -93,6 +93,13 @@ def _rate_function(loop) -> casadi.Function:
                                [casadi.mtimes(dV_dx, f) + dV_dt, bound], ["t", "x", "p"], ["V_rate", "M"])
     _CACHE[id(loop)] = (loop, function)
     return function
+
+
+def rate_function(loop) -> tuple:
+    """``((t, x, p) -> (V', M), n)``: the (cached) rate Function of ``loop`` and its operation count ``n``
+    (the rounding bound is ``n u M``); what the compiled monitor reads at every accepted step."""
+    function = _rate_function(loop)
+    return function, int(function.n_instructions())
 
 
 def rate_along_run(loop, run) -> RateAlongRun:
