@@ -9,27 +9,44 @@ import sys
 from dzsym.cli.options import add_preset, pairs, positive, writable
 from dzsym.errors import ModelError
 from dzsym.load import load_case
-from dzsym.simulate.integrate import MEMORY_LIMIT, simulate
+from dzsym.simulate.integrate import MEMORY_LIMIT
 from dzsym.simulate.plots import plot_run
 from dzsym.status import EXIT_FAILED, EXIT_OK, EXIT_UNKNOWN
-from dzsym.testing.properties import CHECKS, HOLDS, INCONCLUSIVE, check_draw, check_run
+from dzsym.testing.properties import (
+    CHECK_ATOL,
+    CHECK_METHODS,
+    CHECK_RTOL,
+    CHECK_SAMPLES,
+    CHECKS,
+    HOLDS,
+    INCONCLUSIVE,
+    TOLERANCE_RATIO,
+    check_draw,
+)
 
-__all__ = ["register", "run"]
+__all__ = ["SAMPLES", "register", "run"]
+
+#: Samples the adaptive method keeps by default: enough for a plot, independent of the horizon, and the
+#: same as every check's (CHECK_SAMPLES), so a sweep's replay command reads the same samples.
+SAMPLES = CHECK_SAMPLES
 
 
 def register(commands) -> None:
     parser = commands.add_parser(
         "simulate", help="simulate a law's closed loop and check its claimed properties",
         description="Simulate one law's closed loop (a bundled NAME or a law FILE) with changed parameters,\n"
-        "print the envelopes and the claimed properties (run at dt and dt/2: each with its margin and\n"
-        "numerical-error estimate) and the time to enter 2x Omega_eps, optionally plot or print JSON.",
+        "print the envelopes and the claimed properties (run twice: by default with the compiled adaptive\n"
+        "integrator at --rtol/--atol and at both 10x smaller, every property read at each accepted step;\n"
+        "with --method rk4 at dt and dt/2; each with its margin and numerical-error estimate) and the time\n"
+        "to enter 2x Omega_eps, optionally plot or print JSON.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="examples:\n  dzsym simulate sato2005 --set b_r=0.6 --set b_l=-0.7 --t-final 5\n"
         "  dzsym simulate wang2004 --set epsilon=0.01 --plot w.png\n"
         "  dzsym simulate jasim_t1 --preset paper --json\n"
         "  dzsym simulate jasim_t1 --preset paper --set Phi_max=0.3 --init Phihat=0.2 --property dissipation_windows\n"
         "  dzsym simulate my_law.py --plot my_law.png\n"
-        "  dzsym simulate jasim_t2 --method adaptive --rtol 1e-8 --atol 1e-10 --dt 0.01\n\n"
+        "  dzsym simulate jasim_t2 --t-final 200 --rtol 1e-9 --atol 1e-11\n"
+        "  dzsym simulate jasim_t2 --method rk4 --dt 1e-4 --t-final 5\n\n"
         "exit codes: 0 every claimed property holds, 1 a property is violated or the run blew up, 2 a property\n"
         "fails within the numerical error (inconclusive), 64 bad input.",
     )
@@ -40,19 +57,26 @@ def register(commands) -> None:
                         help="override an initial state (repeatable), e.g. --init x_1=0")
     parser.add_argument("--t-final", type=float, default=None, help="simulated seconds (default: the law's)")
     parser.add_argument("--dt", type=float, default=None,
-                        help="RK4 step, or the output spacing of --method adaptive (default: the law's)")
-    parser.add_argument("--method", choices=("rk4", "adaptive"), default="rk4",
-                        help="fixed-step RK4 (default) or the compiled adaptive Dormand-Prince 5(4) with the "
-                        "law's switching surfaces located as events")
-    parser.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance of --method adaptive (1e-6)")
-    parser.add_argument("--atol", type=float, default=1e-8, help="absolute tolerance of --method adaptive (1e-8)")
+                        help="RK4 step (default: the law's), or the spacing of the samples kept by the adaptive "
+                        "method (default: t_final / --samples)")
+    parser.add_argument("--samples", type=int, default=SAMPLES,
+                        help=f"samples kept by the adaptive method when --dt is not given ({SAMPLES}; the "
+                        "properties are read at every accepted step whatever this is)")
+    parser.add_argument("--method", choices=CHECK_METHODS, default="adaptive",
+                        help="the compiled adaptive Dormand-Prince 5(4) with the law's switching surfaces located "
+                        "as events (default), or fixed-step RK4")
+    parser.add_argument("--rtol", type=float, default=CHECK_RTOL,
+                        help=f"relative tolerance of the adaptive method ({CHECK_RTOL:g})")
+    parser.add_argument("--atol", type=float, default=CHECK_ATOL,
+                        help=f"absolute tolerance of the adaptive method ({CHECK_ATOL:g})")
     add_preset(parser)
     parser.add_argument("--property", action="append", default=[], metavar="NAME", dest="extra_properties",
                         help="check this property too (repeatable), e.g. dissipation_windows, the windowed form "
                         "V(t2) + int_t1^t2 k_d s_eps^2 <= V(t1) that no bundled law claims")
     parser.add_argument("--plot", metavar="PNG", help="save x_tilde_1, s, v and V to this PNG")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
-    parser.add_argument("--in-memory", action="store_true", help="do not compile to C")
+    parser.add_argument("--in-memory", action="store_true",
+                        help="do not compile to C (CasADi's virtual machine; the adaptive method needs C, so RK4)")
     parser.add_argument("--force", action="store_true",
                         help=f"run even when the samples kept would exceed {MEMORY_LIMIT / 2**30:g} GiB")
     parser.set_defaults(handler=run)
@@ -69,14 +93,18 @@ def run(args) -> int:
     chosen = case.preset_values(args.preset)
     horizons = case.horizons
     t_final = args.t_final if args.t_final is not None else (horizons.t_final if horizons else None)
-    dt = args.dt if args.dt is not None else (horizons.dt if horizons else None)
-    if t_final is None or dt is None:
+    adaptive = args.method == "adaptive" and not args.in_memory  # the adaptive integrator is compiled C
+    dt = args.dt if args.dt is not None or adaptive else (horizons.dt if horizons else None)
+    if t_final is None or (dt is None and not adaptive):
         raise ModelError(f"case {case.name!r} declares no horizons: pass --t-final and --dt")
     positive("--t-final", t_final)
-    positive("--dt", dt)
-    if args.method == "adaptive":
+    if dt is not None:
+        positive("--dt", dt)
+    if adaptive:
         positive("--rtol", args.rtol)
         positive("--atol", args.atol)
+        if args.samples < 1:
+            raise ModelError(f"--samples={args.samples!r} must be an integer >= 1")
     if args.plot:
         writable("--plot", args.plot)
     parameters = {**chosen.parameters, **pairs(args.set, "set")}
@@ -88,20 +116,18 @@ def run(args) -> int:
     if unknown:
         raise ModelError(f"--property {unknown}: unknown; known: {', '.join(CHECKS)}")
     wanted = [*case.properties, *(p for p in args.extra_properties if p not in case.properties)]
-    if args.method == "adaptive":  # one run at the given tolerances (its error is bounded by them, not paired)
-        run_ = simulate(case.require_loop("simulated"), t_final=t_final, dt=dt, parameters=parameters, initial_state=initial or None,
-                        compiled=not args.in_memory, memory_limit=None if args.force else MEMORY_LIMIT,
-                        method=args.method, rtol=args.rtol, atol=args.atol)
-        results = check_run(case, run_, properties=wanted)
-    else:
-        check = check_draw(case, parameters=parameters, initial_state=initial or None, t_final=t_final, dt=dt,
-                           properties=wanted, compiled=not args.in_memory)
-        run_, results = check.run, check.results
-    summary = {"name": case.name, "t_final": t_final, "dt": dt, "preset": args.preset or case.preset,
-               "method": args.method, **({"rtol": args.rtol, "atol": args.atol,
-                                          "integrator": {k: v for k, v in run_.metadata["adaptive"].items()
-                                                         if not k.startswith("crossings")}}
-                                         if args.method == "adaptive" else {}),
+    check = check_draw(case, parameters=parameters, initial_state=initial or None, t_final=t_final, dt=dt,
+                       properties=wanted, compiled=not args.in_memory, method="adaptive" if adaptive else "rk4", rtol=args.rtol,
+                       atol=args.atol, samples=args.samples, memory_limit=None if args.force else MEMORY_LIMIT)
+    run_, results = check.run, check.results
+    spacing = float(run_.t[1] - run_.t[0]) if run_.t.size > 1 else t_final
+    summary = {"name": case.name, "t_final": t_final, "dt": dt if dt is not None else spacing,
+               "preset": args.preset or case.preset, "method": check.method,
+               **({"rtol": check.tolerances[0][0], "atol": check.tolerances[0][1],
+                   "tolerances": [list(pair) for pair in check.tolerances],
+                   "integrator": {k: v for k, v in run_.metadata["adaptive"].items() if not k.startswith("crossings")}}
+                  if check.method == "adaptive" else {}),
+               "samples": int(run_.t.size),
                "envelope_x_tilde_1_last_half": run_.envelope("x_tilde_1", t_final / 2) if "x_tilde_1" in run_
                else None,
                "final": {k: float(v[-1]) for k, v in run_.signals.items()},
@@ -115,8 +141,13 @@ def run(args) -> int:
     else:
         envelope = summary["envelope_x_tilde_1_last_half"]
         shown = "" if envelope is None else f"; max|x_tilde_1| over the last half = {envelope:.4g}"
-        how = f", adaptive rtol={args.rtol:g} atol={args.atol:g}" if args.method == "adaptive" else ""
-        print(f"{case.name}: t_final={t_final:g} s, dt={dt:g}{how}{shown}")
+        if check.method == "adaptive":
+            steps = run_.metadata["adaptive"]["accepted_steps"]
+            how = (f"adaptive at rtol={args.rtol:g} atol={args.atol:g} and {TOLERANCE_RATIO:g}x smaller "
+                   f"({steps} accepted steps, every one checked; {run_.t.size} samples kept)")
+        else:
+            how = f"rk4 at dt={dt:g} and dt/2"
+        print(f"{case.name}: t_final={t_final:g} s, {how}{shown}")
         for result in results.values():
             print(f"  {result}")
         for measurement in check.measurements.values():

@@ -104,11 +104,14 @@ static int dz_slides(dz_ctx* c, double t, const double* x, long i) {
 
 static int dz_sign(double v) { return (v > 0) - (v < 0); }
 
-/* The first event (not guarded, not coupled to the sliding surface) whose mode differs; -1 if none. */
+/* The first event (not guarded, not coupled to the sliding surface) whose mode differs; -1 if none.
+ * Leaving a surface the state sits exactly on (mode 0: a state that starts at qdot = 0) is not located:
+ * there is no crossing to bracket, and an Euler hop of event_tol from g = 0 may leave g = 0 exactly (a
+ * rate that is zero there), which would hop again and again without the step ever growing. */
 static long dz_changed(long n_ev, const double* g, const int* mode, const double* guard, const int* coupled,
                        double t) {
   for (long i = 0; i < n_ev; i++)
-    if (!coupled[i] && dz_sign(g[i]) != mode[i] && !(t < guard[i])) return i;
+    if (!coupled[i] && mode[i] != 0 && dz_sign(g[i]) != mode[i] && !(t < guard[i])) return i;
   return -1;
 }
 

@@ -426,8 +426,9 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
         raise ModelError(f"method='cvodes' cannot project the estimates of {loop.name!r} "
                          f"({[str(loop.states[i]) for i in bounds]}); use method='rk4'")
 
-    if functions is None:
-        functions = functions_for(loop, compiled=compiled and method in ("rk4", "adaptive"))
+    if functions is None:  # the adaptive run is one call into its own library: its outputs, at the kept
+        # samples only, are read by CasADi's virtual machine rather than a second compiled library
+        functions = functions_for(loop, compiled=compiled and method == "rk4")
     state_names = tuple(str(s) for s in loop.states)
     output_names = tuple(functions.output_names)
     names = state_names + output_names

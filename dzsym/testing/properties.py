@@ -73,7 +73,7 @@ import sympy as sp
 
 from dzsym.errors import ModelError, SimulationError
 from dzsym.model.filtered_error import omega_eps_bounds
-from dzsym.simulate.integrate import adaptive_for, at_states, simulate
+from dzsym.simulate.integrate import MEMORY_LIMIT, adaptive_for, at_states, simulate
 from dzsym.testing.rate import UNIT_ROUNDOFF, rate_along_run
 from dzsym.testing.strategies import state_points
 from dzsym.testing.running import has_integrals, integrals, monitor_extremes, offset, property_of, watch_for
@@ -468,10 +468,11 @@ def _decide(margin, tolerance) -> str:
     return VIOLATED
 
 
-def _paired(coarse: _Profile, fine: _Profile, dt: float, extremes=(None, None)) -> PropertyResult:
+def _paired(coarse: _Profile, fine: _Profile, dt: float, extremes=None, probe: _Profile | None = None) -> PropertyResult:
     """The coarse run's result with the error estimated from the fine run (samples every other step, or
-    the same samples for two tolerances); with watched runs, the change of each monitored minimum too."""
-    result = _single(coarse, dt, extremes[0])
+    the same samples for two tolerances); with a watched coarse run, also the change of the slack at
+    the time of each monitored minimum, read on the fine run there (``probe``: its samples at those times)."""
+    result = _single(coarse, dt, extremes)
     if coarse.exact:
         return result
     slack_c, slack_f = coarse.slack(), fine.slack()
@@ -488,10 +489,14 @@ def _paired(coarse: _Profile, fine: _Profile, dt: float, extremes=(None, None)) 
             difference = np.abs(gap - matched)
         difference = np.where(np.isfinite(difference), difference, np.inf)
         error = max(error, float(np.max(difference)) if difference.size else 0.0)
-    watched_c, watched_f = _watched(coarse, extremes[0]), _watched(fine, extremes[1])
-    for label, (gap, *_) in watched_c.items():
-        other = watched_f.get(label, (np.nan,))[0]
-        difference = abs(gap - other)
+    # Not the change of the minimum itself: the two runs step at different times, and a minimum at the
+    # first step after t = 0 (V(0) - V(t) -> 0 there) moves with where that step lands, not with the error.
+    slack_p = probe.slack() if probe is not None else {}
+    for label, (gap, when, *_) in _watched(coarse, extremes).items():
+        at = np.flatnonzero(probe.t[probe.from_first:] == when) if probe is not None else []
+        if label not in slack_p or not len(at):
+            raise ModelError(f"the fine run was not read at the coarse run's worst step ({label} at t = {when!r})")
+        difference = abs(gap - float(slack_p[label][at[0]]))
         error = max(error, difference if math.isfinite(difference) else math.inf)
     tolerance = SAFETY_FACTOR * error
     return replace(result, outcome=_decide(result.margin, tolerance), error=error, tolerance=tolerance)
@@ -639,7 +644,7 @@ def _failed_fine(coarse_profiles, step, error, extremes):
 def check_draw(case, *, parameters=None, initial_state=None, t_final=None, dt=None, properties=None,
                refinements: int = 1, compiled: bool = True, pair: bool = True, method: str = "adaptive",
                rtol: float = CHECK_RTOL, atol: float = CHECK_ATOL, samples: int = CHECK_SAMPLES,
-               loop=None) -> DrawCheck:
+               loop=None, memory_limit: float | None = MEMORY_LIMIT) -> DrawCheck:
     """Simulate one draw twice and check the case's properties with numerical tolerances.
 
     Parameters
@@ -658,8 +663,8 @@ def check_draw(case, *, parameters=None, initial_state=None, t_final=None, dt=No
         While a property is ``inconclusive``, refine both runs again (RK4: halve both steps; adaptive:
         divide both tolerances by :data:`TOLERANCE_RATIO`), at most this many times.
     compiled : bool
-        RK4: compiled C or CasADi's virtual machine. The adaptive method is compiled C; without a
-        C compiler it falls back to RK4 (warned, as :func:`~dzsym.simulate.integrate.adaptive_for` does).
+        Compiled C (``True``) or CasADi's virtual machine, which the adaptive method cannot use: then,
+        as without a C compiler (warned by :func:`~dzsym.simulate.integrate.adaptive_for`), RK4.
     pair : bool
         Run the finer comparison (``False``: one run, no error estimate, every failure ``violated``;
         the targeted search's and the sweep's rows).
@@ -673,6 +678,8 @@ def check_draw(case, *, parameters=None, initial_state=None, t_final=None, dt=No
         The adaptive run's kept samples when ``dt`` is not given (:data:`CHECK_SAMPLES`).
     loop : ClosedLoop, optional
         The loop to run when it is not the case's own (a mutant's), checked against the case's claims.
+    memory_limit : float or None
+        Bytes each run's kept samples may take (:func:`~dzsym.simulate.integrate.simulate`).
 
     Raises
     ------
@@ -700,14 +707,14 @@ def check_draw(case, *, parameters=None, initial_state=None, t_final=None, dt=No
     t_final = horizons.t_final if t_final is None else t_final
     wanted = tuple(case.properties if properties is None else properties)
     loop = case.require_loop("checked") if loop is None else loop
-    if method == "adaptive" and adaptive_for(loop, watch=watch_for(case, wanted, loop=loop)) is not None:
+    if method == "adaptive" and compiled and adaptive_for(loop, watch=watch_for(case, wanted, loop=loop)) is not None:
         return _check_adaptive(case, loop, parameters, initial_state, t_final, dt, wanted, refinements, pair, rtol,
-                               atol, samples)
+                               atol, samples, memory_limit)
     dt = horizons.dt if dt is None else dt
 
     def run_at(step, decimation):
         return simulate(loop, t_final=t_final, dt=step, parameters=parameters, initial_state=initial_state,
-                        decimation=decimation, compiled=compiled)
+                        decimation=decimation, compiled=compiled, memory_limit=memory_limit)
 
     coarse = run_at(dt, 1)
     simulations = 1
@@ -732,8 +739,13 @@ def check_draw(case, *, parameters=None, initial_state=None, t_final=None, dt=No
     raise AssertionError("unreachable")  # pragma: no cover
 
 
+def _samples_at(run, indices):
+    """``run`` at the samples ``indices`` only (its metadata, the monitor's included, kept)."""
+    return replace(run, t=run.t[indices], signals={k: np.asarray(v)[indices] for k, v in run.signals.items()})
+
+
 def _check_adaptive(case, loop, parameters, initial_state, t_final, dt, wanted, refinements, pair, rtol, atol,
-                    samples) -> DrawCheck:
+                    samples, memory_limit) -> DrawCheck:
     """:func:`check_draw` on watched adaptive runs (two tolerances)."""
     watch = watch_for(case, wanted, loop=loop)
     if dt is None:
@@ -741,9 +753,9 @@ def _check_adaptive(case, loop, parameters, initial_state, t_final, dt, wanted, 
             raise ModelError(f"samples={samples!r} must be an integer >= 1")
         dt = float(t_final) / samples
 
-    def run_at(r, a):
+    def run_at(r, a, times=None):
         return simulate(loop, t_final=t_final, dt=dt, parameters=parameters, initial_state=initial_state,
-                        method="adaptive", rtol=r, atol=a, watch=watch, memory_limit=None)
+                        method="adaptive", rtol=r, atol=a, watch=watch, memory_limit=memory_limit, sample_times=times)
 
     coarse = run_at(rtol, atol)
     simulations = 1
@@ -755,15 +767,21 @@ def _check_adaptive(case, loop, parameters, initial_state, t_final, dt, wanted, 
         return DrawCheck(results, (dt,), simulations, measurements, coarse, "adaptive", ((rtol, atol),))
     for level in range(refinements + 1):
         fine_rtol, fine_atol = rtol / TOLERANCE_RATIO, atol / TOLERANCE_RATIO
+        extremes = monitor_extremes(coarse)
+        grid = coarse.t[1:]
+        worst = np.array(sorted({when for _, when, *_ in extremes.values() if math.isfinite(when)}), dtype=float)
+        times = np.union1d(grid, worst)
         try:
-            fine = run_at(fine_rtol, fine_atol)
+            both = run_at(fine_rtol, fine_atol, times)
         except SimulationError as error:
-            return DrawCheck(_failed_fine(coarse_profiles, dt, error, monitor_extremes(coarse)), (dt,),
-                             simulations + 1, measurements, coarse, "adaptive", ((rtol, atol),))
+            return DrawCheck(_failed_fine(coarse_profiles, dt, error, extremes), (dt,), simulations + 1, measurements,
+                             coarse, "adaptive", ((rtol, atol),))
         simulations += 1
+        fine = _samples_at(both, np.concatenate([[0], 1 + np.searchsorted(times, grid)]))
+        probe = _samples_at(both, np.concatenate([[0], 1 + np.searchsorted(times, worst)]))
         fine_profiles = _profiles(case, fine, wanted, loop)
-        extremes = (monitor_extremes(coarse), monitor_extremes(fine))
-        results = {k: _paired(coarse_profiles[k], fine_profiles[k], dt, extremes) for k in wanted}
+        probe_profiles = _profiles(case, probe, wanted, loop)
+        results = {k: _paired(coarse_profiles[k], fine_profiles[k], dt, extremes, probe_profiles[k]) for k in wanted}
         if level == refinements or not any(r.outcome == INCONCLUSIVE for r in results.values()) \
                 or fine_rtol / TOLERANCE_RATIO < 1e-14:
             return DrawCheck(results, (dt,), simulations, measurements, coarse, "adaptive",

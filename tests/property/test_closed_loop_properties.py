@@ -4,8 +4,9 @@ For laws W and S on paper 001's plant and theorems 1 and 2 on the LuGre link (``
 over dead zones inside the example's bounds, initial states in its box and estimates in their sets:
 every property the case claims (:mod:`dzsym.testing.properties`: ``V(t) <= V(0)``, the integrated
 rate inequality, the level sets of ``V``, ``int s_eps^2 <= V(0)/k_d``, estimates in their sets),
-each run at ``dt`` and ``dt/2`` so a failure is told apart from numerical error. ``inconclusive``
-(a failure within 4x the estimated error, after one finer rerun) fails the test too: it is never a pass.
+each run twice with the compiled adaptive integrator (at two tolerances, every pointwise side read at
+each accepted step) so a failure is told apart from numerical error. ``inconclusive`` (a failure within
+4x the estimated error, after one finer rerun) fails the test too: it is never a pass.
 
 The default profile is derandomized; the dead-zone corners are pinned with ``@example`` (``b_r``,
 ``b_l`` and ``m`` at their bounds, opposite corners, equal slopes) with one draw of unequal slopes
@@ -27,7 +28,14 @@ from hypothesis import example, given, note, settings, target
 
 from dzsym.load import load_case
 from dzsym.sweep.search import DrawSpace
-from dzsym.testing.properties import HOLDS, check_draw, relative_margin
+from dzsym.testing.properties import (
+    CHECK_ATOL,
+    CHECK_RTOL,
+    HOLDS,
+    TOLERANCE_RATIO,
+    check_draw,
+    relative_margin,
+)
 from dzsym.testing.strategies import LoopDraw, case_draws, edge_draws
 
 pytestmark = [pytest.mark.property, pytest.mark.simulation]
@@ -68,7 +76,7 @@ def check(name, draw, *, t_final=None, inside_hypothesis=True):
     if inside_hypothesis:
         note(f"{name}: {draw.describe()}")
     found = check_draw(law, parameters=draw.parameters, initial_state=draw.initial_state,
-                       t_final=t_final or law.horizons.check, compiled=False)
+                       t_final=t_final or law.horizons.check)
     for key, result in found.results.items():
         if inside_hypothesis:
             note(str(result))
@@ -131,7 +139,8 @@ def test_every_result_names_its_proof_step_margin_and_error(name):
         assert np.isfinite(result.error) and result.tolerance == pytest.approx(4 * result.error), (key, result)
         assert result.margin == pytest.approx(result.allowed - result.measured, abs=1e-9 * max(1.0, result.scale)) \
             or not np.isfinite(result.margin)
-    assert found.steps == (case(name).horizons.dt, case(name).horizons.dt / 2)
+    assert found.method == "adaptive"
+    assert found.tolerances == ((CHECK_RTOL, CHECK_ATOL), (CHECK_RTOL / TOLERANCE_RATIO, CHECK_ATOL / TOLERANCE_RATIO))
 
 
 @pytest.mark.slow

@@ -1,7 +1,7 @@
 """Teeth: where a hypothesis of a theorem is broken, the property checks must report a violation.
 
 These are not ``xfail``: each asserts that the checker finds the violation beyond its numerical
-error (outcome ``violated``, from runs at ``dt`` and ``dt/2``), so a checker that cannot fail would
+error (outcome ``violated``, from adaptive runs at two tolerances), so a checker that cannot fail would
 fail here. The mutants are the case's own loop transformed (:mod:`dzsym.testing.mutants`);
 docs/FALSIFICATION.md measures how many simulations each search needs to find them.
 """
@@ -33,7 +33,7 @@ def case(name):
 
 
 def violated(law, **options):
-    found = check_draw(law, compiled=False, **options)
+    found = check_draw(law, **options)
     return {k for k, r in found.results.items() if r.outcome == VIOLATED}, found
 
 
@@ -105,7 +105,7 @@ def test_mutant_laws_are_caught(name, mutate, index):
     assert broken & {"dissipation", "lyapunov", "bounded"}, [str(r) for r in found.results.values()]
     # The same draw of the correct law holds.
     assert all(r.holds for r in check_draw(case(name), parameters=draw.parameters, initial_state=draw.initial_state,
-                                           t_final=1.0, compiled=False).results.values())
+                                           t_final=1.0).results.values())
 
 
 def test_a_nan_in_v_violates_the_level_sets():
@@ -126,7 +126,7 @@ def test_the_windowed_claim_is_inconclusive_along_a_correct_law():
     law = case("wang2004")
     draw = seed_zero_draw(law, 0)
     found = check_draw(law, parameters=draw.parameters, initial_state=draw.initial_state,
-                       properties=[*law.properties, "dissipation_windows"], compiled=False)
+                       properties=[*law.properties, "dissipation_windows"], compiled=False, method="rk4")
     windows = found.results["dissipation_windows"]
     assert windows.outcome == "inconclusive", str(windows)
     assert windows.margin < 0 and -windows.margin <= windows.tolerance

@@ -39,7 +39,7 @@ def mutant(name, description):
 
 def rate_outcome(law, draw, t_final):
     found = check_draw(law, parameters=draw.parameters, initial_state=draw.initial_state, t_final=t_final,
-                       properties=["rate"], compiled=False, pair=False)
+                       properties=["rate"], pair=False)
     return found.results["rate"]
 
 
