@@ -105,6 +105,9 @@ def run(args) -> int:
         positive("--atol", args.atol)
         if args.samples < 1:
             raise ModelError(f"--samples={args.samples!r} must be an integer >= 1")
+        if args.rtol / TOLERANCE_RATIO < 1e-14:
+            raise ModelError(f"--rtol {args.rtol!r}: the error estimate runs at rtol/{TOLERANCE_RATIO:g}, below "
+                             f"what double precision can deliver; use --rtol >= {1e-14 * TOLERANCE_RATIO:g}")
     if args.plot:
         writable("--plot", args.plot)
     parameters = {**chosen.parameters, **pairs(args.set, "set")}
