@@ -137,8 +137,10 @@ def prepared(case_or_payload, key=None) -> Prepared:
     note = ""
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", RuntimeWarning)
-        try:
-            functions = adaptive_for(loop, watch=watch_for(case, case.properties))
+        try:  # (adaptive_for caches by loop: a compiler gone since an earlier build is asked about here)
+            functions = adaptive_for(loop, watch=watch_for(case, case.properties)) if compiler is not None else None
+            if compiler is None:
+                note = "no C compiler found (looked at $CC, then cc, gcc, clang on PATH): ran RK4 in memory"
         except CodegenError as error:
             functions = None
             note = f"compiling failed ({str(error).splitlines()[0]}): ran RK4 in memory"
@@ -161,7 +163,7 @@ def _blowup(message: str) -> tuple:
 
 def run_draws(ready: Prepared, spec: SweepSpec, chunk: int, indices, *, worker: str):
     """Yield one row (a dict of :func:`~dzsym.sweep.store.row_schema`'s columns) per draw index."""
-    case, loop = ready.case, ready.case.loop
+    case = ready.case
     for index in indices:
         draw = random_draw(case, draw_rng(spec.seed, index), int(index), preset=spec.preset)
         row = {"draw": int(index), "seed": spec.seed, "chunk": chunk}

@@ -75,8 +75,8 @@ from dzsym.errors import ModelError, SimulationError
 from dzsym.model.filtered_error import omega_eps_bounds
 from dzsym.simulate.integrate import MEMORY_LIMIT, adaptive_for, at_states, simulate
 from dzsym.testing.rate import UNIT_ROUNDOFF, rate_along_run
-from dzsym.testing.strategies import state_points
 from dzsym.testing.running import has_integrals, integrals, monitor_extremes, offset, property_of, watch_for
+from dzsym.testing.strategies import state_points
 from dzsym.testing.terms import LyapunovTerm, lyapunov_terms
 
 __all__ = [

@@ -17,9 +17,9 @@ import pytest
 
 from dzsym.cli import main
 from dzsym.load import load_case
-from dzsym.sweep import distributed as chunks
 from dzsym.sweep.runner import local_cluster, run_chunked_sweep
 from dzsym.sweep.store import read_store
+from dzsym.testing import properties
 
 pytestmark = pytest.mark.simulation
 
@@ -154,7 +154,7 @@ def test_a_scheduler_that_does_not_answer_is_one_line(capsys):
 
 def test_a_draw_that_blows_up_is_a_row_not_a_crash(case, tmp_path, monkeypatch, capsys):
     # The real integrator with a limit every run exceeds: each draw blows up, as a real one does.
-    monkeypatch.setattr(chunks, "simulate", partial(chunks.simulate, default_limit=1e-3))
+    monkeypatch.setattr(properties, "simulate", partial(properties.simulate, default_limit=1e-3))
     store = tmp_path / "store"
     assert main(["sweep", FIRST_ORDER, "--samples", "5", "--t-final", "0.01", "--store", str(store), "--json"]) == 1
     summary = json.loads(capsys.readouterr().out)
