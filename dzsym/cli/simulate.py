@@ -6,11 +6,11 @@ import argparse
 import json
 import sys
 
-from dzsym.cli.options import add_preset, pairs, positive, writable
+from dzsym.cli.options import add_preset, pairs, positive, steps, writable
 from dzsym.errors import ModelError
 from dzsym.load import load_case
-from dzsym.simulate.integrate import MEMORY_LIMIT
-from dzsym.simulate.plots import plot_run
+from dzsym.simulate.integrate import DEFAULT_LIMIT, MEMORY_LIMIT, RTOL_RANGE
+from dzsym.simulate.plots import plot_path, save_plot
 from dzsym.status import EXIT_FAILED, EXIT_OK, EXIT_UNKNOWN
 from dzsym.testing.properties import (
     CHECK_ATOL,
@@ -82,11 +82,6 @@ def register(commands) -> None:
     parser.set_defaults(handler=run)
 
 
-def _plot(run, path) -> None:
-    fig = plot_run(run)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-
-
 def run(args) -> int:
     case = load_case(args.target)
     case.require_loop("simulated")
@@ -100,16 +95,23 @@ def run(args) -> int:
     positive("--t-final", t_final)
     if dt is not None:
         positive("--dt", dt)
+        steps("--t-final", t_final, dt)
     if adaptive:
+        if isinstance(args.samples, bool) or args.samples < 1:
+            raise ModelError(f"--samples {args.samples!r} must be an integer >= 1")
         positive("--rtol", args.rtol)
+        if not RTOL_RANGE[0] <= args.rtol < RTOL_RANGE[1]:
+            raise ModelError(f"--rtol {args.rtol!r} must be in [{RTOL_RANGE[0]:g}, {RTOL_RANGE[1]:g}): below, double "
+                             "precision cannot deliver it; at 1, a relative error as large as the state")
         positive("--atol", args.atol)
-        if args.samples < 1:
-            raise ModelError(f"--samples={args.samples!r} must be an integer >= 1")
+        if args.atol >= DEFAULT_LIMIT:
+            raise ModelError(f"--atol {args.atol!r} must be < {DEFAULT_LIMIT:g}, the magnitude that counts as a "
+                             "blow-up")
         if args.rtol / TOLERANCE_RATIO < 1e-14:
             raise ModelError(f"--rtol {args.rtol!r}: the error estimate runs at rtol/{TOLERANCE_RATIO:g}, below "
                              f"what double precision can deliver; use --rtol >= {1e-14 * TOLERANCE_RATIO:g}")
-    if args.plot:
-        writable("--plot", args.plot)
+    if args.plot:  # the path and its format are checked before the run, so the run is never lost to them
+        writable("--plot", plot_path("--plot", args.plot))
     parameters = {**chosen.parameters, **pairs(args.set, "set")}
     initial = {**chosen.initial_state, **pairs(args.init, "init")}
     broken = [row for row in case.design_check(parameters, preset=args.preset) if not row.holds]
@@ -120,8 +122,9 @@ def run(args) -> int:
         raise ModelError(f"--property {unknown}: unknown; known: {', '.join(CHECKS)}")
     wanted = [*case.properties, *(p for p in args.extra_properties if p not in case.properties)]
     check = check_draw(case, parameters=parameters, initial_state=initial or None, t_final=t_final, dt=dt,
-                       properties=wanted, compiled=not args.in_memory, method="adaptive" if adaptive else "rk4", rtol=args.rtol,
-                       atol=args.atol, samples=args.samples, memory_limit=None if args.force else MEMORY_LIMIT)
+                       properties=wanted, compiled=not args.in_memory, method="adaptive" if adaptive else "rk4",
+                       rtol=args.rtol, atol=args.atol, samples=args.samples,
+                       memory_limit=None if args.force else MEMORY_LIMIT)
     run_, results = check.run, check.results
     spacing = float(run_.t[1] - run_.t[0]) if run_.t.size > 1 else t_final
     summary = {"name": case.name, "t_final": t_final, "dt": dt if dt is not None else spacing,
@@ -137,17 +140,15 @@ def run(args) -> int:
                "properties": {k: r.as_dict() for k, r in results.items()},
                "measured": {k: m.value for k, m in check.measurements.items()},
                "steps": list(check.steps), "simulations": check.simulations}
-    if args.plot:
-        _plot(run_, args.plot)
     if args.json:
         print(json.dumps(summary, indent=2, default=str))
     else:
         envelope = summary["envelope_x_tilde_1_last_half"]
         shown = "" if envelope is None else f"; max|x_tilde_1| over the last half = {envelope:.4g}"
         if check.method == "adaptive":
-            steps = run_.metadata["adaptive"]["accepted_steps"]
+            taken = run_.metadata["adaptive"]["accepted_steps"]
             how = (f"adaptive at rtol={args.rtol:g} atol={args.atol:g} and {TOLERANCE_RATIO:g}x smaller "
-                   f"({steps} accepted steps, every one checked; {run_.t.size} samples kept)")
+                   f"({taken} accepted steps, every one checked; {run_.t.size} samples kept)")
         else:
             how = f"rk4 at dt={dt:g} and dt/2"
         print(f"{case.name}: t_final={t_final:g} s, {how}{shown}")
@@ -155,6 +156,10 @@ def run(args) -> int:
             print(f"  {result}")
         for measurement in check.measurements.values():
             print(f"  measured {measurement}")
+    if args.plot:  # after the results are printed: they are kept even if the plot fails
+        sys.stdout.flush()
+        replaced = save_plot(run_, args.plot)
+        print(f"plot: {args.plot}{' (replaced the existing file)' if replaced else ''}", file=sys.stderr)
     if check.outcome == HOLDS:
         return EXIT_OK
     return EXIT_UNKNOWN if check.outcome == INCONCLUSIVE else EXIT_FAILED

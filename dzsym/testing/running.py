@@ -31,31 +31,41 @@ import sympy as sp
 
 from dzsym.codegen.adaptive import Watch
 from dzsym.codegen.to_casadi import CasadiTranslator
+from dzsym.derive.case import property_parts
 from dzsym.errors import ModelError
 from dzsym.simulate.integrate import functions_for
 from dzsym.testing.rate import UNIT_ROUNDOFF, rate_function
 from dzsym.testing.terms import lyapunov_terms
 
 __all__ = ["QUADRATURES", "WATCHED", "has_integrals", "integrals", "monitor_extremes", "offset", "property_of",
-           "watch_for"]
+           "quadrature_names", "watch_for"]
 
-#: The signals the quadratures add to a watched run: ``D(t)`` and ``S(t)``.
+#: The signals the quadratures add to a watched run, per rate inequality ``ID``: ``D(t)`` and ``S(t)``
+#: as ``int_dissipated@ID`` and ``int_supplied@ID``.
 QUADRATURES = ("int_dissipated", "int_supplied")
-#: The properties the monitor reads at every accepted step.
+#: The properties the monitor reads at every accepted step (``bounded`` of an inequality with a decay
+#: rate compares with the comparison lemma's bound, an integral of the run: it is read at the samples).
 WATCHED = ("in_sets", "lyapunov", "dissipation", "bounded", "rate")
 
 _CACHE: dict = {}
 
 
 def property_of(label: str) -> str:
-    """The property a monitor label belongs to (``"bounded|s_eps"`` -> ``"bounded"``)."""
+    """The property a monitor label belongs to (``"bounded|s_eps"`` -> ``"bounded"``, ``"rate@G2|V'"`` ->
+    ``"rate@G2"``)."""
     return label.split("|", 1)[0]
 
 
 def offset(label: str, V0: float, floor: float) -> float:
     """The constant part of ``g`` left out of the monitor for ``label``: ``V(0)`` plus the rounding floor
     for the level-set checks (``lyapunov``, ``dissipation``, ``bounded``), nothing for the others."""
-    return V0 + floor if property_of(label) in ("lyapunov", "dissipation", "bounded") else 0.0
+    base, _ = property_parts(property_of(label))
+    return V0 + floor if base in ("lyapunov", "dissipation", "bounded") else 0.0
+
+
+def quadrature_names(law_id: str) -> tuple:
+    """The signals of inequality ``law_id``'s integrals in a watched run."""
+    return tuple(f"{name}@{law_id}" for name in QUADRATURES)
 
 
 class _Names:
@@ -113,98 +123,117 @@ def _sympy_value(case, loop, name: str):
     return value.xreplace(mapping)
 
 
-def _rates(case, names: _Names):
-    """``(dissipated, supplied, magnitude)`` of the case's rate inequality, as SX (see properties._rate_terms)."""
-    law = case.dissipation
+def _rates(case, names: _Names, law):
+    """``(dissipated, supplied, magnitude)`` of the rate inequality ``law`` as SX (as
+    :func:`dzsym.testing.properties._rate_terms` reads them at samples)."""
     dissipated, size = casadi.SX(0.0), casadi.SX(0.0)
     for rate, signal in law.rates:
         term = _value(case, names, rate) * names.by_name[signal] ** 2
+        dissipated, size = dissipated + term, size + casadi.fabs(term)
+    if law.decay is not None:
+        term = _value(case, names, law.decay) * names.by_name["V"]
         dissipated, size = dissipated + term, size + casadi.fabs(term)
     supplied = casadi.SX(0.0)
     if law.supply:
         gain, signal = law.supply
         supplied = _value(case, names, gain) ** 2 * names.by_name[signal] ** 2
-    return dissipated, supplied, size + supplied
+    if law.offset is not None:
+        supplied = supplied + _value(case, names, law.offset)
+    return dissipated, supplied, size + casadi.fabs(supplied)
+
+
+def _watched(case, name) -> bool:
+    base, _ = property_parts(name)
+    if base not in WATCHED:
+        return False
+    return base != "bounded" or case.dissipation_of(name).decay is None
 
 
 def watch_for(case, properties, *, loop=None) -> Watch:
     """The :class:`~dzsym.codegen.adaptive.Watch` of ``case``'s claims on ``loop`` (the case's own by
-    default; a mutant's is read against the case's claims), for the watched ones of ``properties``.
+    default; a mutant's is read against the case's claims and its projection sets), for ``properties``.
 
     Cached by the case, the loop and the properties, so one compiled library serves every draw.
 
     Returns
     -------
     Watch
-        Quadratures :data:`QUADRATURES` and the monitor of :data:`WATCHED` ``& properties``; its
-        labels are ``"property|signal"``, the signal named as along samples (``bounded|s_eps``,
-        ``rate|V'``); the in_sets labels carry the estimate and the side (``in_sets|Phihat upper``).
+        The quadratures of every inequality the properties read (:func:`quadrature_names`) and the
+        monitor of those of them it can read at every step (:data:`WATCHED`); its labels are
+        ``"property|signal"``, the signal named as along samples (``bounded|s_eps``, ``rate@G2|V'``);
+        the in_sets labels carry the estimate and the side (``in_sets|Phihat upper``).
     """
     loop = case.loop if loop is None else loop
-    wanted = tuple(p for p in WATCHED if p in properties)
+    wanted = tuple(properties)
     key = (id(case), id(loop), wanted)
     hit = _CACHE.get(key)
     if hit is not None and hit[0] is case and hit[1] is loop:
         return hit[2]
-    law = case.dissipation
+    laws = {}
+    for name in wanted:
+        if property_parts(name)[0] != "in_sets":
+            law = case.dissipation_of(name)
+            laws.setdefault(law.id, law)
     n_x, n_p = len(loop.states), len(loop.parameters)
-    switches = []
     t = casadi.SX.sym("t")
     p = casadi.SX.sym("p", n_p)
-    # quadratures, on (t, x, p)
+    # quadratures, on (t, x, p): D then S of each inequality
     x = casadi.SX.sym("x", n_x)
-    quadratures = None
-    if law is not None:
-        dissipated, supplied, _ = _rates(case, _Names(loop, t, x, p))
-        quadratures = casadi.Function(f"{loop.name}_quadratures", [t, x, p], [casadi.vertcat(dissipated, supplied)],
-                                      ["t", "x", "p"], ["q"])
-        for rate, signal in law.rates:
-            switches += [_sympy_value(case, loop, rate), _sympy_value(case, loop, signal)]
-        if law.supply:
-            switches += [_sympy_value(case, loop, n) for n in law.supply]
-    # monitor, on (t, [x; D; S], p)
-    z = casadi.SX.sym("x", n_x + (len(QUADRATURES) if quadratures is not None else 0))
+    at_x = _Names(loop, t, x, p)
+    integrands, names_q, switches = [], [], []
+    for law in laws.values():
+        dissipated, supplied, _ = _rates(case, at_x, law)
+        integrands += [dissipated, supplied]
+        names_q += quadrature_names(law.id)
+        rates, signals = law.names
+        switches += [_sympy_value(case, loop, n) for n in (*rates, *signals, *(("V",) if law.decay else ()))]
+    quadratures = casadi.Function(f"{loop.name}_quadratures", [t, x, p], [casadi.vertcat(*integrands)],
+                                  ["t", "x", "p"], ["q"]) if integrands else None
+    # monitor, on (t, [x; D_1; S_1; ...], p)
+    z = casadi.SX.sym("x", n_x + len(integrands))
     names = _Names(loop, t, z[:n_x], p)
+    index = {law_id: n_x + 2 * k for k, law_id in enumerate(laws)}
     pairs, labels = [], []
-    if quadratures is not None:
-        D, S = z[n_x], z[n_x + 1]
-    for name in wanted:
-        if name == "in_sets":
-            for estimate, (lower, upper) in loop.projection.items():
+    for name in (n for n in wanted if _watched(case, n)):
+        base, _ = property_parts(name)
+        if base == "in_sets":  # the case's own sets (a mutant is held to the law's)
+            for estimate, (lower, upper) in case.loop.projection.items():
                 value = names.by_name[str(estimate)]
                 pairs += [(value, names.expression(upper)), (names.expression(lower), value)]
-                labels += [f"in_sets|{estimate} upper", f"in_sets|{estimate} lower"]
+                labels += [f"{name}|{estimate} upper", f"{name}|{estimate} lower"]
             continue
-        if law is None:
-            raise ModelError(f"case {case.name!r} claims {name!r} but declares no dissipation inequality")
+        law = case.dissipation_of(name)
+        D, S = z[index[law.id]], z[index[law.id] + 1]
         V = names.by_name["V"]
-        if name == "lyapunov":
+        if base == "lyapunov":
             pairs.append((V, casadi.SX(0.0)))
-            labels.append("lyapunov|V")
-        elif name == "dissipation":
-            text = " + ".join(f"{rate} {signal}^2" for rate, signal in law.rates)
+            labels.append(f"{name}|V")
+        elif base == "dissipation":
+            text = " + ".join([f"{rate} {signal}^2" for rate, signal in law.rates]
+                              + ([f"{law.decay} V"] if law.decay is not None else []))
             pairs.append((V + D, S))
-            labels.append(f"dissipation|V + int({text})")
-        elif name == "bounded":
+            labels.append(f"{name}|V + int({text})")
+        elif base == "bounded":
             grouped = {}
             for term in lyapunov_terms(loop):
                 grouped[term.label] = grouped.get(term.label, 0) + term.expression
             for label, expression in grouped.items():
                 pairs.append((names.expression(expression), S))
-                labels.append(f"bounded|{label}")
-        elif name == "rate":
+                labels.append(f"{name}|{label}")
+        elif base == "rate":
             function, operations = rate_function(loop)
-            rate, size_bound = function(names.by_name["t"], z[:n_x], p)
-            dissipated, supplied, size = _rates(case, names)
-            rounding = operations * UNIT_ROUNDOFF * size_bound + (operations + 4 * len(law.rates) + 4) * UNIT_ROUNDOFF * size
+            rate, size_bound = function(t, z[:n_x], p)
+            dissipated, supplied, size = _rates(case, names, law)
+            rounding = (operations * UNIT_ROUNDOFF * size_bound
+                        + (operations + 4 * len(law.rates) + 8) * UNIT_ROUNDOFF * size)
             pairs.append((rate, supplied - dissipated + rounding))
-            labels.append("rate|V'")
+            labels.append(f"{name}|V'")
     monitor = None
     if pairs:
         monitor = casadi.Function(f"{loop.name}_monitor", [t, z, p],
                                   [casadi.vertcat(*[f for f, _ in pairs], *[g for _, g in pairs])], ["t", "x", "p"],
                                   ["m"])
-    watch = Watch(quadratures, QUADRATURES if quadratures is not None else (), monitor, tuple(labels),
+    watch = Watch(quadratures, tuple(names_q), monitor, tuple(labels),
                   tuple(s for s in switches if not sp.sympify(s).is_number))
     _CACHE[key] = (case, loop, watch)
     return watch
@@ -215,11 +244,11 @@ def monitor_extremes(run) -> dict:
     return dict(run.metadata.get("monitor", {}))
 
 
-def has_integrals(run) -> bool:
-    """Whether ``run`` carries the quadratures :data:`QUADRATURES`."""
-    return all(name in run.signals for name in QUADRATURES)
+def has_integrals(run, law_id: str) -> bool:
+    """Whether ``run`` carries the integrals of inequality ``law_id`` (:func:`quadrature_names`)."""
+    return all(name in run.signals for name in quadrature_names(law_id))
 
 
-def integrals(run) -> tuple:
-    """``(D(t), S(t))`` at the samples of a watched run."""
-    return tuple(np.asarray(run[name], dtype=float) for name in QUADRATURES)
+def integrals(run, law_id: str) -> tuple:
+    """``(D(t), S(t))`` of inequality ``law_id`` at the samples of a watched run."""
+    return tuple(np.asarray(run[name], dtype=float) for name in quadrature_names(law_id))
