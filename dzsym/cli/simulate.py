@@ -95,7 +95,8 @@ def run(args) -> int:
     positive("--t-final", t_final)
     if dt is not None:
         positive("--dt", dt)
-        steps("--t-final", t_final, dt)
+    # a horizon no run can take: at the law's step (the adaptive method's steps are not known before)
+    steps("--t-final", t_final, dt if dt is not None else (horizons.dt if horizons else t_final / args.samples))
     if adaptive:
         if isinstance(args.samples, bool) or args.samples < 1:
             raise ModelError(f"--samples {args.samples!r} must be an integer >= 1")

@@ -224,6 +224,7 @@ def combine_outcomes(outcomes) -> str:
 
 _NUMERIC = [{"sat": lambda c: np.clip(c, -1.0, 1.0), "Heaviside": lambda c, h0=0.5: np.heaviside(c, h0)}, "numpy"]
 _TERM_CACHE: dict = {}
+_VALUE_CACHE: dict = {}
 
 
 def _term_values(loop, run) -> dict:
@@ -245,12 +246,22 @@ def _term_values(loop, run) -> dict:
     return values
 
 
+def _coefficients(loop) -> list:
+    """The coefficients of the terms of ``V`` as functions of the loop's parameters (cached by loop)."""
+    key = ("coefficients", id(loop))
+    hit = _TERM_CACHE.get(key)
+    if hit is None or hit[0] is not loop:
+        hit = (loop, [sp.lambdify(loop.parameters, term.coefficient, modules=_NUMERIC) for term in lyapunov_terms(loop)])
+        _TERM_CACHE[key] = hit
+    return hit[1]
+
+
 def _level_bounds(loop, run, level) -> list:
     """``["|s_eps| <= 23.9", ...]``: the bound ``|base| <= sqrt(level / c)`` each term ``c base^2`` of V implies."""
-    values = {p: run.parameters[str(p)] for p in loop.parameters}
+    values = [run.parameters[str(p)] for p in loop.parameters]
     out = []
-    for term in lyapunov_terms(loop):
-        coefficient = float(term.coefficient.xreplace(values))
+    for term, coefficient_of in zip(lyapunov_terms(loop), _coefficients(loop)):
+        coefficient = float(coefficient_of(*values))
         base = term.label if term.label in loop.outputs else f"{term.label} - (its true value)"
         out.append(f"|{base}| <= {math.sqrt(max(level, 0.0) / coefficient):.4g}")
     return out
@@ -313,22 +324,31 @@ def _value(case, run, name):
         return float(run.parameters[name])
     if name not in case.property_values:
         raise ModelError(f"case {case.name!r}: {name!r} is neither a parameter of the run nor in property_values")
-    value = sp.sympify(case.property_values[name])
-    if not value.free_symbols:
-        return float(value)
-    numbers = {k: v for k, v in case.property_values.items() if not sp.sympify(v).free_symbols}
-    numbers.update(run.parameters)
-    value = value.xreplace({s: numbers[str(s)] for s in value.free_symbols if str(s) in numbers})
-    signals = sorted(value.free_symbols, key=str)
-    unknown = [str(s) for s in signals if str(s) not in run.names and str(s) != "t"]
-    if unknown:
-        raise ModelError(f"case {case.name!r}: property value {name} = {case.property_values[name]} depends on "
-                         f"{unknown}, which are neither parameters nor signals of the run")
+    key = (id(case), name, tuple(run.parameters))
+    hit = _VALUE_CACHE.get(key)
+    if hit is None or hit[0] is not case:  # lambdified once per case and parameter names, not per run
+        value = sp.sympify(case.property_values[name])
+        numbers = {k: v for k, v in case.property_values.items() if not sp.sympify(v).free_symbols}
+        value = value.xreplace({s: numbers[str(s)] for s in value.free_symbols
+                                if str(s) in numbers and str(s) not in run.parameters})
+        free = sorted(value.free_symbols, key=str)
+        parameters = [s for s in free if str(s) in run.parameters]
+        signals = [s for s in free if str(s) not in run.parameters]
+        unknown = [str(s) for s in signals if str(s) not in run.names and str(s) != "t"]
+        if unknown:
+            raise ModelError(f"case {case.name!r}: property value {name} = {case.property_values[name]} depends on "
+                             f"{unknown}, which are neither parameters nor signals of the run")
+        function = sp.lambdify([*parameters, *signals], value, modules=_NUMERIC)
+        hit = (case, function, tuple(map(str, parameters)), tuple(map(str, signals)))
+        if len(_VALUE_CACHE) > 256:
+            _VALUE_CACHE.clear()
+        _VALUE_CACHE[key] = hit
+    _, function, parameters, signals = hit
+    numbers = [float(run.parameters[p]) for p in parameters]
     if not signals:
-        return float(value)
-    function = sp.lambdify(signals, value, modules=_NUMERIC)
-    arrays = [run.t if str(s) == "t" else np.asarray(run[str(s)], dtype=float) for s in signals]
-    return np.broadcast_to(np.asarray(function(*arrays), dtype=float), run.t.shape)
+        return float(function(*numbers))
+    arrays = [run.t if s == "t" else np.asarray(run[s], dtype=float) for s in signals]
+    return np.broadcast_to(np.asarray(function(*numbers, *arrays), dtype=float), run.t.shape)
 
 
 def _rate_terms(case, run, law=None):

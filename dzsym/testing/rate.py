@@ -68,6 +68,7 @@ class RateAlongRun:
 
 
 _CACHE: dict = {}
+_MAPPED: dict = {}
 
 
 def _rate_function(loop) -> casadi.Function:
@@ -112,6 +113,12 @@ def rate_along_run(loop, run) -> RateAlongRun:
     count = run.t.size
     X = np.vstack([np.asarray(run[n], dtype=float) for n in names])
     P = np.asarray(loop.parameter_vector(run.parameters), dtype=float)
-    rate, size = evaluate(function.map(count), run.t[None, :], X, np.tile(P[:, None], (1, count)))
+    key = (id(function), count)
+    mapped = _MAPPED.get(key)
+    if mapped is None or mapped[0] is not function:  # a map per run length, kept (a sweep's runs share one)
+        if len(_MAPPED) > 64:
+            _MAPPED.clear()
+        mapped = _MAPPED[key] = (function, function.map(count))
+    rate, size = evaluate(mapped[1], run.t[None, :], X, np.tile(P[:, None], (1, count)))
     operations = int(function.n_instructions())
     return RateAlongRun(np.asarray(rate).ravel(), operations * UNIT_ROUNDOFF * np.asarray(size).ravel(), operations)

@@ -68,6 +68,18 @@ def lyapunov_terms(loop) -> tuple:
     ModelError
         If the loop has no ``V`` output or a term of it is not a positive multiple of a square.
     """
+    hit = _TERMS.get(id(loop))
+    if hit is not None and hit[0] is loop:  # loops are immutable: read once, not per run
+        return hit[1]
+    terms = _read_terms(loop)
+    _TERMS[id(loop)] = (loop, terms)
+    return terms
+
+
+_TERMS: dict = {}
+
+
+def _read_terms(loop) -> tuple:
     if "V" not in loop.outputs:
         raise ModelError(f"closed loop {loop.name!r} has no 'V' output to read the level sets from")
     states = set(loop.states)
