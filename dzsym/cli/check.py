@@ -24,7 +24,7 @@ from rich.progress import (
 )
 from rich.table import Table
 
-from dzsym.cli.options import TIMEOUT_WHY, default_jobs, positive, seed
+from dzsym.cli.options import MAX_SEED, TIMEOUT_WHY, count, default_jobs, positive, seed
 from dzsym.errors import ModelError
 from dzsym.load import bundled_experiments, bundled_generated_root, bundled_names, load_cases
 from dzsym.pipeline import OPT_IN, SECTIONS, run_checks, section_summary
@@ -235,8 +235,7 @@ def _machine_summary(results, paths) -> dict:
 
 
 def _run_all(args) -> dict:
-    if args.draws < 1:
-        raise ModelError(f"--draws {args.draws} must be >= 1")
+    count("--draws", args.draws, most=MAX_SEED, why="a draw's index is a 64-bit integer")
     seed("--seed", args.seed)
     positive("--timeout", args.timeout, most=MAX_QUERY_TIMEOUT, why=TIMEOUT_WHY)
     include = ("mutation",) if getattr(args, "mutate", False) else ()

@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 
-from dzsym.cli.options import TIMEOUT_WHY, default_jobs, jobs, positive, writable
+from dzsym.cli.options import MAX_SEED, TIMEOUT_WHY, count, default_jobs, jobs, positive, writable
 from dzsym.errors import ModelError
 from dzsym.files import atomic_write_text
 from dzsym.load import load_case
@@ -92,8 +92,8 @@ def format_markdown(report) -> str:
 
 
 def run(args) -> int:
-    if args.draws < 1 or args.samples < 1:
-        raise ModelError(f"--draws {args.draws} and --samples {args.samples} must be >= 1")
+    for option, value in (("--draws", args.draws), ("--samples", args.samples)):
+        count(option, value, most=MAX_SEED, why="a draw's index is a 64-bit integer")
     jobs("--jobs", args.jobs)
     # A timeout of nan, inf, 0 or below would make every proof unknown: a score of proof 0% that is not the law's.
     positive("--timeout", args.timeout, most=MAX_QUERY_TIMEOUT, why=TIMEOUT_WHY)

@@ -15,7 +15,7 @@ from pathlib import Path
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-from dzsym.cli.options import output_folder, writable
+from dzsym.cli.options import MAX_SEED, count, jobs, output_folder, writable
 from dzsym.errors import ModelError
 from dzsym.status import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK
 from dzsym.sweep.runner import DEFAULT_CHUNK, run_chunked_sweep
@@ -49,10 +49,10 @@ def add_options(parser) -> None:
 
 def check_options(args) -> None:
     """One line naming the option and its value for each bad combination, before any work."""
-    if args.chunk is not None and args.chunk < 1:
-        raise ModelError(f"--chunk {args.chunk} must be >= 1")
-    if args.workers is not None and args.workers < 1:
-        raise ModelError(f"--workers {args.workers} must be >= 1")
+    if args.chunk is not None:
+        count("--chunk", args.chunk, most=MAX_SEED, why="a draw's index is a 64-bit integer")
+    if args.workers is not None:
+        jobs("--workers", args.workers)
     if args.workers is not None and args.scheduler is not None:
         raise ModelError(f"--workers {args.workers} and --scheduler {args.scheduler!r} exclude each other: give one")
     if args.scheduler is not None and not args.scheduler.strip():

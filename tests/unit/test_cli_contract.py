@@ -57,6 +57,10 @@ NUMBERS = [
     (["mutate", FIRST_ORDER, "--timeout", "1e308"], "--timeout 1e+308"),
     (["mutate", FIRST_ORDER, "--jobs", str(10**20)], f"--jobs {10**20}"),
     (["experiment", "paper000", "--t-final", "nan"], "--t-final nan"),
+    (["sweep", FIRST_ORDER, "--samples", "2", "--workers", str(10**20)], f"--workers {10**20}"),
+    (["sweep", FIRST_ORDER, "--samples", "2", "--chunk", str(2**63)], f"--chunk {2**63}"),
+    (["check", FIRST_ORDER, "--draws", str(2**63)], f"--draws {2**63}"),
+    (["mutate", FIRST_ORDER, "--samples", str(2**63)], f"--samples {2**63}"),
 ]
 
 
