@@ -49,8 +49,13 @@ PROPERTY_NAMES = ("bounded", "in_sets", "lyapunov", "dissipation", "energy", "ra
 
 def _require_interval(where: str, box) -> None:
     """``box`` must be ``(low, high)``, two finite numbers with ``low <= high``."""
-    if (not isinstance(box, tuple | list) or len(box) != 2
-            or not all(isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x) for x in box)):
+    def finite(x) -> bool:
+        try:
+            return not isinstance(x, bool | str) and math.isfinite(float(x))
+        except (TypeError, ValueError):
+            return False
+
+    if not isinstance(box, tuple | list) or len(box) != 2 or not all(finite(x) for x in box):
         raise DerivationError(f"{where}={box!r} must be (low, high), two finite numbers")
     if box[0] > box[1]:
         raise DerivationError(f"{where}={tuple(box)!r} is inverted: low {box[0]!r} > high {box[1]!r}")
