@@ -6,11 +6,12 @@ same whichever chunk holds it and whichever process runs it: a sweep in this pro
 worker or on ten gives the same rows.
 
 A worker receives the case once, pickled (``cloudpickle``, so a law from a user's file travels
-too), keeps it with its compiled Functions for every later chunk (:func:`prepared`), and compiles
-the generated C once: the compile cache (:mod:`dzsym.codegen.build`, keyed by the hash of the C)
-builds the library where it is missing and reuses it where workers share a machine. A worker
-without a C compiler (or whose compiler fails) says so in each chunk's result and runs the
-Functions in memory.
+too), keeps it with its compiled adaptive integrator for every later chunk (:func:`prepared`), and
+compiles that C once: the compile cache (:mod:`dzsym.codegen.build`, keyed by the hash of the C)
+builds the library where it is missing and reuses it where workers share a machine. Each draw is
+one watched adaptive run (:func:`~dzsym.testing.properties.check_draw` without the finer pair, as
+the rows always were: a single run, every failure ``violated``). A worker without a C compiler (or
+whose compiler fails) says so in each chunk's result and runs RK4 at the sweep's ``dt`` in memory.
 
 A draw whose simulation blows up is a row with verdict ``blow-up`` and the time and signal of the
 blow-up, never an error of the chunk.
@@ -32,12 +33,12 @@ import pyarrow as pa
 import dzsym
 from dzsym.codegen.build import find_c_compiler
 from dzsym.codegen.emit import source_hash
-from dzsym.codegen.functions import compiled_loop_functions, loop_functions
 from dzsym.errors import CodegenError, SimulationError
-from dzsym.simulate.integrate import simulate
+from dzsym.simulate.integrate import adaptive_for
 from dzsym.sweep.local import random_draw
 from dzsym.sweep.store import row_schema
-from dzsym.testing.properties import check_run
+from dzsym.testing.properties import check_draw
+from dzsym.testing.running import watch_for
 
 __all__ = [
     "ChunkResult",
@@ -80,7 +81,8 @@ class SweepSpec:
 
 @dataclass(frozen=True)
 class Prepared:
-    """A case with the Functions a worker runs it with, and whether they are compiled C."""
+    """A case with the integrator a worker runs it with (``functions``: the compiled adaptive integrator,
+    or None: RK4 in memory), and whether it is compiled C."""
 
     case: object
     functions: object
@@ -120,10 +122,10 @@ def worker_name() -> str:
 
 
 def prepared(case_or_payload, key=None) -> Prepared:
-    """The case (a Case, or the bytes of :func:`case_payload`) with its Functions, built once per process.
+    """The case (a Case, or the bytes of :func:`case_payload`) with its integrator, built once per process.
 
-    The Functions are compiled C when a compiler is found and works; otherwise the in-memory
-    ones, and ``note`` says why.
+    The compiled adaptive integrator (watching the case's claims) when a compiler is found and works;
+    otherwise RK4 in memory, and ``note`` says why.
     """
     compiler = find_c_compiler()
     cache_key = (key if key is not None else id(case_or_payload), compiler)
@@ -135,15 +137,17 @@ def prepared(case_or_payload, key=None) -> Prepared:
     note = ""
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", RuntimeWarning)
-        try:
-            functions = compiled_loop_functions(loop)
+        try:  # (adaptive_for caches by loop: a compiler gone since an earlier build is asked about here)
+            functions = adaptive_for(loop, watch=watch_for(case, case.properties)) if compiler is not None else None
+            if compiler is None:
+                note = "no C compiler found (looked at $CC, then cc, gcc, clang on PATH): ran RK4 in memory"
         except CodegenError as error:
-            functions = loop_functions(loop)
-            note = f"compiling failed ({str(error).splitlines()[0]}): ran in memory"
-    compiled = functions.compile_from is not None
+            functions = None
+            note = f"compiling failed ({str(error).splitlines()[0]}): ran RK4 in memory"
+    compiled = functions is not None
     if not compiled and not note:
         reasons = [str(w.message) for w in caught if issubclass(w.category, RuntimeWarning)]
-        note = reasons[0] if reasons else "ran in memory"
+        note = reasons[0] if reasons else "ran RK4 in memory"
     found = Prepared(case, functions, compiled, note, source_hash(loop))
     _PREPARED[cache_key] = (case_or_payload, found)
     return found
@@ -159,7 +163,7 @@ def _blowup(message: str) -> tuple:
 
 def run_draws(ready: Prepared, spec: SweepSpec, chunk: int, indices, *, worker: str):
     """Yield one row (a dict of :func:`~dzsym.sweep.store.row_schema`'s columns) per draw index."""
-    case, loop = ready.case, ready.case.loop
+    case = ready.case
     for index in indices:
         draw = random_draw(case, draw_rng(spec.seed, index), int(index), preset=spec.preset)
         row = {"draw": int(index), "seed": spec.seed, "chunk": chunk}
@@ -167,13 +171,13 @@ def run_draws(ready: Prepared, spec: SweepSpec, chunk: int, indices, *, worker: 
         row.update({f"init_{k}": float(draw.initial_state[k]) for k in spec.initial_state})
         started = time.perf_counter()
         try:
-            run = simulate(loop, t_final=spec.t_final, dt=spec.dt, parameters=draw.parameters,
-                           initial_state=draw.initial_state, functions=ready.functions)
+            results = check_draw(case, parameters=draw.parameters, initial_state=draw.initial_state,
+                                 t_final=spec.t_final, dt=None if ready.compiled else spec.dt, pair=False,
+                                 compiled=ready.compiled).results
         except SimulationError as error:
             when, signal = _blowup(str(error))
             row.update(verdict="blow-up", blowup_time=when, blowup_signal=signal, error=str(error))
         else:
-            results = check_run(case, run)
             for name, result in results.items():
                 row.update({f"margin_{name}": result.margin, f"measured_{name}": result.measured,
                             f"allowed_{name}": result.allowed, f"holds_{name}": bool(result.holds)})
