@@ -1,4 +1,4 @@
-"""The pendulum written with sin directly (docs/examples/pendulum.py: its energy as V, a tanh robust adaptive
+"""The pendulum written with sin directly (docs/examples/pendulum_energy.py: its energy as V, a tanh robust adaptive
 law) through every stage, by the commands docs/TOUR.md shows for it, run as written; and the level sets of
 an energy term ``c (1 - cos x1)``, which is not a square."""
 
@@ -21,21 +21,21 @@ from dzsym.load import load_case
 from dzsym.testing.properties import lyapunov_terms
 
 DOCS = Path(__file__).resolve().parents[2] / "docs"
-EXAMPLE = DOCS / "examples" / "pendulum.py"
+EXAMPLE = DOCS / "examples" / "pendulum_energy.py"
 
 
 def _tour_commands() -> list:
-    """The ``dzsym ... pendulum.py`` lines of the tour's section on smooth functions."""
+    """The ``dzsym ... pendulum_energy.py`` lines of the tour's section on smooth functions."""
     section = (DOCS / "TOUR.md").read_text(encoding="utf-8").split("Smooth functions in proofs", 1)[1].split("\n## ", 1)[0]
     return [line.strip() for line in section.splitlines()
-            if line.strip().startswith("dzsym ") and "pendulum.py" in line]
+            if line.strip().startswith("dzsym ") and "pendulum_energy.py" in line]
 
 
 @pytest.mark.solver
 @pytest.mark.simulation
 @pytest.mark.compiled
 def test_pendulum_goes_through_every_stage(tmp_path):
-    shutil.copy(EXAMPLE, tmp_path / "pendulum.py")
+    shutil.copy(EXAMPLE, tmp_path / "pendulum_energy.py")
     commands = _tour_commands()
     assert [c.split()[1] for c in commands] == ["verify", "generate", "simulate", "sweep", "check"]
     for command in commands:
@@ -44,8 +44,8 @@ def test_pendulum_goes_through_every_stage(tmp_path):
         assert result.returncode == 0, f"{command}\n{result.stdout[-2000:]}\n{result.stderr[-2000:]}"
         if command.split()[1] == "simulate":
             assert re.search(r"\|x1\| <= [0-9.]+ \(in the well around x1 = 0\)", result.stdout)
-    assert (tmp_path / "build" / "pendulum" / "pendulum.c").is_file()
-    assert "tanh" in (tmp_path / "build" / "pendulum" / "pendulum.c").read_text()
+    assert (tmp_path / "build" / "pendulum_energy" / "pendulum_energy.c").is_file()
+    assert "tanh" in (tmp_path / "build" / "pendulum_energy" / "pendulum_energy.c").read_text()
     assert (tmp_path / "report" / "report.html").is_file()
 
 
