@@ -73,6 +73,8 @@ NOT_RUN = {
 #: Lines of the default tier's shape that take a minute or more, run with --thorough, each with why.
 SLOW_LINES = {
     "dzsym verify tests/prove/corpus/textbook.py": "twelve textbook derivations and their 25 mutants",
+    "dzsym verify tests/prove/corpus/smooth.py": "44 textbook claims with smooth functions, a branch and bound "
+    "among them",
     "dzsym verify docs/examples/raw_coordinates.py --jobs 1": "theorem 1 in raw coordinates for n = 3 and 4, "
     "one process",
 }
