@@ -32,9 +32,20 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-__all__ = ["SMOOTH_FUNCTIONS", "POLYCARPOU_IOANNOU", "HALF_PI_ABOVE", "FunctionFact", "AppliedFact",
-           "Abstraction", "FACTS", "PAIR_FACTS", "abstract", "is_smooth_application", "smooth_applications",
-           "rewrite_tan"]
+__all__ = [
+    "FACTS",
+    "HALF_PI_ABOVE",
+    "PAIR_FACTS",
+    "POLYCARPOU_IOANNOU",
+    "SMOOTH_FUNCTIONS",
+    "Abstraction",
+    "AppliedFact",
+    "FunctionFact",
+    "abstract",
+    "is_smooth_application",
+    "rewrite_tan",
+    "smooth_applications",
+]
 
 #: The smooth functions the provers take, beside rational powers (``sqrt`` is ``Pow(a, 1/2)`` in sympy).
 SMOOTH_FUNCTIONS = (sp.sin, sp.cos, sp.tan, sp.exp, sp.log, sp.tanh, sp.atan)

@@ -36,9 +36,22 @@ from dzsym.derive.derivation import exact_float
 from dzsym.model.filtered_error import sat
 from dzsym.model.semantics import HEAVISIDE_AT_ZERO, SAT_LIMIT, SIGN_AT_ZERO, sign_assumptions
 
-__all__ = ["ArbPrinter", "enclose", "decide", "premise_box", "decide_on_boxes", "BoxRecord", "BoxDecision",
-           "TaylorForm", "point_enclosure", "point_decides", "polycarpou_ioannou_supremum", "interval",
-           "integer_power", "show"]
+__all__ = [
+    "ArbPrinter",
+    "BoxDecision",
+    "BoxRecord",
+    "TaylorForm",
+    "decide",
+    "decide_on_boxes",
+    "enclose",
+    "integer_power",
+    "interval",
+    "point_decides",
+    "point_enclosure",
+    "polycarpou_ioannou_supremum",
+    "premise_box",
+    "show",
+]
 
 _NONSMOOTH = (sp.Abs, sp.sign, sat, sp.Heaviside, sp.Piecewise, sp.Min, sp.Max)
 
