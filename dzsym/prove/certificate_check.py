@@ -33,6 +33,7 @@ have evident sign (those divided by strictly positive).
 from __future__ import annotations
 
 import json
+import keyword
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -252,8 +253,17 @@ class Reader:
         for name in _NAME.findall(text):
             if name not in self.names and name not in _FUNCTIONS:
                 raise Rejected(f"expression {text!r} names {name!r}, which is not a symbol of the claim")
-        return parse_expr(text, local_dict={**self.names, **_FUNCTIONS}, global_dict={
-            "Integer": sp.Integer, "Rational": sp.Rational, "Symbol": sp.Symbol}, evaluate=True)
+        local = {**self.names, **_FUNCTIONS}
+        for name in set(_NAME.findall(text)):
+            if keyword.iskeyword(name):  # a symbol named like a Python keyword (lambda): parsed under an alias
+                alias = f"dzsym_keyword_{name}"
+                text = re.sub(rf"\b{name}\b", alias, text)
+                local[alias] = local.pop(name)
+        try:
+            return parse_expr(text, local_dict=local, global_dict={
+                "Integer": sp.Integer, "Rational": sp.Rational, "Symbol": sp.Symbol}, evaluate=True)
+        except Exception as error:  # noqa: BLE001 - whatever the parser says, the expression is not readable
+            raise Rejected(f"expression {text!r} does not parse: {type(error).__name__}") from None
 
 
 def _field(node, name, kind=None):
@@ -315,6 +325,8 @@ def solve_premise(premise, variable, slack):
     if poly.degree() != 1:
         raise Rejected(f"{premise_text(premise)} is not linear in {variable}")
     a, b = poly.all_coeffs()
+    if variable in a.free_symbols | b.free_symbols:
+        raise Rejected(f"{premise_text(premise)} is not linear in {variable}")
     if evident_sign(a) not in ("pos", "neg"):
         raise Rejected(f"{premise_text(premise)}: the coefficient {a} of {variable} has no evident sign")
     return sp.expand(((sp.S.Zero if slack is None else slack) * denominator - b) / a)
@@ -478,6 +490,9 @@ def apply_coordinates(certificate, state, reader):
     solutions = sp.solve(equations, replaced, dict=True)
     if len(solutions) != 1 or set(solutions[0]) != set(replaced):
         raise Rejected("coordinates: the change does not determine the replaced variables uniquely")
+    for variable, value in solutions[0].items():
+        if value.free_symbols & set(replaced) or evident_sign(sp.fraction(sp.together(value))[1]) not in ("pos", "neg"):
+            raise Rejected(f"coordinates: {variable} = {value} is not defined for every value of the parameters")
     residual, premises = state
     premises = premises + [p for r in replaced for p in _sign_premises(r)]
     return apply_state((residual, premises), solutions[0])

@@ -220,3 +220,23 @@ def test_bundled_claims_share_certified(law, claim_id):
     result = check_certificate(find_certificate(derivation, claim, law=law), derivation, claim)
     assert result.accepted, result.reason
     assert result.certified >= 0.9 * len(result.leaves), [leaf for leaf in result.leaves if not leaf.accepted]
+
+
+def test_declared_coordinates_are_in_the_certificate_and_checked():
+    x1, x2, x3 = sp.symbols("x1 x2 x3", real=True)
+    lam = sp.Symbol("lambda", positive=True)
+    s_new = sp.Symbol("s", real=True)
+    combination = lam**2 * x1 + 2 * lam * x2 + x3
+    chain = Derivation(
+        name="chain", title="a chain in raw error coordinates", source="tests",
+        dynamics={x1: x2, x2: x3, x3: -k * sat(combination / eps) - lam**2 * x2 - 2 * lam * x3},
+        lyapunov=combination**2 / 2, design=(k, lam, eps), claims=(Claim("CHAIN", sp.S.Zero, "V' <= 0"),),
+        coordinates={s_new: combination})
+    claim = chain.claims[0]
+    certificate = find_certificate(chain, claim, law="tests")
+    assert certificate["coordinates"]["replaced"] == ["x3"]
+    result = check_certificate(certificate, chain, claim)
+    assert result.accepted and result.solver_word == 0, result.leaves
+    tampered = copy.deepcopy(certificate)
+    tampered["coordinates"]["definitions"][0][1] = "lambda**2*x1 + 3*lambda*x2 + x3"
+    assert not check_certificate(tampered, chain, claim).accepted
