@@ -14,8 +14,11 @@ import sympy as sp
 from dzsym import Assumption, Claim, Derivation, sat
 from dzsym.cli import main
 from dzsym.load import load_cases
+from dzsym.pipeline import check_verify, results_from_verdicts
 from dzsym.prove.certificate_check import Rejected, check_certificate, evident_sign, gram_value
 from dzsym.prove.certificates import find_certificate
+from dzsym.report.html import render_html
+from dzsym.report.markdown import render_markdown
 
 x = sp.Symbol("x", real=True)
 k, eps, rho = sp.symbols("k epsilon rho", positive=True)
@@ -240,3 +243,13 @@ def test_declared_coordinates_are_in_the_certificate_and_checked():
     tampered = copy.deepcopy(certificate)
     tampered["coordinates"]["definitions"][0][1] = "lambda**2*x1 + 3*lambda*x2 + x3"
     assert not check_certificate(tampered, chain, claim).accepted
+
+
+@pytest.mark.solver
+def test_check_report_shows_the_certified_regions(tmp_path):
+    section = check_verify(load_cases("sato2005"), certificates=tmp_path / "certs")
+    proved = [e for e in section["claims"] if e["verdict"] == "proved"]
+    assert proved and all(e["certificate"]["certified"] == e["certificate"]["regions"] for e in proved)
+    results = results_from_verdicts([], sections={"verify": section})
+    line = "Certificate: 1/1 regions by certificate, 0 on a solver&#x27;s word"
+    assert line.replace("&#x27;", "'") in render_markdown(results) and line in render_html(results)
