@@ -392,7 +392,7 @@ def _is_slow(words) -> bool:
         return True
     command, options = rest[0], _options(rest)
     positional = [w for w in rest[1:] if not w.startswith("-") and w not in options.values()]
-    if command in _SLOW_COMMANDS or "--certify" in options or "--weakest" in options:
+    if command in _SLOW_COMMANDS or {"--certify", "--weakest", "--certificates"} & set(options):
         return True
     if command == "verify" and not positional and "--claim" not in options:
         return True  # every bundled claim
@@ -420,6 +420,8 @@ def _prerequisites(words) -> tuple:
         first.append(" ".join(w for w in words if w != "--resume"))
     if command == "generate" and "--check" in options and "--output" in options:
         first.append(" ".join(w for w in words if w != "--check"))
+    if command == "certificate" and len(rest) > 2:  # the certificates it checks, written by verify first
+        first.append(f"dzsym verify {options.get('--law') or 'sato2005'} --certificates {rest[2]}")
     return tuple(first)
 
 
