@@ -16,7 +16,7 @@ HTML); figures as base64-encoded PNG.
 
 The horizons are short (each case's ``horizons.check``, each experiment's ``check_t_final``) to
 keep the whole run under a minute or two: their numbers are not the papers' (see
-docs/EXPERIMENTS.md for those). Each property draw is run at ``dt`` and ``dt/2``
+docs/EXPERIMENTS.md for those). Each property draw is run twice (the adaptive integrator at two tolerances)
 (:func:`dzsym.testing.properties.check_draw`): a failure within 4x its numerical-error estimate is
 ``unknown`` (inconclusive), never ``pass``.
 """
@@ -324,7 +324,7 @@ def check_properties(cases, *, draws: int = 2, seed: int = 0, progress=None) -> 
             _tick(progress, "properties", done, total, f"{name} draw {len(rows)}: {row['status']}")
         laws.append({"name": name, "t_final": t_final, "dt": dt, "properties": wanted, "draws": rows,
                      "status": combine_status(r["status"] for r in rows),
-                     "note": "each draw run at dt and dt/2: margin (allowed - measured) and its numerical-error "
+                     "note": "each draw run twice (adaptive, at two tolerances): margin (allowed - measured) and its numerical-error "
                      "estimate; a failure within 4x that estimate is inconclusive"})
     figures = {"properties_V": figure_png(_property_figure({k: v for k, v in traces.items() if v}))} \
         if any(traces.values()) else {}

@@ -30,7 +30,7 @@ def register(commands) -> None:
         "sweep", help="dead zones inside the law's bounds, random or aimed: worst case of each claimed property",
         description="Run N draws of a law (b_r, b_l, m inside its known dead-zone bounds, initial states in\n"
         "its box, estimates in their sets), random or aimed at the smallest margin (--search targeted),\n"
-        "and report the worst case of each claimed property, rechecked at dt and dt/2 with its margin and\n"
+        "and report the worst case of each claimed property, rechecked with the finer run with its margin and\n"
         "numerical-error estimate, with the command that replays it.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="examples:\n  dzsym sweep jasim_t1 --samples 20\n  dzsym sweep wang2004 --samples 5 --t-final 1 --seed 3\n"
@@ -119,7 +119,7 @@ def run(args) -> int:
     else:
         print(f"{case.name}: {result.done} of {result.samples} draws ({result.search} search, seed {result.seed}), "
               f"t_final={result.t_final:g} s, {result.simulations} simulations, {len(result.blow_ups)} blow-ups; "
-              "worst case of each property (rechecked at dt and dt/2):")
+              "worst case of each property (rechecked with the finer run):")
         for worst in result.worst.values():
             print(f"  {worst.result}\n      draw {worst.draw.index}; replay: "
                   f"{worst.draw.replay(args.target, result.t_final)}")

@@ -248,7 +248,7 @@ def _properties(section) -> str:
     intro = (f'<p class="note">{section["draws"]} random draws per law (dead zone inside the example\'s bounds, '
              f'initial states in a box, estimates in their sets; hypothesis seed {section["seed"]}), checked '
              "as <code>dzsym.testing.properties</code> derives them from each law's claim, with a tolerance of 4x "
-             "each run's numerical-error estimate (the draw rerun at dt/2).</p>")
+             "each run's numerical-error estimate (the draw rerun at a tenth of the adaptive tolerances).</p>")
     parts = [intro]
     for law in section["laws"]:
         parts.append(f'<h3>{escape(law["name"])} <span class="note">({law["t_final"]:g} s, dt = {law["dt"]:g})</span> '

@@ -2,7 +2,7 @@
 
 For a case and its mutants (:mod:`dzsym.testing.mutants`), each search (random, targeted) is run
 from several seeds with a fixed budget of simulations, stopping at the first run where a property
-fails; that run is then rechecked at ``dt`` and ``dt/2`` (:func:`~dzsym.testing.properties.check_draw`)
+fails; that run is then rechecked with the finer run (:func:`~dzsym.testing.properties.check_draw`)
 so a trial counts as falsifying only when the violation is beyond the numerical error. The correct
 law is run over the same budget: every trial of it must find nothing.
 """
@@ -61,7 +61,7 @@ def _trial(case, seed, method, budget, t_final) -> Trial:
     confirmed = {}
 
     def confirm(evaluation) -> bool:
-        """A candidate counts when the dt/2 pair confirms it (a blow-up is a violation of boundedness)."""
+        """A candidate counts when the finer pair confirms it (a blow-up is a violation of boundedness)."""
         if evaluation.error:
             confirmed["properties"] = ("blow-up",)
             return True

@@ -2,7 +2,7 @@
 
 The draws come from :func:`dzsym.sweep.search.search`: uniform random draws, or a search aimed at
 the smallest margin (``targeted``). Each draw is one run at the case's ``dt``; then the worst draw of
-each property, and every draw where a property failed, is rechecked at ``dt`` and ``dt/2``
+each property, and every draw where a property failed, is rechecked with the finer run
 (:func:`~dzsym.testing.properties.check_draw`), so every reported result carries its margin, its
 numerical-error estimate and an outcome that tells a violation from numerical error. A draw where
 every property holds on the single run holds: a margin ``>= 0`` is a pass whatever the error.
@@ -36,7 +36,7 @@ __all__ = ["Draw", "Worst", "SweepResult", "random_draw", "run_sweep"]
 
 @dataclass(frozen=True)
 class Worst:
-    """The worst draw of one property, rechecked at ``dt`` and ``dt/2``: its result and the draw."""
+    """The worst draw of one property, rechecked with the finer run: its result and the draw."""
 
     margin: float
     result: object

@@ -9,7 +9,7 @@ targeted search minimises the smallest relative margin (:func:`dzsym.testing.pro
 of the case's properties over the cube with Nelder-Mead (scipy), started from the best of the
 dead-zone corners and a few random draws, so it aims at the draws closest to a violation.
 
-Both count simulations: each evaluation is one run at the case's ``dt`` (no ``dt/2`` pair; the
+Both count simulations: each evaluation is one run (no finer pair; the
 sweep rechecks the draws it reports with :func:`~dzsym.testing.properties.check_draw`).
 """
 
@@ -182,7 +182,7 @@ def search(case, *, budget: int, seed: int = 0, method: str = "random", t_final:
     stop_at_violation : bool or callable
         Stop at the first run where a property fails (the falsification study counts simulations),
         or, given ``stop(evaluation) -> bool``, at the first failing run for which it is true (a
-        violation confirmed at ``dt/2``).
+        violation confirmed by the finer run).
     progress : callable, optional
         ``progress(evaluation)`` after each simulation.
     """

@@ -41,9 +41,10 @@ from dzsym.testing.strategies import LoopDraw, case_draws, edge_draws
 pytestmark = [pytest.mark.property, pytest.mark.simulation]
 
 NAMES = ("wang2004", "sato2005", "jasim_t1", "jasim_t2")
-#: Generated draws per law beyond the pinned corners: 3 in the derandomized default and ci profiles,
-#: 30 random ones in the thorough profile (hypothesis then explores, guided by target()).
-DRAWS = 3 if settings.default.derandomize else 30
+#: Generated draws per law beyond the pinned corners: 30 in the derandomized default and ci profiles
+#: (3 when each draw ran RK4 at dt and dt/2: the adaptive pair is that much cheaper), 300 random ones in
+#: the thorough profile (hypothesis then explores, guided by target()).
+DRAWS = 30 if settings.default.derandomize else 300
 
 
 @functools.cache
