@@ -47,7 +47,7 @@ def register(commands) -> None:
     parser.add_argument("--method", choices=("rk4", "adaptive"), default="rk4",
                         help="fixed-step RK4 (default; run at dt and dt/2) or the compiled adaptive Dormand-Prince 5(4) "
                         "with the law's switching surfaces located as events (run at rtol, atol and at a tenth "
-                        "of them: the pair estimates the error)")
+                        "of them sampled every dt/2: the pair estimates the error)")
     parser.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance of --method adaptive (1e-6)")
     parser.add_argument("--atol", type=float, default=1e-8, help="absolute tolerance of --method adaptive (1e-8)")
     add_preset(parser)
@@ -98,11 +98,14 @@ def run(args) -> int:
         raise ModelError(f"--property {unknown}: unknown; known: {', '.join(CHECKS)}")
     wanted = [*case.properties, *(p for p in args.extra_properties if p not in case.properties)]
     if args.method == "adaptive":
-        # The error estimate: the same draw at a tenth of the tolerances, sampled at the same times.
-        runs = [simulate(case.require_loop("simulated"), t_final=t_final, dt=dt, parameters=parameters,
+        # The error estimate: the same draw at a tenth of the tolerances and sampled twice as often. The
+        # integrals of the properties are trapezoids over the samples, whose error (one-signed where the
+        # integrand is convex) the tolerances do not change: only the finer samples let the pair see it.
+        runs = [simulate(case.require_loop("simulated"), t_final=t_final, dt=dt / halves, parameters=parameters,
                          initial_state=initial or None, compiled=not args.in_memory,
                          memory_limit=None if args.force else MEMORY_LIMIT, method=args.method,
-                         rtol=args.rtol / scale, atol=args.atol / scale) for scale in (1, TOLERANCE_RATIO)]
+                         rtol=args.rtol / scale, atol=args.atol / scale)
+                for scale, halves in ((1, 1), (TOLERANCE_RATIO, 2))]
         check = check_pair(case, *runs, properties=wanted)
     else:
         check = check_draw(case, parameters=parameters, initial_state=initial or None, t_final=t_final, dt=dt,

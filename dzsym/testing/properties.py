@@ -796,6 +796,11 @@ def check_pair(case, coarse, fine, *, properties=None) -> DrawCheck:
     """The case's properties on ``coarse`` with the error estimated from ``fine``, a more accurate run of
     the same draw sampled at the same times or twice as often (``simulate --method adaptive`` at its
     tolerances and at a tenth of them), as :func:`check_draw` does with its runs at ``dt`` and ``dt/2``.
+
+    The integrated properties are trapezoids over the samples: a ``fine`` run sampled at the same times
+    shares their quadrature error, and the pair cannot see it (a correct law's ``dissipation`` read
+    over samples 0.2 s apart was violated by 0.028 with an estimated error of 5e-9). Sample ``fine``
+    twice as often.
     """
     wanted = tuple(case.properties if properties is None else properties)
     coarse_profiles, fine_profiles = _profiles(case, coarse, wanted), _profiles(case, fine, wanted)

@@ -501,6 +501,22 @@ def _run(command: str, work: Path, env: dict, timeout: float) -> subprocess.Comp
                           timeout=timeout)
 
 
+def _wait_for_scheduler(command: str, *, seconds: float = 120.0) -> None:
+    """Until the scheduler a command names (``tcp://HOST:PORT``) accepts connections, then a few seconds
+    more for its workers to join."""
+    import socket
+
+    found = re.search(r"tcp://([\d.]+):(\d+)", command)
+    deadline = time.monotonic() + seconds
+    while found and time.monotonic() < deadline:
+        try:
+            socket.create_connection((found.group(1), int(found.group(2))), timeout=1).close()
+            break
+        except OSError:
+            time.sleep(0.5)
+    time.sleep(5)
+
+
 def _params():
     out = []
     for run in runs():
@@ -526,7 +542,7 @@ def test_a_documented_command_runs_as_written(run: Run, tmp_path):
                                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                              start_new_session=True))
         if documented.background:
-            time.sleep(5)  # the scheduler and its workers up before the line that uses them
+            _wait_for_scheduler(run.command)
         if "$DZSYM_TEST_SCHEDULER" in run.command:
             from distributed import LocalCluster
 

@@ -45,3 +45,14 @@ def test_adaptive_simulate_refuses_a_tolerance_its_estimate_cannot_reach(capsys)
     assert main(["simulate", "wang2004", "--method", "adaptive", "--rtol", "1e-14"]) == 64
     err = capsys.readouterr().err
     assert "--rtol 1e-14" in err and err.count("\n") == 1
+
+
+def test_the_adaptive_pair_sees_the_quadrature_error_of_sparse_samples(capsys):
+    # Samples 0.2 s apart: the trapezoid of the dissipated integral over-counts a convex decay by 0.028,
+    # whatever the tolerances. A pair sampled at the same times called this correct law violated (with
+    # an estimated error of 5e-9); the finer run, sampled every dt/2, sees that error.
+    code = main(["simulate", TOUR_LAW, "--method", "adaptive", "--dt", "0.2", "--json"])
+    summary = json.loads(capsys.readouterr().out)
+    dissipation = summary["properties"]["dissipation"]
+    assert dissipation["outcome"] != "violated" and code in (0, 2)
+    assert dissipation["error"] > 1e-3
