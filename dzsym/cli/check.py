@@ -24,7 +24,7 @@ from rich.progress import (
 )
 from rich.table import Table
 
-from dzsym.cli.options import TIMEOUT_WHY, default_jobs, positive, seed
+from dzsym.cli.options import MAX_SEED, TIMEOUT_WHY, count, default_jobs, positive, seed
 from dzsym.errors import ModelError
 from dzsym.load import bundled_experiments, bundled_generated_root, bundled_names, load_cases
 from dzsym.pipeline import OPT_IN, SECTIONS, run_checks, section_summary
@@ -95,6 +95,9 @@ def register(commands) -> None:
                        help="seconds per z3 query (default: %(default)s)")
     check.add_argument("--certify", action="store_true",
                        help="re-decide every region z3 proved with cvc5 (as `dzsym verify --certify`)")
+    check.add_argument("--certificates", metavar="DIR", default=None,
+                       help="write a proof certificate for every proved claim into DIR and check it without any "
+                       "solver; the report says how many regions each certifies (docs/CERTIFICATES.md; minutes)")
     check.add_argument("--generated", metavar="DIR", default=None,
                        help="the generated folder to compare with (default: the checkout's generated/ for "
                        "bundled laws; for a law file, its C is generated and compiled instead)")
@@ -235,8 +238,7 @@ def _machine_summary(results, paths) -> dict:
 
 
 def _run_all(args) -> dict:
-    if args.draws < 1:
-        raise ModelError(f"--draws {args.draws} must be >= 1")
+    count("--draws", args.draws, most=MAX_SEED, why="a draw's index is a 64-bit integer")
     seed("--seed", args.seed)
     positive("--timeout", args.timeout, most=MAX_QUERY_TIMEOUT, why=TIMEOUT_WHY)
     include = ("mutation",) if getattr(args, "mutate", False) else ()
@@ -261,7 +263,8 @@ def _run_all(args) -> dict:
                               seed=args.seed, settings=ProverSettings(query_timeout=args.timeout,
                                                                    certify=getattr(args, "certify", False)),
                               generated=generated, progress=progress, on_section=keep,
-                              jobs=default_jobs(), include=include)
+                              jobs=default_jobs(), include=include,
+                              certificates=getattr(args, "certificates", None))
     except KeyboardInterrupt:
         if "results" in finished:
             write_report(finished["results"], out)

@@ -33,7 +33,7 @@ from dzsym.codegen.to_casadi import CasadiTranslator
 from dzsym.errors import ModelError
 from dzsym.simulate.integrate import functions_for
 
-__all__ = ["RateAlongRun", "magnitude", "rate_along_run", "UNIT_ROUNDOFF"]
+__all__ = ["RateAlongRun", "magnitude", "rate_along_run", "rate_function", "UNIT_ROUNDOFF"]
 
 UNIT_ROUNDOFF = 2.0**-53
 
@@ -68,6 +68,7 @@ class RateAlongRun:
 
 
 _CACHE: dict = {}
+_MAPPED: dict = {}
 
 
 def _rate_function(loop) -> casadi.Function:
@@ -95,6 +96,13 @@ def _rate_function(loop) -> casadi.Function:
     return function
 
 
+def rate_function(loop) -> tuple:
+    """``((t, x, p) -> (V', M), n)``: the (cached) rate Function of ``loop`` and its operation count ``n``
+    (the rounding bound is ``n u M``); what the compiled monitor reads at every accepted step."""
+    function = _rate_function(loop)
+    return function, int(function.n_instructions())
+
+
 def rate_along_run(loop, run) -> RateAlongRun:
     """``V'(t_k, x_k)`` at every sample ``k`` of ``run`` (a run of ``loop``) and its rounding bound ``n u M``."""
     names = [str(s) for s in loop.states]
@@ -105,6 +113,12 @@ def rate_along_run(loop, run) -> RateAlongRun:
     count = run.t.size
     X = np.vstack([np.asarray(run[n], dtype=float) for n in names])
     P = np.asarray(loop.parameter_vector(run.parameters), dtype=float)
-    rate, size = evaluate(function.map(count), run.t[None, :], X, np.tile(P[:, None], (1, count)))
+    key = (id(function), count)
+    mapped = _MAPPED.get(key)
+    if mapped is None or mapped[0] is not function:  # a map per run length, kept (a sweep's runs share one)
+        if len(_MAPPED) > 64:
+            _MAPPED.clear()
+        mapped = _MAPPED[key] = (function, function.map(count))
+    rate, size = evaluate(mapped[1], run.t[None, :], X, np.tile(P[:, None], (1, count)))
     operations = int(function.n_instructions())
     return RateAlongRun(np.asarray(rate).ravel(), operations * UNIT_ROUNDOFF * np.asarray(size).ravel(), operations)
