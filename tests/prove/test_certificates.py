@@ -14,8 +14,11 @@ import sympy as sp
 from dzsym import Assumption, Claim, Derivation, sat
 from dzsym.cli import main
 from dzsym.load import load_cases
+from dzsym.pipeline import check_verify, results_from_verdicts
 from dzsym.prove.certificate_check import Rejected, check_certificate, evident_sign, gram_value
 from dzsym.prove.certificates import find_certificate
+from dzsym.report.html import render_html
+from dzsym.report.markdown import render_markdown
 
 x = sp.Symbol("x", real=True)
 k, eps, rho = sp.symbols("k epsilon rho", positive=True)
@@ -220,3 +223,33 @@ def test_bundled_claims_share_certified(law, claim_id):
     result = check_certificate(find_certificate(derivation, claim, law=law), derivation, claim)
     assert result.accepted, result.reason
     assert result.certified >= 0.9 * len(result.leaves), [leaf for leaf in result.leaves if not leaf.accepted]
+
+
+def test_declared_coordinates_are_in_the_certificate_and_checked():
+    x1, x2, x3 = sp.symbols("x1 x2 x3", real=True)
+    lam = sp.Symbol("lambda", positive=True)
+    s_new = sp.Symbol("s", real=True)
+    combination = lam**2 * x1 + 2 * lam * x2 + x3
+    chain = Derivation(
+        name="chain", title="a chain in raw error coordinates", source="tests",
+        dynamics={x1: x2, x2: x3, x3: -k * sat(combination / eps) - lam**2 * x2 - 2 * lam * x3},
+        lyapunov=combination**2 / 2, design=(k, lam, eps), claims=(Claim("CHAIN", sp.S.Zero, "V' <= 0"),),
+        coordinates={s_new: combination})
+    claim = chain.claims[0]
+    certificate = find_certificate(chain, claim, law="tests")
+    assert certificate["coordinates"]["replaced"] == ["x3"]
+    result = check_certificate(certificate, chain, claim)
+    assert result.accepted and result.solver_word == 0, result.leaves
+    tampered = copy.deepcopy(certificate)
+    tampered["coordinates"]["definitions"][0][1] = "lambda**2*x1 + 3*lambda*x2 + x3"
+    assert not check_certificate(tampered, chain, claim).accepted
+
+
+@pytest.mark.solver
+def test_check_report_shows_the_certified_regions(tmp_path):
+    section = check_verify(load_cases("sato2005"), certificates=tmp_path / "certs")
+    proved = [e for e in section["claims"] if e["verdict"] == "proved"]
+    assert proved and all(e["certificate"]["certified"] == e["certificate"]["regions"] for e in proved)
+    results = results_from_verdicts([], sections={"verify": section})
+    line = "Certificate: 1/1 regions by certificate, 0 on a solver&#x27;s word"
+    assert line.replace("&#x27;", "'") in render_markdown(results) and line in render_html(results)
