@@ -23,7 +23,7 @@ def test_a_term_that_is_not_a_positive_square_is_refused():
     loop = load_case("wang2004").loop
     x_1 = loop.states[0]
     broken = replace(loop, outputs={**loop.outputs, "V": loop.outputs["V"] - x_1**2})
-    with pytest.raises(ModelError, match="not a positive multiple of a square"):
+    with pytest.raises(ModelError, match="neither a positive multiple of a square nor c \\* \\(an expression shown >= 0"):
         lyapunov_terms(broken)
 
 
