@@ -8,13 +8,21 @@ values). A design value the declaration forbids is refused by the input checks, 
 a claim's hypothesis at the design values is reported by
 :meth:`~dzsym.derive.case.Case.design_check`: either kills the mutant at the ``inputs`` stage.
 
-Each mutant is first compared with the law: a mutant whose loop has the same right-hand side (equal
-expressions, or equal values at random points) is *equivalent* and is not scored; so is a mutant
-that survives every stage while the proof stage *proves* every claim for it (a stronger gain): it is
-a correct law as far as the claims go, and no test of them can tell it apart. A removed projection
-is never equivalent that way: the pointwise claims hold without it, but the estimates' staying in
-their sets, which boundedness along a run rests on, does not. The others go
-through the stages; a stage kills a mutant when
+An edit whose substitution matches nothing is *not applied* (the catalogue says so) and is neither run
+nor scored. Each applied mutant is first compared with the law: one whose loop has the same
+right-hand side (equal as written, or its difference simplifies to 0; equal values at random points
+are only the cue to try) is *equivalent* and is not scored; so is a mutant that survives every stage
+while the proof stage *proves* every claim for it (a stronger gain): it is a correct law as far as
+the claims go, and no test of them can tell it apart. A removed projection is never equivalent that
+way: the pointwise claims hold without it, but the estimates' staying in their sets, which
+boundedness along a run rests on, does not. Each equivalent says which of the two reasons it has. The others go through the stages.
+
+A stage that reads runs (properties, states, sweep, harsh) also runs the *unmutated* law on the same
+draw, at the same step and horizon, wherever the mutant fails, and counts the kill only where the law
+holds there: where the law fails too (a coarse step that blows both up, say), the draw is no
+evidence against the edit, and the stage's record says so. Each mutant's loop is named after the run
+and the mutant, so what it compiles lands in the cache under its own name; those entries are removed
+when the run ends, however it ends (:func:`remove_mutant_libraries`). A stage kills a mutant when
 
 - ``proof``: a claim the law proves is refuted, with a confirmed counterexample (an ``unknown`` does
   not kill);
@@ -44,22 +52,28 @@ import concurrent.futures
 import math
 import multiprocessing
 import random
+import re
+import secrets
+import shutil
 import time
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import sympy as sp
 
+from dzsym.codegen.config import DEFAULT_CONFIG, c_basename
 from dzsym.derive.derivation import PROVED, REFUTED
 from dzsym.errors import DzsymError, ModelError, SimulationError
 from dzsym.prove.suite import verify
 from dzsym.simulate.integrate import projection_bounds, simulate
 from dzsym.sweep.local import run_sweep
 from dzsym.testing.mutants import Mutant, mutants
-from dzsym.testing.properties import STATE_COUNT, check_case, check_rate_at_states
+from dzsym.testing.properties import (INCONCLUSIVE, STATE_COUNT, VIOLATED, check_case, check_draw,
+                                      check_rate_at_states)
 from dzsym.testing.strategies import LoopDraw, case_samples, edge_draws
 
 __all__ = ["Mutant", "MutantOutcome", "MutationReport", "STAGES", "SIMULATION_STAGES", "NOT_RUNNABLE", "held_to_sets",
-           "percent", "mutants", "run_mutants"]
+           "percent", "mutants", "run_mutants", "remove_mutant_libraries"]
 
 #: The stages, in the order they run on a mutant (a later stage runs only on survivors of ``--all``).
 STAGES = ("inputs", "proof", "properties", "states", "sweep", "harsh")
@@ -76,7 +90,11 @@ def percent(score) -> str:
 
 @dataclass(frozen=True)
 class MutantOutcome:
-    """What each stage said of one mutant: ``killed``, ``survived``, ``unknown`` or ``skipped`` per stage."""
+    """What each stage said of one mutant: ``killed``, ``survived``, ``unknown`` or ``skipped`` per stage.
+
+    ``equivalent`` says why the mutant is the law as far as any check can tell (``""`` when it is not);
+    ``not_applied`` why the edit changed nothing at all (``""`` when it did). Neither is scored.
+    """
 
     id: str
     operator: str
@@ -85,6 +103,7 @@ class MutantOutcome:
     stages: dict
     details: dict
     seconds: float
+    not_applied: str = ""
 
     @property
     def killed(self) -> bool:
@@ -101,7 +120,17 @@ class MutationReport:
 
     @property
     def scored(self) -> list:
-        return [o for o in self.outcomes if not o.equivalent]
+        """The mutants that count: applied, and not equivalent to the law."""
+        return [o for o in self.outcomes if not o.equivalent and not o.not_applied]
+
+    @property
+    def equivalents(self) -> list:
+        return [o for o in self.outcomes if o.equivalent]
+
+    @property
+    def not_applied(self) -> list:
+        """The edits whose substitution matched nothing: no mutant, never scored nor called equivalent."""
+        return [o for o in self.outcomes if o.not_applied]
 
     @property
     def runnable(self) -> list:
@@ -131,13 +160,15 @@ class MutationReport:
 
     def as_dict(self) -> dict:
         return {"case": self.case, "seconds": round(self.seconds, 2),
-                "mutants": len(self.outcomes), "equivalent": len(self.outcomes) - len(self.scored),
+                "mutants": len(self.outcomes), "equivalent": len(self.equivalents),
+                "not_applied": len(self.not_applied),
                 "score": {stage: self.score(stage) for stage in STAGES} | {"any": self.score()},
                 "runnable": len(self.runnable), "properties_of_runnable": self.simulation_score,
                 "runs_of_runnable": self.score("properties", runnable=True),
                 "survivors": [o.id for o in self.survivors],
                 "outcomes": [{"id": o.id, "operator": o.operator, "description": o.description,
-                              "equivalent": o.equivalent, "stages": o.stages, "details": o.details,
+                              "equivalent": o.equivalent, "not_applied": o.not_applied,
+                              "stages": o.stages, "details": o.details,
                               "seconds": round(o.seconds, 2)} for o in self.outcomes]}
 
 
@@ -145,14 +176,16 @@ class MutationReport:
 
 
 def _equivalent(original, mutant: Mutant, points: int = 6) -> str:
-    """Why the mutant's loop is the law's (``""`` when it is not)."""
+    """Why the mutant's loop is the law's (``""`` when it is not): the same right-hand side, as written or
+    once the difference is simplified. Equal values at a few random points are only the cue to try the
+    simplification, never a reason: an edit of ``eps`` in ``sat(s/eps)`` agrees wherever ``|s| > eps``."""
     if mutant.defaults:
         return ""
     loop, base = mutant.case.loop, original.loop
-    if tuple(loop.rhs) == tuple(base.rhs) and loop.projection == base.projection:
-        return "the loop's right-hand side is unchanged"
     if loop.projection != base.projection or tuple(loop.states) != tuple(base.states):
         return ""
+    if tuple(loop.rhs) == tuple(base.rhs):
+        return "the loop's right-hand side is unchanged"
     rng = random.Random(0)
     for _ in range(points):
         point = {base.time: rng.uniform(0, 10), **{s: rng.uniform(-2, 2) for s in base.states},
@@ -160,7 +193,9 @@ def _equivalent(original, mutant: Mutant, points: int = 6) -> str:
         for a, b in zip(loop.rhs, base.rhs):
             if abs(complex(sp.sympify(a - b).xreplace(point).evalf())) > 1e-9:
                 return ""
-    return f"the loop's right-hand side is unchanged at {points} random points"
+    if all(sp.simplify(sp.sympify(a - b)) == 0 for a, b in zip(loop.rhs, base.rhs)):
+        return "the loop's right-hand side is unchanged (its difference from the law's simplifies to 0)"
+    return ""
 
 
 def _proof(original, mutant: Mutant, settings) -> tuple:
@@ -189,38 +224,109 @@ def _draws(original, draws: int, preset=None) -> list:
     return [*edge_draws(original, preset=preset), *case_samples(original, draws, seed=0)]
 
 
+def _runs_fail(original, loop, parameters, initial_state, *, t_final, wanted) -> str:
+    """Why ``loop`` fails the law's claimed properties on one draw (``""`` when every one holds): it blew
+    up, or the first property that does not hold; estimates held to the law's sets."""
+    try:
+        run = simulate(loop, t_final=t_final, dt=original.horizons.dt, parameters=parameters,
+                       initial_state=initial_state, compiled=False)
+    except SimulationError as error:
+        return f"a run blew up: {error}"
+    run = held_to_sets(original, run, parameters)
+    failed = [str(r) for r in check_case(original, run, properties=wanted, loop=loop).values() if not r.holds]
+    return failed[0] if failed else ""
+
+
+#: Why the unmutated law fails on each draw a stage read a mutant on (``""``: it holds there), kept for
+#: the run: the law is the same for every mutant, so each draw of it is run once per process.
+_LAW_ON_DRAWS: dict = {}
+
+
+def _law_fails(original, stage: str, key, check) -> str:
+    """``check()`` (why the unmutated law fails on a draw, ``""`` when it holds), once per law, step, draw
+    and stage."""
+    key = (stage, id(original.loop), repr(original.horizons), *key)
+    if key not in _LAW_ON_DRAWS:
+        _LAW_ON_DRAWS[key] = check()
+    return _LAW_ON_DRAWS[key]
+
+
+def _draw_key(parameters: dict, initial_state: dict) -> tuple:
+    return tuple(sorted((str(k), float(v)) for k, v in parameters.items())), \
+        tuple(sorted((str(k), float(v)) for k, v in dict(initial_state or {}).items()))
+
+
+def _brief(failure: str) -> str:
+    """A failure's first clause, for the record of draws that are no evidence."""
+    text = failure.split(" [")[0].split("; reduce dt")[0].split("; numerical error")[0]
+    return text if len(text) <= 160 else text[:157] + "..."
+
+
+def _not_evidence(unscored: list) -> str:
+    """What the record says of the draws where the mutant failed but so did the law."""
+    if not unscored:
+        return ""
+    return (f"; {len(unscored)} draw(s) not evidence, the unmutated law fails there too: "
+            + "; ".join(unscored[:3]) + ("; ..." if len(unscored) > 3 else ""))
+
+
 def _properties(original, mutant: Mutant, draws: int, *, t_final=None, preset=None) -> tuple:
-    case = mutant.case
+    """The claimed properties along runs of the mutant's loop on the edge draws and ``draws`` random ones; a
+    failure kills only on a draw where the unmutated law, run on the same draw, holds every property."""
     wanted = [p for p in original.properties if p != "omega_eps"]
     base = original.preset_values(preset).parameters if preset is not None else {}
+    t_final = t_final or original.horizons.check
     chosen = _draws(original, draws, preset)
-    for draw in chosen:
-        parameters = {**draw.parameters, **base, **mutant.defaults}
-        try:
-            run = simulate(case.loop, t_final=t_final or case.horizons.check, dt=case.horizons.dt,
-                           parameters=parameters, initial_state=draw.initial_state, compiled=False)
-        except SimulationError as error:
-            return "killed", f"a run blew up: {error}"
-        run = held_to_sets(original, run, parameters)
-        failed = [str(r) for r in check_case(original, run, properties=wanted, loop=case.loop).values()
-                  if not r.holds]
-        if failed:
-            return "killed", failed[0]
-    return "survived", f"{len(chosen)} draws ({len(chosen) - draws} at the edges), every property held"
+    unscored = []
+    for index, draw in enumerate(chosen):
+        failed = _runs_fail(original, mutant.case.loop, {**draw.parameters, **base, **mutant.defaults},
+                            draw.initial_state, t_final=t_final, wanted=wanted)
+        if not failed:
+            continue
+        law_parameters = {**draw.parameters, **base}
+        law = _law_fails(original, "runs", (t_final, *_draw_key(law_parameters, draw.initial_state)), lambda: _runs_fail(
+            original, original.loop, law_parameters, draw.initial_state, t_final=t_final, wanted=wanted))
+        if law:
+            unscored.append(f"draw {index + 1}: the mutant: {_brief(failed)}; the law: {_brief(law)}")
+            continue
+        return "killed", f"{failed} (the unmutated law holds on this draw){_not_evidence(unscored)}"
+    return "survived", (f"{len(chosen)} draws ({len(chosen) - draws} at the edges), every property held"
+                        + (" where the unmutated law holds" if unscored else "") + _not_evidence(unscored))
+
+
+def _rate_fails(original, draw, *, loop, seed: int) -> tuple:
+    """``(outcome, why)`` of the claimed rate at the sampled states of ``draw`` on ``loop``."""
+    result = check_rate_at_states(original, draw, loop=loop, seed=seed)
+    return result.outcome, ("" if result.holds else str(result))
 
 
 def _states(original, mutant: Mutant, draws: int) -> tuple:
     """The claimed rate at sampled states of the mutant's loop (:func:`check_rate_at_states`), at the
-    parameters of the properties stage's draws."""
+    parameters of the properties stage's draws; a violation kills only at a draw where the unmutated law
+    holds at the same sampled states (an unconfirmed one never kills)."""
     if "rate" not in original.properties:
         return "skipped", "the case claims no rate inequality"
     chosen = _draws(original, draws)
+    unscored, unconfirmed = [], []
     for index, draw in enumerate(chosen):
-        result = check_rate_at_states(original, LoopDraw({**draw.parameters, **mutant.defaults}, draw.initial_state),
+        outcome, failed = _rate_fails(original, LoopDraw({**draw.parameters, **mutant.defaults}, draw.initial_state),
                                       loop=mutant.case.loop, seed=10 * index)
-        if not result.holds:
-            return "killed", str(result)
-    return "survived", f"the rate held at {len(chosen)} x {len(original.state_spreads)} x {STATE_COUNT} sampled states"
+        if not failed:
+            continue
+        if outcome != VIOLATED:
+            unconfirmed.append(f"draw {index + 1}: {failed}")
+            continue
+        law = _law_fails(original, "states", (index, *_draw_key(draw.parameters, draw.initial_state)), lambda: _rate_fails(
+            original, draw, loop=original.loop, seed=10 * index)[1])
+        if law:
+            unscored.append(f"draw {index + 1}: the mutant: {_brief(failed)}; the law: {_brief(law)}")
+            continue
+        return "killed", f"{failed} (the unmutated law holds at these states){_not_evidence(unscored)}"
+    sampled = f"{len(chosen)} x {len(original.state_spreads)} x {STATE_COUNT} sampled states"
+    if unconfirmed:
+        return "unknown", f"a violation at {sampled} not confirmed: {unconfirmed[0]}{_not_evidence(unscored)}"
+    return "survived", (f"the rate held at {sampled}" + (" where the unmutated law holds" if unscored else "")
+                        + _not_evidence(unscored))
 
 
 def _covered_presets(original) -> list:
@@ -232,32 +338,66 @@ def _covered_presets(original) -> list:
 
 def _harsh(original, mutant: Mutant, draws: int) -> tuple:
     """A survivor's longer, harsher run: the law's full horizon, under its own values and each preset
-    the claims cover (:func:`_covered_presets`)."""
+    the claims cover (:func:`_covered_presets`); like the properties stage, a failure kills only on a
+    draw where the unmutated law holds over the same horizon."""
+    notes = []
     for preset in _covered_presets(original):
         outcome, detail = _properties(original, mutant, draws, t_final=original.horizons.t_final, preset=preset)
+        where = f"preset {preset!r}" if preset else "the law's own values"
         if outcome == "killed":
-            where = f"preset {preset!r}" if preset else "the law's own values"
             return "killed", f"over {original.horizons.t_final:g} s with {where}: {detail}"
+        if "not evidence" in detail:
+            notes.append(f"with {where}: {detail}")
     return "survived", (f"{original.horizons.t_final:g} s under the law's values and every preset the claims "
-                        "cover, every property held")
+                        "cover, every property held" + (" where the unmutated law holds" if notes else "")
+                        + "".join(f"; {note}" for note in notes))
+
+
+def _law_draw_fails(original, draw, *, t_final, properties) -> str:
+    """Why the unmutated law fails a sweep's draw, rechecked as the sweep does (``""`` when it holds)."""
+    try:
+        check = check_draw(original, parameters=draw.parameters, initial_state=draw.initial_state, t_final=t_final,
+                           properties=properties)
+    except SimulationError as error:
+        return f"a run blew up: {error}"
+    failed = [str(r) for r in check.results.values() if not r.holds]
+    return failed[0] if failed else ""
 
 
 def _sweep(original, mutant: Mutant, samples: int) -> tuple:
-    case = mutant.case if not mutant.defaults else replace(
-        mutant.case, loop=replace(mutant.case.loop, defaults={
-            **mutant.case.loop.defaults,
-            **{p: v for p in mutant.case.loop.parameters for k, v in mutant.defaults.items() if str(p) == k}}))
+    """A short seeded sweep of the mutant; a violated property or a blow-up kills only on a draw where the
+    unmutated law, rechecked on the same draw, holds; a failure within the numerical error never kills."""
+    loop = mutant.case.loop
+    case = mutant.case if not mutant.defaults else replace(mutant.case, loop=replace(loop, defaults={
+        **loop.defaults, **{p: v for p in loop.parameters for k, v in mutant.defaults.items() if str(p) == k}}))
+    properties = tuple(p for p in original.properties if p != "omega_eps")
+    t_final = original.horizons.check
     try:
-        result = run_sweep(replace(case, properties=tuple(p for p in original.properties if p != "omega_eps")),
-                           samples=samples, seed=1, t_final=case.horizons.check)
-    except SimulationError as error:
-        return "killed", f"a run blew up: {error}"
+        result = run_sweep(replace(case, properties=properties, horizons=original.horizons), samples=samples,
+                           seed=1, t_final=t_final)
     except ModelError as error:  # the sweep's own input checks refuse the edited values
         return "skipped", f"the sweep refuses it: {error}"
-    if result.blow_ups:
-        return "killed", f"{len(result.blow_ups)} of {samples} draws blew up"
-    failed = [str(w.result) for w in result.worst.values() if not w.result.holds]
-    return ("killed", failed[0]) if failed else ("survived", f"{samples} draws, every property held")
+    except SimulationError as error:  # a recheck that blew up where the single run did not: no draw to compare
+        return "unknown", f"the sweep could not recheck a draw: {error}"
+    failing = [(draw, f"a run blew up: {error}") for draw, error in result.blow_ups]
+    failing += [(draw, str(r)) for draw, results in result.failures for r in results.values() if r.outcome == VIOLATED]
+    failing += [(w.draw, str(w.result)) for w in result.worst.values() if w.result.outcome == VIOLATED]
+    unscored = []
+    for draw, failed in failing:
+        # The law's values where the mutant's draw carries the edited design value.
+        parameters = {k: v for k, v in draw.parameters.items() if k not in mutant.defaults}
+        law = _law_fails(original, "sweep", (t_final, *_draw_key(parameters, draw.initial_state)), lambda: _law_draw_fails(
+            original, LoopDraw(parameters, draw.initial_state), t_final=t_final, properties=properties))
+        if law:
+            unscored.append(f"draw {draw.index}: the mutant: {_brief(failed)}; the law: {_brief(law)}")
+            continue
+        return "killed", f"draw {draw.index}: {failed} (the unmutated law holds on this draw){_not_evidence(unscored)}"
+    within = [str(r) for _, results in result.failures for r in results.values() if r.outcome == INCONCLUSIVE]
+    if within:
+        return "unknown", f"{samples} draws: a property fails within the numerical error: {within[0]}" \
+            f"{_not_evidence(unscored)}"
+    return "survived", (f"{samples} draws, every property held" + (" where the unmutated law holds" if unscored
+                                                                    else "") + _not_evidence(unscored))
 
 
 def _runnable(mutant: Mutant) -> bool:
@@ -286,6 +426,9 @@ def _inputs(mutant: Mutant) -> tuple:
 def _run_one(original, mutant: Mutant, *, draws, samples, settings, every_stage) -> MutantOutcome:
     started = time.perf_counter()
     stages, details = {}, {}
+    if mutant.not_applied:
+        return MutantOutcome(mutant.id, mutant.operator, mutant.description, "", {s: "skipped" for s in STAGES},
+                             {}, time.perf_counter() - started, not_applied=mutant.not_applied)
     equivalent = "" if isinstance(mutant.case, DzsymError) else _equivalent(original, mutant)
     if equivalent:
         return MutantOutcome(mutant.id, mutant.operator, mutant.description, equivalent,
@@ -311,10 +454,12 @@ def _run_one(original, mutant: Mutant, *, draws, samples, settings, every_stage)
         stages[stage], details[stage] = runners[stage]()
     keeps_sets = isinstance(mutant.case, DzsymError) or mutant.case.loop.projection == original.loop.projection
     if stages.get("proof") == "survived" and keeps_sets and not any(v == "killed" for v in stages.values()):
-        # Every claim is proved for the edited law: it is a correct law (a stronger gain, say), and no
-        # test of these claims can tell it from the original; it is not scored. A removed projection is
-        # not such a law: the pointwise claims do not need it, the bounded estimates along a run do.
-        equivalent = "every claim is proved for the edited law: the claims cannot tell it from the law"
+        # Every claim is proved for the edited law and no run stage found it failing where the law holds:
+        # it is a correct law (a stronger gain, say), and no test of these claims can tell it from the
+        # original; it is not scored. A removed projection is not such a law: the pointwise claims do not
+        # need it, the bounded estimates along a run do.
+        equivalent = ("every claim is proved for the edited law, and the run stages agree (no property fails "
+                      "where the law holds): the claims cannot tell it from the law")
     return MutantOutcome(mutant.id, mutant.operator, mutant.description, equivalent, stages, details,
                          time.perf_counter() - started)
 
@@ -352,23 +497,63 @@ def run_mutants(case, *, draws: int = 2, samples: int = 3, settings=None, every_
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ModelError(f"jobs={jobs!r} must be an integer >= 1")
     started = time.perf_counter()
-    chosen = [m for m in mutants(case) if select is None or select(m)]
+    prefix = f"{case.loop.name}_mutant{secrets.token_hex(4)}"
+    chosen = [_named(m, prefix) for m in mutants(case) if select is None or select(m)]
     options = {"draws": draws, "samples": samples, "settings": settings, "every_stage": every_stage}
     outcomes = []
-    if jobs == 1 or len(chosen) < 2 or "fork" not in multiprocessing.get_all_start_methods():
-        for mutant in chosen:
-            outcomes.append(_run_one(case, mutant, **options))
-            if progress is not None:
-                progress(outcomes[-1])
-    else:
-        _PENDING[:] = [(case, m, options) for m in chosen]
-        try:
-            with concurrent.futures.ProcessPoolExecutor(max_workers=min(jobs, len(chosen)),
-                                                        mp_context=multiprocessing.get_context("fork")) as pool:
-                for outcome in pool.map(_run_pending, range(len(chosen))):
-                    outcomes.append(outcome)
-                    if progress is not None:
-                        progress(outcome)
-        finally:
-            _PENDING.clear()
+    _LAW_ON_DRAWS.clear()
+    try:
+        if jobs == 1 or len(chosen) < 2 or "fork" not in multiprocessing.get_all_start_methods():
+            for mutant in chosen:
+                outcomes.append(_run_one(case, mutant, **options))
+                if progress is not None:
+                    progress(outcomes[-1])
+        else:
+            _PENDING[:] = [(case, m, options) for m in chosen]
+            try:
+                with concurrent.futures.ProcessPoolExecutor(max_workers=min(jobs, len(chosen)),
+                                                            mp_context=multiprocessing.get_context("fork")) as pool:
+                    for outcome in pool.map(_run_pending, range(len(chosen))):
+                        outcomes.append(outcome)
+                        if progress is not None:
+                            progress(outcome)
+            finally:
+                _PENDING.clear()
+    finally:
+        _LAW_ON_DRAWS.clear()
+        remove_mutant_libraries(prefix)
     return MutationReport(case.name, tuple(outcomes), time.perf_counter() - started)
+
+
+def _named(mutant: Mutant, prefix: str) -> Mutant:
+    """The mutant with its loop named ``<prefix>_<id>``: what it compiles lands in the cache under that
+    name, and only there, so :func:`remove_mutant_libraries` can take exactly its entries away."""
+    if mutant.not_applied or isinstance(mutant.case, DzsymError) or mutant.case.loop is None:
+        return mutant
+    loop = replace(mutant.case.loop, name=f"{prefix}_{re.sub('[^0-9A-Za-z]', '', mutant.id)}")
+    return replace(mutant, case=replace(mutant.case, loop=loop))
+
+
+def remove_mutant_libraries(prefix: str, cache=None) -> list:
+    """Remove the compile cache's entries of the mutants named ``<prefix>_...`` (folders
+    ``<stem>-<hash>/``, libraries ``<stem>-<hash>.so`` and their digests); the law's own entries and
+    anything else in the folder are another name and stay. Returns what it removed."""
+    root = Path(DEFAULT_CONFIG.cache if cache is None else cache)
+    stem = c_basename(prefix) + "_"
+    removed = []
+    try:
+        entries = list(root.iterdir())
+    except OSError:  # no cache folder (nothing compiled), or one we cannot read: nothing of ours to remove
+        return removed
+    for entry in entries:
+        if not entry.name.startswith(stem):
+            continue
+        try:
+            if entry.is_dir() and not entry.is_symlink():
+                shutil.rmtree(entry)
+            else:
+                entry.unlink()
+        except OSError:
+            continue
+        removed.append(entry)
+    return removed

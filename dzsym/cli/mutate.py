@@ -29,6 +29,9 @@ def register(commands) -> None:
         "sampled states, and a short sweep on it.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="examples:\n  dzsym mutate first_order.py\n  dzsym mutate wang2004 --operator flip --json\n\n"
+        "A kill along a run counts only on a draw where the unmutated law, run on the same draw, holds; an\n"
+        "edit that matches nothing is 'not applied', one no check can tell from the law 'equivalent' (with\n"
+        "its reason); neither is scored. The mutants' compiled libraries leave the cache when the run ends.\n\n"
         "exit codes: 0 every mutant that changes the loop is killed by some stage, 1 some survive, 64 bad input.",
     )
     parser.add_argument("target", metavar="NAME|FILE")
@@ -50,10 +53,13 @@ def register(commands) -> None:
 
 def format_report(report) -> str:
     """The table of a :class:`~dzsym.mutate.MutationReport`: one row a mutant, then the scores."""
-    lines = [f"{report.case}: {len(report.outcomes)} mutants, {len(report.outcomes) - len(report.scored)} "
-             f"equivalent, in {report.seconds:.0f} s", "",
+    lines = [f"{report.case}: {len(report.outcomes)} mutants, {len(report.equivalents)} equivalent, "
+             f"{len(report.not_applied)} not applied, in {report.seconds:.0f} s", "",
              f"  {'mutant':<12} " + " ".join(f"{s:<{WIDTHS[s]}}" for s in STAGES) + " edit"]
     for o in report.outcomes:
+        if o.not_applied:
+            lines.append(f"  {o.id:<12} not applied ({o.not_applied}): {o.description}")
+            continue
         if o.equivalent:
             lines.append(f"  {o.id:<12} equivalent ({o.equivalent}): {o.description}")
             continue
@@ -72,7 +78,8 @@ def format_report(report) -> str:
 def format_markdown(report) -> str:
     """The report as a Markdown section: one row a mutant (stages and edit), then the scores and survivors."""
     lines = [f"### {report.case}", "",
-             f"{len(report.outcomes)} mutants, {len(report.outcomes) - len(report.scored)} equivalent, "
+             f"{len(report.outcomes)} mutants, {len(report.equivalents)} equivalent, {len(report.not_applied)} not "
+             "applied, "
              f"{len(report.survivors)} surviving; killed by inputs {percent(report.score('inputs'))}, proof "
              f"{percent(report.score('proof'))}, properties along runs {percent(report.score('properties'))}, "
              f"the rate at sampled states {percent(report.score('states'))}, sweep "
@@ -83,7 +90,9 @@ def format_markdown(report) -> str:
              "| mutant | edit | " + " | ".join(STAGES) + " | survived |",
              "|---|---|" + "---|" * len(STAGES) + "---|"]
     for o in report.outcomes:
-        if o.equivalent:
+        if o.not_applied:
+            lines.append(f"| {o.id} | {o.description} | not applied: {o.not_applied} |" + " |" * len(STAGES))
+        elif o.equivalent:
             lines.append(f"| {o.id} | {o.description} | equivalent: {o.equivalent} |" + " |" * len(STAGES))
         else:
             lines.append(f"| {o.id} | {o.description} | " + " | ".join(o.stages[s] for s in STAGES)
@@ -100,7 +109,8 @@ def run(args) -> int:
     chosen = set(args.operator)
 
     def progress(outcome):
-        verdict = "equivalent" if outcome.equivalent else ("killed" if outcome.killed else "SURVIVED")
+        verdict = "not applied" if outcome.not_applied else "equivalent" if outcome.equivalent else (
+            "killed" if outcome.killed else "SURVIVED")
         print(f"[mutate] {outcome.id}: {verdict} ({outcome.seconds:.1f} s) {outcome.description}",
               file=sys.stderr, flush=True)
 

@@ -278,13 +278,20 @@ def _mutation(section) -> str:
     for law in section["laws"]:
         score = law["score"]
         rows.append([_td(law["case"]), _td(str(law["mutants"]), num=True), _td(str(law["equivalent"]), num=True),
+                     _td(str(law.get("not_applied", 0)), num=True),
                      *[_td(percent(score[s]), raw=True, num=True) for s in stages],
                      _td(percent(score["any"]), raw=True, num=True),
                      _td(percent(law["properties_of_runnable"]), raw=True, num=True),
                      _td(", ".join(law["survivors"]) or "none"), _td(_pill(law["status"]), raw=True)])
-    parts.append(_table(["law", "mutants", "equivalent", *stages, "any stage", "properties alone", "survivors",
-                         "status"], rows))
+    parts.append(_table(["law", "mutants", "equivalent", "not applied", *stages, "any stage", "properties alone",
+                         "survivors", "status"], rows))
     for law in section["laws"]:
+        unscored = [(o, "not applied", o["not_applied"]) if o.get("not_applied") else (o, "equivalent", o["equivalent"])
+                    for o in law["outcomes"] if o.get("not_applied") or o["equivalent"]]
+        if unscored:
+            items = "".join(f'<li><b>{escape(o["id"])}</b> {kind}: {escape(o["description"])} '
+                            f'<span class="note">({escape(why)})</span></li>' for o, kind, why in unscored)
+            parts.append(f'<h3>{escape(law["case"])}: not scored</h3><ul>{items}</ul>')
         survivors = [o for o in law["outcomes"] if o["id"] in law["survivors"]]
         if survivors:
             items = "".join(f'<li><b>{escape(o["id"])}</b>: {escape(o["description"])} '

@@ -106,12 +106,19 @@ def _mutation(section, lines):
     stages = STAGES
     lines += [f"{section.get('note', '')}. Scores are of the mutants that change the loop; \"properties alone\" (along runs or "
               "at sampled states) is of those whose loop can run.", ""]
-    lines += _table(["law", "mutants", "equivalent", *stages, "any stage", "properties alone", "survivors"],
-                    [[law["case"], law["mutants"], law["equivalent"], *[percent(law["score"][s]) for s in stages],
+    lines += _table(["law", "mutants", "equivalent", "not applied", *stages, "any stage", "properties alone", "survivors"],
+                    [[law["case"], law["mutants"], law["equivalent"], law.get("not_applied", 0),
+                      *[percent(law["score"][s]) for s in stages],
                       percent(law["score"]["any"]), percent(law["properties_of_runnable"]),
                       ", ".join(law["survivors"]) or "none"] for law in section["laws"]])
     for law in section["laws"]:
         for outcome in law["outcomes"]:
+            if outcome.get("not_applied"):
+                lines.append(f"- {law['case']} {outcome['id']} not applied: {outcome['description']} "
+                             f"({outcome['not_applied']})")
+            elif outcome["equivalent"]:
+                lines.append(f"- {law['case']} {outcome['id']} equivalent: {outcome['description']} "
+                             f"({outcome['equivalent']})")
             if outcome["id"] in law["survivors"]:
                 lines.append(f"- {law['case']} {outcome['id']}: {outcome['description']} "
                              f"({outcome['details'].get('harsh', '')})")

@@ -11,10 +11,15 @@ Single edits (:func:`mutants`, scored one by one by :mod:`dzsym.mutate`):
 - ``flip``: the sign of each update law (estimates, observer) and of each additive term of the command;
 - ``scale``: each design gain of the law multiplied by 1/2 and by 2, in one law at a time (the
   command, or one update law): "eps changed in one place" is one of them;
-- ``swap``: ``s`` for ``s_eps`` in each update law;
+- ``swap``: ``s`` for ``s_eps`` in each update law (wherever sympy keeps ``s_eps``: as it is, negated
+  inside ``Abs``, or among other terms of a sum);
 - ``drop``: each additive term of an update law, one at a time;
 - ``unproject``: each projection removed (the rate without its switch, the set dropped);
 - ``zero``: each design value of the loop set to 0.
+
+An edit whose substitution matches nothing (the edited law is the law, piece for piece) is kept in the
+catalogue, marked *not applied* (``Mutant.not_applied`` says why), and never run or scored: it is not
+an equivalent mutant, it is no mutant at all.
 
 Whole-law transformations (:func:`standard_mutants`, the falsification study's and the teeth tests'):
 
@@ -45,8 +50,9 @@ class Mutant:
     """One edit of a law: its id, its operator, what it changes, and the mutated case.
 
     ``case`` is the rebuilt case (or the :class:`~dzsym.errors.DzsymError` the builders refused the
-    edit with); ``defaults`` the loop parameters a ``zero`` edit changes; ``breaks`` what a whole-law
-    transformation breaks in the proof.
+    edit with; the law's own case when the edit is not applied); ``defaults`` the loop parameters a
+    ``zero`` edit changes; ``breaks`` what a whole-law transformation breaks in the proof;
+    ``not_applied`` why the edit changed nothing (``""`` when it did).
     """
 
     id: str
@@ -55,6 +61,7 @@ class Mutant:
     case: object
     defaults: dict = field(default_factory=dict)
     breaks: str = ""
+    not_applied: str = ""
 
 
 def _terms(expr) -> tuple:
@@ -77,6 +84,23 @@ def _tuning_errors(expr) -> dict:
             numerator, denominator = sp.fraction(sp.together(node.args[0]))
             found[numerator - denominator * node] = numerator
     return found
+
+
+def _without_tuning_error(expr):
+    """``expr`` with ``s`` for each ``s_eps``. ``subs``, not ``xreplace``: sympy stores ``|s_eps|`` as
+    ``Abs(eps sat(s/eps) - s)`` (the negated sum) and ``s_eps`` inside a longer sum as some of its
+    terms, which only ``subs``'s matching of sums finds."""
+    swapped = sp.sympify(expr)
+    for tuning_error, plain in _tuning_errors(expr).items():
+        swapped = swapped.subs(tuning_error, plain)
+    return swapped
+
+
+def _same_law(law, edited) -> bool:
+    """Whether an edit left every piece of the law and its estimate sets as they were."""
+    before, after = _laws(law), _laws(edited)
+    return before.keys() == after.keys() and law.estimate_sets == edited.estimate_sets and all(
+        sp.sympify(before[label]) == sp.sympify(after[label]) for label in before)
 
 
 def _laws(law) -> dict:
@@ -120,7 +144,7 @@ def _law_mutants(case) -> list:
     for label, expr in pieces.items():
         if label == "command":
             continue
-        swapped = sp.sympify(expr).xreplace(_tuning_errors(expr))
+        swapped = _without_tuning_error(expr)
         if _tuning_errors(expr):
             edits.append(("swap", f"s instead of s_eps in the {label}", _with_piece(law, label, swapped)))
         inner = _unprojected(expr) if _unprojected(expr) is not None else sp.sympify(expr)
@@ -139,6 +163,10 @@ def _law_mutants(case) -> list:
             edits.append(("unproject", f"the projection of {state} removed", edited))
     found = []
     for index, (operator, description, mutated) in enumerate(edits):
+        if _same_law(law, mutated):
+            found.append(Mutant(f"{operator}-{index + 1}", operator, description, case, not_applied=(
+                "the edit matches nothing: every piece of the law is the same expression after it")))
+            continue
         try:
             rebuilt = case.rebuild(mutated)
         except DzsymError as error:  # a mutant the builders refuse: report it, never crash the harness
