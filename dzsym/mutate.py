@@ -229,7 +229,7 @@ def _runs_fail(original, loop, parameters, initial_state, *, t_final, wanted) ->
     up, or the first property that does not hold; estimates held to the law's sets."""
     try:
         run = simulate(loop, t_final=t_final, dt=original.horizons.dt, parameters=parameters,
-                       initial_state=initial_state, compiled=False)
+                       initial_state=initial_state, compiled=False, limits=dict(original.horizons.limits))
     except SimulationError as error:
         return f"a run blew up: {error}"
     run = held_to_sets(original, run, parameters)

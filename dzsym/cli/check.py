@@ -24,7 +24,7 @@ from rich.progress import (
 )
 from rich.table import Table
 
-from dzsym.cli.options import default_jobs, positive
+from dzsym.cli.options import add_run_options, default_jobs, positive, with_run_options
 from dzsym.errors import ModelError
 from dzsym.load import bundled_experiments, bundled_generated_root, bundled_names, load_cases
 from dzsym.pipeline import OPT_IN, SECTIONS, run_checks, section_summary
@@ -98,6 +98,7 @@ def register(commands) -> None:
     check.add_argument("--generated", metavar="DIR", default=None,
                        help="the generated folder to compare with (default: the checkout's generated/ for "
                        "bundled laws; for a law file, its C is generated and compiled instead)")
+    add_run_options(check)
     check.set_defaults(handler=run_check)
 
     report = commands.add_parser(
@@ -243,7 +244,7 @@ def _run_all(args) -> dict:
     include = ("mutation",) if getattr(args, "mutate", False) else ()
     if not [n for n in SECTIONS if (n not in OPT_IN or n in include) and n not in args.skip]:
         raise ModelError("--skip names every section: nothing would run")
-    cases = load_cases(args.target)
+    cases = [with_run_options(case, args) for case in load_cases(args.target)]
     bundled = args.target is None or args.target in bundled_names()
     # The papers' experiments run with every bundled law; a single law or a file has none.
     experiments = bundled_experiments() if args.target is None else ()

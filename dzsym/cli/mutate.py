@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 
-from dzsym.cli.options import default_jobs
+from dzsym.cli.options import add_run_options, default_jobs, with_run_options
 from dzsym.errors import ModelError
 from dzsym.files import atomic_write_text
 from dzsym.load import load_case
@@ -48,6 +48,7 @@ def register(commands) -> None:
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
     parser.add_argument("--markdown", action="store_true", help="print the report as a Markdown table")
     parser.add_argument("--write", metavar="JSON", help="also write the report as JSON to this file")
+    add_run_options(parser)
     parser.set_defaults(handler=run)
 
 
@@ -105,7 +106,7 @@ def run(args) -> int:
         raise ModelError(f"--draws {args.draws} and --samples {args.samples} must be >= 1")
     if args.jobs < 1:
         raise ModelError(f"--jobs {args.jobs} must be >= 1")
-    case = load_case(args.target)
+    case = with_run_options(load_case(args.target), args)
     chosen = set(args.operator)
 
     def progress(outcome):

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import math
 import os
+from dataclasses import replace
 from pathlib import Path
 
 from dzsym.errors import ModelError
 
-__all__ = ["add_preset", "pairs", "positive", "writable"]
+__all__ = ["add_preset", "add_run_options", "pairs", "positive", "run_options_text", "with_run_options",
+           "writable"]
 
 
 def add_preset(parser) -> None:
@@ -77,3 +79,48 @@ def pairs(items, what) -> dict:
             raise ModelError(f"--{what} {item!r}: value {value!r} must be a finite number")
         out[key.strip()] = number
     return out
+
+
+def add_run_options(parser, *, dt: bool = True) -> None:
+    """``--limit NAME=VALUE`` (repeatable) and, unless the command has its own, ``--dt``: how the command's
+    runs are made, over the law's ``Horizons`` (:func:`with_run_options`)."""
+    parser.add_argument("--limit", action="append", default=[], metavar="NAME=VALUE", dest="limits",
+                        help="the bound past which a signal counts as blown up (repeatable), e.g. --limit v=1e7; "
+                        "default: the law's Horizons(limits=...), else 1e6")
+    if dt:
+        parser.add_argument("--dt", type=float, default=None,
+                            help="the RK4 step of every run (default: the law's Horizons dt)")
+
+
+def with_run_options(case, args):
+    """``case`` with its horizons' step and limits as ``--dt`` and ``--limit`` say (the others as declared).
+
+    Every bound is a finite number > 0 and names a signal of the case's loop (a state or an output);
+    ``--dt`` is a finite number > 0. Anything else is a ModelError naming the option and the value.
+    """
+    limits = pairs(getattr(args, "limits", None) or [], "limit")
+    step = getattr(args, "dt", None)
+    if step is not None:
+        positive("--dt", step)
+    if not limits and step is None:
+        return case
+    for name, bound in limits.items():
+        positive(f"--limit {name}={bound!r}:", bound)
+    loop = case.require_loop("run")
+    signals = [str(s) for s in loop.states] + [str(name) for name in loop.outputs]
+    unknown = sorted(set(limits) - set(signals))
+    if unknown:
+        raise ModelError(f"--limit {unknown[0]}={limits[unknown[0]]!r}: {unknown[0]!r} is not a signal of "
+                         f"{case.name!r}; its signals are {', '.join(signals)}")
+    if case.horizons is None:
+        raise ModelError(f"--limit/--dt: case {case.name!r} declares no horizons (Horizons(dt=..., t_final=..., "
+                         "check=...)) to run with")
+    merged = {**dict(case.horizons.limits), **limits}
+    return replace(case, horizons=replace(case.horizons, dt=case.horizons.dt if step is None else float(step),
+                                          limits=merged))
+
+
+def run_options_text(args) -> str:
+    """``--dt`` and ``--limit`` as given, for a replay command that must run the same way (``""`` if none)."""
+    text = f" --dt {args.dt!r}" if getattr(args, "dt", None) is not None else ""
+    return text + "".join(f" --limit {item}" for item in getattr(args, "limits", None) or [])

@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 
-from dzsym.cli.options import add_preset, pairs, positive, writable
+from dzsym.cli.options import add_preset, add_run_options, pairs, positive, with_run_options, writable
 from dzsym.errors import ModelError
 from dzsym.load import load_case
 from dzsym.simulate.integrate import MEMORY_LIMIT, simulate
@@ -51,6 +51,7 @@ def register(commands) -> None:
     parser.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance of --method adaptive (1e-6)")
     parser.add_argument("--atol", type=float, default=1e-8, help="absolute tolerance of --method adaptive (1e-8)")
     add_preset(parser)
+    add_run_options(parser, dt=False)
     parser.add_argument("--property", action="append", default=[], metavar="NAME", dest="extra_properties",
                         help="check this property too (repeatable), e.g. dissipation_windows, the windowed form "
                         "V(t2) + int_t1^t2 k_d s_eps^2 <= V(t1) that no bundled law claims")
@@ -68,7 +69,7 @@ def _plot(run, path) -> None:
 
 
 def run(args) -> int:
-    case = load_case(args.target)
+    case = with_run_options(load_case(args.target), args)
     case.require_loop("simulated")
     chosen = case.preset_values(args.preset)
     horizons = case.horizons
@@ -99,6 +100,7 @@ def run(args) -> int:
         # The error estimate: the same draw at a tenth of the tolerances, sampled at the same times.
         runs = [simulate(case.require_loop("simulated"), t_final=t_final, dt=dt, parameters=parameters,
                          initial_state=initial or None, compiled=not args.in_memory,
+                         limits=dict(horizons.limits) if horizons else None,
                          memory_limit=None if args.force else MEMORY_LIMIT, method=args.method,
                          rtol=args.rtol / scale, atol=args.atol / scale) for scale in (1, TOLERANCE_RATIO)]
         check = check_pair(case, *runs, properties=wanted)

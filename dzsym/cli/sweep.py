@@ -11,7 +11,7 @@ from dataclasses import replace
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-from dzsym.cli.options import add_preset, positive, ranges
+from dzsym.cli.options import add_preset, add_run_options, positive, ranges, run_options_text, with_run_options
 from dzsym.cli.sweep_cluster import EPILOG, add_options, check_options
 from dzsym.cli.sweep_cluster import run as run_chunked
 from dzsym.errors import DerivationError, ModelError
@@ -49,6 +49,7 @@ def register(commands) -> None:
                         help="random: uniform draws; targeted: Nelder-Mead on the smallest margin, from the "
                         "dead-zone corners and random draws")
     add_preset(parser)
+    add_run_options(parser)
     parser.add_argument("--vary", action="append", default=[], metavar="NAME=LOW:HIGH",
                         help="draw this design value too, in [LOW, HIGH] (repeatable; added to the law's own "
                         "design_ranges); both ends must keep the claims' hypotheses")
@@ -73,7 +74,7 @@ def run(args) -> int:
     if chunked and args.search != "random":
         raise ModelError(f"--search {args.search} runs in this process: it cannot be combined with --chunk, "
                          "--workers, --scheduler, --store or --resume")
-    case = load_case(args.target)
+    case = with_run_options(load_case(args.target), args)
     if args.vary:
         try:
             case = replace(case, design_ranges={**case.design_ranges, **ranges(args.vary, case)})
@@ -103,16 +104,19 @@ def run(args) -> int:
         result = run_sweep(case, samples=args.samples, seed=args.seed, t_final=args.t_final, preset=args.preset,
                            search_method=args.search, progress=progress)
     again = (f"dzsym sweep {args.target} --samples {result.samples} --seed {result.seed} --search {result.search}"
-             + (f" --t-final {args.t_final:g}" if args.t_final else "") + (f" --preset '{args.preset}'" if args.preset else ""))
+             + (f" --t-final {args.t_final:g}" if args.t_final else "") + (f" --preset '{args.preset}'" if args.preset else "")
+             + run_options_text(args))
     if args.json:
         print(json.dumps({
             "name": case.name, "samples": result.samples, "done": result.done, "interrupted": result.interrupted,
             "seed": result.seed, "search": result.search,
-            "t_final": result.t_final, "simulations": result.simulations, "outcome": result.outcome,
+            "t_final": result.t_final, "dt": case.horizons.dt, "limits": dict(case.horizons.limits),
+            "simulations": result.simulations, "outcome": result.outcome,
             "blow_ups": len(result.blow_ups), "sweep": again,
             "worst": {k: {**{f: _json_number(v) for f, v in w.result.as_dict().items()},
                           "draw": w.draw.index, "parameters": w.draw.parameters,
-                          "initial_state": w.draw.initial_state, "replay": w.draw.replay(args.target, result.t_final)}
+                          "initial_state": w.draw.initial_state,
+                          "replay": w.draw.replay(args.target, result.t_final) + run_options_text(args)}
                       for k, w in result.worst.items()},
         }, indent=2))
     else:
@@ -121,7 +125,7 @@ def run(args) -> int:
               "worst case of each property (rechecked at dt and dt/2):")
         for worst in result.worst.values():
             print(f"  {worst.result}\n      draw {worst.draw.index}; replay: "
-                  f"{worst.draw.replay(args.target, result.t_final)}")
+                  f"{worst.draw.replay(args.target, result.t_final)}{run_options_text(args)}")
         for draw, error in result.blow_ups:
             print(f"  blow-up at draw {draw.index}: {error}\n      replay: {draw.replay(args.target, result.t_final)}")
         if result.outcome != HOLDS:

@@ -82,6 +82,10 @@ def resume_command(args) -> str:
         words += ["--workers", str(args.workers)]
     if args.scheduler is not None:
         words += ["--scheduler", args.scheduler]
+    if getattr(args, "dt", None) is not None:
+        words += ["--dt", repr(args.dt)]
+    for item in getattr(args, "limits", None) or []:
+        words += ["--limit", item]
     words += ["--store", args.store, "--resume"]
     return " ".join(shlex.quote(w) for w in words)
 

@@ -32,17 +32,33 @@ class Horizons:
         ``dzsym simulate`` and ``dzsym sweep``'s default horizon.
     check : float
         The horizon of each property draw in ``dzsym check`` and the default property tests.
+    limits : dict, optional
+        ``{signal name: bound}``: a run of the case counts as blown up when ``|signal|`` exceeds its
+        bound (:data:`dzsym.simulate.integrate.DEFAULT_LIMIT` for every signal not named). Kept as
+        sorted ``(name, bound)`` pairs, so the horizons stay hashable; ``dict(horizons.limits)`` reads
+        them. The command line's ``--limit NAME=VALUE`` adds to them.
     """
 
     dt: float
     t_final: float
     check: float
+    limits: tuple = ()
 
     def __post_init__(self):
         for label in ("dt", "t_final", "check"):
             value = getattr(self, label)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            if isinstance(value, bool) or not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ModelError(f"horizons {label}={value!r} must be a finite number > 0")
+        try:
+            pairs = dict(self.limits)
+        except (TypeError, ValueError):
+            raise ModelError(f"horizons limits={self.limits!r} must be a dict of signal name: bound") from None
+        for name, bound in pairs.items():
+            if not isinstance(name, str) or not name:
+                raise ModelError(f"horizons limits: the signal name {name!r} must be a non-empty string")
+            if isinstance(bound, bool) or not (isinstance(bound, (int, float)) and math.isfinite(bound) and bound > 0):
+                raise ModelError(f"horizons limits[{name!r}]={bound!r} must be a finite number > 0")
+        object.__setattr__(self, "limits", tuple(sorted((name, float(bound)) for name, bound in pairs.items())))
 
 
 @dataclass(frozen=True)

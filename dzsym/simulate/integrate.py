@@ -228,6 +228,13 @@ def _limits(names, limits, default_limit):
     return table
 
 
+def _remedy(signal: str, *, step: bool = True) -> str:
+    """What a user can change after a blow-up of ``signal``: the options that change it, by their names."""
+    reduce = "reduce the step (--dt), " if step else ""
+    return (f"{reduce}shorten the horizon (--t-final), or widen its bound (--limit {signal}=VALUE; in a law file "
+            f"Horizons(limits={{{signal!r}: VALUE}}))")
+
+
 def _screen(times, block, names, table, loop_name):
     """Raise SimulationError at the first sample (earliest time) where a signal is bad."""
     bounds = np.array([table[n] for n in names])[:, None]
@@ -243,7 +250,7 @@ def _screen(times, block, names, table, loop_name):
     others = [names[r] for r in rows[1:4]]
     also = f" (also {', '.join(others)})" if others else ""
     raise SimulationError(f"closed loop {loop_name!r}: signal {names[row]!r} {what} at t = {times[column]:.6g} s"
-                          f"{also}; reduce dt, shorten t_final, or widen limits[{names[row]!r}]")
+                          f"{also}; {_remedy(names[row])}")
 
 
 def _outputs_block(functions, times, X, p, mapped_cache=None):
@@ -523,7 +530,7 @@ def _adaptive(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol
             raise SimulationError(
                 f"closed loop {loop.name!r}: signal {signal!r} is non-finite or exceeds its bound "
                 f"{table[signal]:.6g} at t = {t_bad:.6g} s (adaptive integrator: {ADAPTIVE_CODES[result.code]}); "
-                f"shorten t_final, check the parameters, or widen limits[{signal!r}]")
+                f"check the parameters, or {_remedy(signal, step=False)}")
         raise SimulationError(f"closed loop {loop.name!r}: the adaptive integrator stopped at t = {t_bad:.6g} s: "
                               f"{ADAPTIVE_CODES.get(result.code, result.code)} (after {stats['accepted_steps']} "
                               f"steps); loosen rtol/atol, shorten t_final or use method='rk4'")

@@ -168,6 +168,7 @@ def run_draws(ready: Prepared, spec: SweepSpec, chunk: int, indices, *, worker: 
         started = time.perf_counter()
         try:
             run = simulate(loop, t_final=spec.t_final, dt=spec.dt, parameters=draw.parameters,
+                           limits=dict(case.horizons.limits),
                            initial_state=draw.initial_state, functions=ready.functions)
         except SimulationError as error:
             when, signal = _blowup(str(error))

@@ -679,6 +679,7 @@ def check_draw(case, *, parameters=None, initial_state=None, t_final=None, dt=No
 
     def run_at(step, decimation):
         return simulate(loop, t_final=t_final, dt=step, parameters=parameters, initial_state=initial_state,
+                        limits=dict(horizons.limits) if horizons is not None else None,
                         decimation=decimation, compiled=compiled)
 
     coarse = run_at(dt, 1)
