@@ -10,8 +10,8 @@ a claim's hypothesis at the design values is reported by
 
 An edit whose substitution matches nothing is *not applied* (the catalogue says so) and is neither run
 nor scored. Each applied mutant is first compared with the law: one whose loop has the same
-right-hand side (equal as written, or its difference simplifies to 0; equal values at random points
-are only the cue to try) is *equivalent* and is not scored; so is a mutant that survives every stage
+right-hand side (equal as sympy writes it; equal values at random points are no reason) is
+*equivalent* and is not scored; so is a mutant that survives every stage
 while the proof stage *proves* every claim for it (a stronger gain): it is a correct law as far as
 the claims go, and no test of them can tell it apart. A removed projection is never equivalent that
 way: the pointwise claims hold without it, but the estimates' staying in their sets, which
@@ -51,7 +51,6 @@ from __future__ import annotations
 import concurrent.futures
 import math
 import multiprocessing
-import random
 import re
 import secrets
 import shutil
@@ -175,26 +174,19 @@ class MutationReport:
 # -- the stages ---------------------------------------------------------------------------------------
 
 
-def _equivalent(original, mutant: Mutant, points: int = 6) -> str:
-    """Why the mutant's loop is the law's (``""`` when it is not): the same right-hand side, as written or
-    once the difference is simplified. Equal values at a few random points are only the cue to try the
-    simplification, never a reason: an edit of ``eps`` in ``sat(s/eps)`` agrees wherever ``|s| > eps``."""
+def _equivalent(original, mutant: Mutant) -> str:
+    """Why the mutant's loop is the law's (``""`` when it is not): the same right-hand side and projection,
+    as sympy writes them (their difference is 0 as it stands). Equal values at a few points are no
+    reason: an edit of ``eps`` in ``sat(s/eps)`` agrees wherever ``|s| > eps`` and changes the law inside
+    the boundary layer; a right-hand side written otherwise goes through the stages, and the proof
+    decides whether it is a correct law."""
     if mutant.defaults:
         return ""
     loop, base = mutant.case.loop, original.loop
     if loop.projection != base.projection or tuple(loop.states) != tuple(base.states):
         return ""
-    if tuple(loop.rhs) == tuple(base.rhs):
+    if all(a == b or sp.sympify(a - b) == 0 for a, b in zip(loop.rhs, base.rhs)):
         return "the loop's right-hand side is unchanged"
-    rng = random.Random(0)
-    for _ in range(points):
-        point = {base.time: rng.uniform(0, 10), **{s: rng.uniform(-2, 2) for s in base.states},
-                 **{p: float(base.defaults[p]) * rng.uniform(0.8, 1.25) for p in base.parameters}}
-        for a, b in zip(loop.rhs, base.rhs):
-            if abs(complex(sp.sympify(a - b).xreplace(point).evalf())) > 1e-9:
-                return ""
-    if all(sp.simplify(sp.sympify(a - b)) == 0 for a, b in zip(loop.rhs, base.rhs)):
-        return "the loop's right-hand side is unchanged (its difference from the law's simplifies to 0)"
     return ""
 
 
