@@ -17,7 +17,7 @@ from dzsym.mutate import _harsh, held_to_sets, mutants, run_mutants
 from dzsym.pipeline import run_checks
 from dzsym.report.html import render_html
 from dzsym.report.markdown import render_markdown
-from dzsym.simulate.integrate import simulate
+from dzsym.simulate.integrate import functions_for, simulate
 from dzsym.testing.properties import check_run
 from dzsym.testing.strategies import edge_draws
 
@@ -130,16 +130,24 @@ def test_the_mutants_compiled_libraries_leave_the_cache_and_the_laws_stay(tmp_pa
     cache.mkdir()
     (cache / "notes.txt").write_text("not dzsym's\n")
     case = load_case(FIRST_ORDER)
-    run_mutants(case, select=lambda m: m.id == "flip-1")  # its sweep stage compiles the mutant and the law
-    left = sorted(p.name for p in cache.iterdir())
-    assert "notes.txt" in left and any(name.startswith("first_order-") for name in left)
-    assert not [name for name in left if "_mutant" in name], left
+    functions_for(case.loop, compiled=True)  # the law's own library, in the cache before the run
+    before = sorted(p.name for p in cache.iterdir())
+    assert any(name.startswith("first_order-") for name in before)
+    during = []
+
+    def look(outcome):  # after each mutant, before the run ends: its sweep stage compiled it
+        during.append(sorted(p.name for p in cache.iterdir()))
+    run_mutants(case, select=lambda m: m.id == "flip-1", progress=look)
+    assert [name for name in during[0] if "_mutant" in name]
+    assert sorted(p.name for p in cache.iterdir()) == before
 
     def interrupt(outcome):
+        look(outcome)
         raise KeyboardInterrupt
     with pytest.raises(KeyboardInterrupt):
         run_mutants(case, select=lambda m: m.id in ("flip-2", "flip-3"), progress=interrupt)
-    assert sorted(p.name for p in cache.iterdir()) == left  # interrupted, the same: the law's entries only
+    assert [name for name in during[-1] if "_mutant" in name]
+    assert sorted(p.name for p in cache.iterdir()) == before  # interrupted, the same: the law's and the user's
 
 
 def test_the_cli_prints_the_scores_and_writes_json(tmp_path, capsys):
