@@ -41,6 +41,7 @@ import sympy as sp
 import z3
 
 from dzsym.derive.derivation import ERROR, PROVED, REFUTED, UNKNOWN, VACUOUS, Claim, Derivation
+from dzsym.errors import ModelError
 from dzsym.model.semantics import holds_for, sign_assumptions
 from dzsym.prove.coordinates import ClaimFrame, claim_frame
 from dzsym.prove.deadline import DeadlineMissed, within_deadline
@@ -50,8 +51,28 @@ from dzsym.prove.to_cvc5 import CVC5Printer
 from dzsym.prove.to_z3 import Z3Printer
 from dzsym.prove.verdict import Premises, RegionVerdict, Verdict
 
-__all__ = ["prove_claim", "prove_derivation", "confirm_counterexample", "denominators", "ProverSettings",
-           "premise_conflict", "ClaimDecision", "RegionResult"]
+__all__ = [
+    "MAX_QUERY_TIMEOUT",
+    "ClaimDecision",
+    "ProverSettings",
+    "RegionResult",
+    "confirm_counterexample",
+    "denominators",
+    "premise_conflict",
+    "prove_claim",
+    "prove_derivation",
+]
+
+
+# z3 puts its own SIGINT handler in place during every query and answers "unknown (interrupted from
+# keyboard)": a Ctrl-C would become an unknown verdict and the run would go on. Off, Ctrl-C is Python's
+# (dzsym.interrupts), acted on when the query returns, within its timeout.
+z3.set_param("ctrl_c", False)
+
+#: The longest solver query, in seconds: z3 takes its timeout in milliseconds as a 32-bit unsigned
+#: integer (at most 4,294,967 s), and the cvc5 fallback's wall-clock deadline is twice the query's plus
+#: 5 s; 10**6 s (11.6 days) keeps both inside.
+MAX_QUERY_TIMEOUT = 1e6
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -87,6 +108,12 @@ class ProverSettings:
     max_regions: int = 1024
     retries: int = 3
     coordinates: bool = True
+
+    def __post_init__(self):
+        timeout = self.query_timeout
+        if isinstance(timeout, bool) or not isinstance(timeout, int | float) or not (
+                math.isfinite(timeout) and 0 < timeout <= MAX_QUERY_TIMEOUT):
+            raise ModelError(f"query_timeout={timeout!r} must be a number of seconds in (0, {MAX_QUERY_TIMEOUT:g}]")
 
 
 def _positive(expr) -> bool:
@@ -555,6 +582,27 @@ def prove_claim(derivation: Derivation, claim: Claim | str, settings: ProverSett
         return decision.conclude(results)
     except Exception as error:  # no crash loses a claim: report it and let the others go on
         return decision.failed(" ".join(f"{type(error).__name__}: {error}".split()))
+
+
+def prove_inequality(name: str, source: str, lhs, bound, hypotheses, settings: ProverSettings | None = None) -> Verdict:
+    """Decide ``lhs <= bound`` under ``hypotheses`` (Assumptions) for every value of every symbol, as a claim.
+
+    A side condition of a proof (a chain's composition, a completed square's maximum) has no
+    dynamics: it is decided as the claim ``lhs <= bound`` of a derivation whose one state (a fresh
+    placeholder, its own candidate) appears nowhere in it, with every symbol a signal.
+    """
+    symbols = set(sp.sympify(lhs).free_symbols | sp.sympify(bound).free_symbols)
+    for hypothesis in hypotheses:
+        symbols |= sp.sympify(hypothesis.relation).free_symbols
+    taken = {str(s) for s in symbols}
+    placeholder = "placeholder"
+    while placeholder in taken:
+        placeholder += "_"
+    state = sp.Symbol(placeholder, real=True)
+    derivation = Derivation(name=name, title=name, source=source or name, dynamics={state: sp.Integer(0)},
+                            lyapunov=state, signals=tuple(sorted(symbols, key=str)), hypotheses=tuple(hypotheses),
+                            claims=(Claim(name, bound, lhs=lhs),))
+    return prove_claim(derivation, derivation.claims[0], settings)
 
 
 def _verdict(derivation, claim, seconds, state, kind, method, regions=(), point=None, value=None, note="",
