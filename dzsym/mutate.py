@@ -250,7 +250,7 @@ def _draw_key(parameters: dict, initial_state: dict) -> tuple:
 
 def _brief(failure: str) -> str:
     """A failure's first clause, for the record of draws that are no evidence."""
-    text = failure.split(" [")[0].split("; reduce dt")[0].split("; numerical error")[0]
+    text = failure.split(" [")[0].split("; reduce the step")[0].split("; numerical error")[0]
     return text if len(text) <= 160 else text[:157] + "..."
 
 

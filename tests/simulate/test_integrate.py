@@ -97,7 +97,7 @@ def test_nan_stops_the_run(law_w):
 
 
 def test_too_large_a_step_is_caught_as_a_blow_up(law_w):
-    with pytest.raises(SimulationError, match="reduce dt"):
+    with pytest.raises(SimulationError, match=r"reduce the step \(--dt\)"):
         simulate(law_w, t_final=2.0, dt=2e-2, compiled=False)
 
 
