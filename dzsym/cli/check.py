@@ -243,7 +243,9 @@ def _run_all(args) -> dict:
     include = ("mutation",) if getattr(args, "mutate", False) else ()
     if not [n for n in SECTIONS if (n not in OPT_IN or n in include) and n not in args.skip]:
         raise ModelError("--skip names every section: nothing would run")
-    cases = [with_run_options(case, args) for case in load_cases(args.target)]
+    loaded = load_cases(args.target)
+    cases = [with_run_options(case, args, among=[c for c in loaded if c.loop is not None]) if case.loop is not None
+             else case for case in loaded]
     bundled = args.target is None or args.target in bundled_names()
     # The papers' experiments run with every bundled law; a single law or a file has none.
     experiments = bundled_experiments() if args.target is None else ()

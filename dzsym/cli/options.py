@@ -167,11 +167,13 @@ def add_run_options(parser, *, dt: bool = True) -> None:
                             help="the RK4 step of every run (default: the law's Horizons dt)")
 
 
-def with_run_options(case, args):
+def with_run_options(case, args, *, among=None):
     """``case`` with its horizons' step and limits as ``--dt`` and ``--limit`` say (the others as declared).
 
     Every bound is a finite number > 0 and names a signal of the case's loop (a state or an output);
     ``--dt`` is a finite number > 0. Anything else is a ModelError naming the option and the value.
+    ``among``: the cases of one command (``dzsym check`` of every law): a signal must be one of some
+    case's, and each case takes the bounds of the signals it has.
     """
     limits = pairs(getattr(args, "limits", None) or [], "limit")
     step = getattr(args, "dt", None)
@@ -181,18 +183,26 @@ def with_run_options(case, args):
         return case
     for name, bound in limits.items():
         positive(f"--limit {name}={bound!r}:", bound)
-    loop = case.require_loop("run")
-    signals = [str(s) for s in loop.states] + [str(name) for name in loop.outputs]
-    unknown = sorted(set(limits) - set(signals))
+    signals = _signals(case)
+    known = signals if among is None else list(dict.fromkeys(s for c in among if c.loop is not None
+                                                             for s in _signals(c)))
+    unknown = sorted(set(limits) - set(known))
     if unknown:
-        raise ModelError(f"--limit {unknown[0]}={limits[unknown[0]]!r}: {unknown[0]!r} is not a signal of "
-                         f"{case.name!r}; its signals are {', '.join(signals)}")
+        whose = f"of {case.name!r}" if among is None else f"of any of {', '.join(repr(c.name) for c in among)}"
+        raise ModelError(f"--limit {unknown[0]}={limits[unknown[0]]!r}: {unknown[0]!r} is not a signal {whose}; "
+                         f"{'its' if among is None else 'their'} signals are {', '.join(known)}")
+    limits = {name: bound for name, bound in limits.items() if name in signals}
     if case.horizons is None:
         raise ModelError(f"--limit/--dt: case {case.name!r} declares no horizons (Horizons(dt=..., t_final=..., "
                          "check=...)) to run with")
     merged = {**dict(case.horizons.limits), **limits}
     return replace(case, horizons=replace(case.horizons, dt=case.horizons.dt if step is None else float(step),
                                           limits=merged))
+
+
+def _signals(case) -> list:
+    loop = case.require_loop("run")
+    return [str(s) for s in loop.states] + [str(name) for name in loop.outputs]
 
 
 def run_options_text(args) -> str:

@@ -85,7 +85,7 @@ _SPAN_COMMAND = re.compile(r"^(?:\.venv/bin/)?dzsym\s|^/usr/bin/time\s.*\bdzsym\
 _SHELL = {"sh", "bash", "shell", "console"}
 _SPAN = re.compile(r"`([^`\n]+)`")
 _PLACEHOLDERS = {"NAME", "FILE", "CLAIM", "ID", "N", "S", "K", "DIR", "PATH", "OP", "ADDR", "P", "R", "A",
-                 "k=v", "x=v", "PNG", "JSON", "COMMAND"}
+                 "k=v", "x=v", "PNG", "JSON", "COMMAND", "DT", "SIGNAL=BOUND"}
 _SLOW_COMMANDS = {"check", "mutate", "experiment", "bench"}
 
 
@@ -302,6 +302,9 @@ def _law_values(target: str) -> dict:
             parameter = (str(loop.parameters[0]), float(loop.parameter_vector()[0]))
         values["k=v"] = f"{parameter[0]}={parameter[1]!r}"
         values["x=v"] = f"{loop.states[0]}={float(loop.initial_state[0])!r}"
+        values["SIGNAL=BOUND"] = f"{loop.states[0]}=1e7"  # wider than the default 1e6: the run is the law's
+    if case.horizons is not None:
+        values["DT"] = repr(float(case.horizons.dt))
     presets = list(getattr(case, "presets", {}) or {})
     if presets:
         values["P"] = shlex.quote(presets[0])
@@ -339,7 +342,7 @@ def _instantiate(words, law):
             out.append(law)
         elif word == "CLAIM":
             out.append(_law_values(BUNDLED_LAW)["CLAIM"])
-        elif word in ("ID", "k=v", "x=v", "P"):
+        elif word in ("ID", "k=v", "x=v", "P", "DT", "SIGNAL=BOUND"):
             if word not in values:
                 return None
             out.append(values[word])

@@ -46,6 +46,7 @@ BAD = [
     (["check", FIRST_ORDER, "--limit", "x=inf"], "must be a finite number"),
     (["check", FIRST_ORDER, "--limit", "zeta=1"], "'zeta' is not a signal of 'first_order'"),
     (["check", FIRST_ORDER, "--dt=-1e-4"], "--dt -0.0001"),
+    (["check", "--limit", "zeta=1"], "'zeta' is not a signal of any of 'wang2004', 'sato2005'"),
     (["mutate", FIRST_ORDER, "--limit", "zeta=1"], "'zeta' is not a signal of 'first_order'"),
     (["mutate", FIRST_ORDER, "--dt", "nan"], "--dt nan"),
 ]
