@@ -184,6 +184,7 @@ def with_run_options(case, args, *, among=None):
     for name, bound in limits.items():
         positive(f"--limit {name}={bound!r}:", bound)
     signals = _signals(case)
+    among = None if among is not None and len(among) < 2 else among
     known = signals if among is None else list(dict.fromkeys(s for c in among if c.loop is not None
                                                              for s in _signals(c)))
     unknown = sorted(set(limits) - set(known))
