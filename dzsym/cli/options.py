@@ -164,7 +164,8 @@ def add_run_options(parser, *, dt: bool = True) -> None:
                         "default: the law's Horizons(limits=...), else 1e6")
     if dt:
         parser.add_argument("--dt", type=float, default=None,
-                            help="the RK4 step of every run (default: the law's Horizons dt)")
+                            help="the step of every RK4 run (default: the law's Horizons dt; the adaptive integrator "
+                            "picks its own steps)")
 
 
 def with_run_options(case, args, *, among=None):

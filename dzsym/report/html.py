@@ -11,6 +11,7 @@ from html import escape
 
 from dzsym.mutate import STAGES, percent
 from dzsym.pipeline import section_summary
+from dzsym.prove.certificates import summary_line as certificate_line
 
 __all__ = ["STYLE", "render_html"]
 
@@ -155,6 +156,9 @@ def _claim_card(claim) -> str:
     )
     hypotheses = ", ".join(claim.get("hypotheses") or []) or "sign assumptions only"
     note = f'<p class="note">Note: {escape(claim["note"])}</p>' if claim.get("note") else ""
+    if claim.get("certificate"):
+        note += f'<p class="note">Certificate: {escape(certificate_line(claim["certificate"]))}</p>'
+
     return (
         f'<div class="claim" id="claim-{escape(claim["id"])}">'
         f'<h3>{escape(claim["id"])} <span class="note">({escape(claim["derivation"])})</span> {_pill(claim["status"])}</h3>'
@@ -248,7 +252,7 @@ def _properties(section) -> str:
     intro = (f'<p class="note">{section["draws"]} random draws per law (dead zone inside the example\'s bounds, '
              f'initial states in a box, estimates in their sets; hypothesis seed {section["seed"]}), checked '
              "as <code>dzsym.testing.properties</code> derives them from each law's claim, with a tolerance of 4x "
-             "each run's numerical-error estimate (the draw rerun at dt/2).</p>")
+             "each run's numerical-error estimate (the draw rerun at a tenth of the adaptive tolerances).</p>")
     parts = [intro]
     for law in section["laws"]:
         parts.append(f'<h3>{escape(law["name"])} <span class="note">({law["t_final"]:g} s, dt = {law["dt"]:g})</span> '
