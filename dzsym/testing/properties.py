@@ -101,7 +101,6 @@ __all__ = [
     "PropertyResult",
     "check_case",
     "check_draw",
-    "check_pair",
     "check_rate_at_states",
     "check_run",
     "combine_outcomes",
@@ -262,9 +261,33 @@ def _level_bounds(loop, run, level) -> list:
     out = []
     for term, coefficient_of in zip(lyapunov_terms(loop), _coefficients(loop)):
         coefficient = float(coefficient_of(*values))
+        if term.core is not None:
+            out.append(_core_bound(term.core, max(level, 0.0) / coefficient))
+            continue
         base = term.label if term.label in loop.outputs else f"{term.label} - (its true value)"
         out.append(f"|{base}| <= {math.sqrt(max(level, 0.0) / coefficient):.4g}")
     return out
+
+
+def _core_bound(core, bound: float) -> str:
+    """What ``core <= bound`` says of a state: for ``1 - cos(b)``, the lower bound ``1 - cos b >= 0`` inverted
+    on the well around ``b = 0`` (``|b| <= acos(1 - bound)`` while ``bound < 2``); else the term itself."""
+    argument = _one_minus_cos(core)
+    if argument is not None:
+        if bound < 2:
+            return f"|{argument}| <= {math.acos(1 - bound):.4g} (in the well around {argument} = 0)"
+        return f"{core} <= {bound:.4g} (the level set leaves the well around {argument} = 0)"
+    return f"{core} <= {bound:.4g}"
+
+
+def _one_minus_cos(core):
+    """``b`` when ``core`` is ``1 - cos(b)``, else ``None``."""
+    core = sp.sympify(core)
+    if core.is_Add and len(core.args) == 2 and sp.S.One in core.args:
+        (other,) = [a for a in core.args if a != sp.S.One]
+        if other.could_extract_minus_sign() and isinstance(-other, sp.cos):
+            return (-other).args[0]
+    return None
 
 
 # -- the checks, as profiles f(t) <= g(t) ---------------------------------------------------------
@@ -894,17 +917,6 @@ def _check_adaptive(case, loop, parameters, initial_state, t_final, dt, wanted, 
                              ((rtol, atol), (fine_rtol, fine_atol)))
         coarse, coarse_profiles, rtol, atol = fine, fine_profiles, fine_rtol, fine_atol
     raise AssertionError("unreachable")  # pragma: no cover
-
-
-def check_pair(case, coarse, fine, *, properties=None) -> DrawCheck:
-    """The case's properties on ``coarse`` with the error estimated from ``fine``, a more accurate run of
-    the same draw sampled at the same times or twice as often (``simulate --method adaptive`` at its
-    tolerances and at a tenth of them), as :func:`check_draw` does with its runs at ``dt`` and ``dt/2``.
-    """
-    wanted = tuple(case.properties if properties is None else properties)
-    coarse_profiles, fine_profiles = _profiles(case, coarse, wanted), _profiles(case, fine, wanted)
-    results = {k: _paired(coarse_profiles[k], fine_profiles[k], coarse.dt) for k in wanted}
-    return DrawCheck(results, (coarse.dt,), 2, _measurements(case, coarse), coarse)
 
 
 def _measurements(case, run) -> dict:

@@ -13,13 +13,15 @@ from dataclasses import dataclass
 import sympy as sp
 
 from dzsym.errors import ModelError
+from dzsym.prove.nonnegative import provably_nonnegative
 
 __all__ = ["LyapunovTerm", "lyapunov_terms"]
 
 
 @dataclass(frozen=True)
 class LyapunovTerm:
-    """One nonnegative term of ``V``: ``coefficient * base^2`` (or another nonnegative expression).
+    """One nonnegative term of ``V``: ``coefficient * base^2``, or ``coefficient * core`` with ``core``
+    provably ``>= 0`` (an energy ``(g/l)(1 - cos x1)``; then ``base`` is ``None``).
 
     ``label`` names it after the loop output it squares (``s_eps``, ``Ztilde_1``) or the states it
     involves (``thetahat_1, thetahat_2, thetahat_3``).
@@ -29,15 +31,17 @@ class LyapunovTerm:
     expression: sp.Expr
     base: sp.Expr | None = None
     coefficient: sp.Expr | None = None
+    core: sp.Expr | None = None
 
 
 def _split_sum(expr) -> list:
-    """The summands of ``expr``, splitting ``c * (a + b)`` with ``c`` free of states into ``c a + c b``."""
+    """The summands of ``expr``, splitting ``c * (a + b)`` with ``c`` free of states into ``c a + c b``;
+    a sum with a number among its terms (``1 - cos x1``) is one term, nonnegative only as a whole."""
     expr = sp.sympify(expr)
     if expr.is_Add:
         return [t for arg in expr.args for t in _split_sum(arg)]
     if expr.is_Mul:
-        sums = [f for f in expr.args if f.is_Add]
+        sums = [f for f in expr.args if f.is_Add and not any(a.is_number for a in f.args)]
         if len(sums) == 1:
             rest = sp.Mul(*[f for f in expr.args if f is not sums[0]])
             return [t for arg in sums[0].args for t in _split_sum(rest * arg)]
@@ -60,13 +64,15 @@ def lyapunov_terms(loop) -> tuple:
     ``V`` is split as a sum (a common factor distributes over its parenthesised sum, so
     ``|thetahat - theta|^2/(2 gamma)`` gives one term per estimate). A term is kept when it is
     ``c * base^2`` with ``c`` of known positive sign at positive parameters (sympy decides it from
-    the symbols' assumptions, or at the loop's defaults); anything else makes this raise, since the
-    level-set bounds need every term ``>= 0``.
+    the symbols' assumptions, or at the loop's defaults), or ``c * core`` with ``core`` shown ``>= 0``
+    by :func:`dzsym.prove.nonnegative.provably_nonnegative` (an energy ``c (1 - cos x1)``, with the facts
+    of :mod:`dzsym.model.smooth`); anything else makes this raise, since the level-set bounds need every
+    term ``>= 0``.
 
     Raises
     ------
     ModelError
-        If the loop has no ``V`` output or a term of it is not a positive multiple of a square.
+        If the loop has no ``V`` output or a term of it is not shown nonnegative.
     """
     hit = _TERMS.get(id(loop))
     if hit is not None and hit[0] is loop:  # loops are immutable: read once, not per run
@@ -88,16 +94,27 @@ def _read_terms(loop) -> tuple:
         if name != "V":
             named.setdefault(sp.sympify(expr), name)
     terms = []
+
+    def positive(coefficient):
+        return coefficient is not None and (coefficient.is_positive or (
+            coefficient.free_symbols <= set(loop.parameters) and float(coefficient.xreplace(loop.defaults)) > 0))
+
     for term in _split_sum(loop.outputs["V"]):
         square = _square(term)
         coefficient, base = square if square else (None, None)
-        positive = coefficient is not None and (coefficient.is_positive or (
-            coefficient.free_symbols <= set(loop.parameters)
-            and float(coefficient.xreplace(loop.defaults)) > 0))
-        if not positive:
-            raise ModelError(f"closed loop {loop.name!r}: the term {term} of V is not a positive multiple of a "
-                             "square, so the level sets V(t) <= V(0) do not bound it; write V as a sum of "
-                             "c * (...)^2 with c > 0")
+        if not positive(coefficient):
+            # Not a square: a positive coefficient (free of states) times a core shown >= 0 with the facts.
+            factors = sp.Mul.make_args(term)
+            coefficient = sp.Mul(*[f for f in factors if not f.free_symbols & states])
+            core = sp.Mul(*[f for f in factors if f.free_symbols & states])
+            if not (positive(coefficient) and provably_nonnegative(core)):
+                raise ModelError(f"closed loop {loop.name!r}: the term {term} of V is neither a positive multiple "
+                                 "of a square nor c * (an expression shown >= 0, such as 1 - cos(x)), so the "
+                                 "level sets V(t) <= V(0) do not bound it; write V as a sum of such terms")
+            label = named.get(core) or ", ".join(sorted((str(s) for s in core.free_symbols & states),
+                                                        key=[str(s) for s in loop.states].index))
+            terms.append(LyapunovTerm(label, term, None, coefficient, core))
+            continue
         label = named.get(base) or named.get(-base)
         if label is None:
             involved = sorted((str(s) for s in base.free_symbols & states), key=[str(s) for s in loop.states].index)
