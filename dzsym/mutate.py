@@ -452,6 +452,9 @@ def _run_one(original, mutant: Mutant, *, draws, samples, settings, every_stage)
         # need it, the bounded estimates along a run do.
         equivalent = ("every claim is proved for the edited law, and the run stages agree (no property fails "
                       "where the law holds): the claims cannot tell it from the law")
+    if not isinstance(mutant.case, DzsymError) and mutant.case.loop.name != original.loop.name:
+        # The loop's name carries the run's token (for the cache); the record names the law and the mutant.
+        details = {k: v.replace(mutant.case.loop.name, f"{original.loop.name} ({mutant.id})") for k, v in details.items()}
     return MutantOutcome(mutant.id, mutant.operator, mutant.description, equivalent, stages, details,
                          time.perf_counter() - started)
 
