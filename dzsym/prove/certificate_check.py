@@ -425,6 +425,15 @@ class _Walk:
 
     def leaf(self, node, state, kind):
         residual, premises = state
+        for known in node.get("abs_signs", []):  # |x| = x on a region with x >= 0 among its premises (-x: -x >= 0)
+            atom, text = self.read(_field(known, "atom", str)), _field(known, "premise", str)
+            chosen = [p for p in premises if premise_text(p) == text and p[1] in (">=", ">")]
+            if not isinstance(atom, sp.Abs) or not chosen:
+                raise Rejected(f"abs_signs: {text!r} is not a premise of the region, or {atom} not an Abs")
+            g, x = sp.expand(chosen[0][0]), sp.expand(atom.args[0])
+            if g not in (x, -x):
+                raise Rejected(f"abs_signs: {text!r} gives no sign of {x}")
+            residual, premises = apply_state((residual, premises), {atom: g})
         for abstraction in node.get("abs", []):
             atom, slack = self.read(_field(abstraction, "atom", str)), sp.Symbol(_field(abstraction, "slack", str),
                                                                              nonnegative=True)

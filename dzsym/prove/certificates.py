@@ -340,6 +340,9 @@ def _leaf(state, names, solver, depth=0):
     """A leaf for a region: Abs signs forced by the premises split, then the sign argument or a Gram block;
     failing that, the residual's first ``Abs`` split both ways (at most :data:`_ABS_DEPTH` deep)."""
     for atom in _abs_atoms(state):
+        x = sp.expand(atom.args[0])
+        if any(p[1] in (">=", ">") and sp.expand(p[0]) in (x, -x) for p in state[1]):
+            continue  # its sign is a premise: read exactly below, no split needed
         table = pieces_of(atom)
         branches, empties = [], []
         for value, condition in table:
@@ -352,14 +355,21 @@ def _leaf(state, names, solver, depth=0):
                 nodes.append(empty if empty is not None else _leaf(branch, names, solver, depth))
             return {"split": sp.sstr(atom), "branches": nodes}
     residual, premises = state
+    signs = []
+    for atom in _abs_atoms(state):  # a premise that is +-x itself gives |x| exactly
+        x = sp.expand(atom.args[0])
+        known = next((p for p in premises if p[1] in (">=", ">") and sp.expand(p[0]) in (x, -x)), None)
+        if known is not None:
+            signs.append({"atom": sp.sstr(atom), "premise": premise_text(known)})
+            residual, premises = apply_state((residual, premises), {atom: sp.expand(known[0])})
     abstractions = []
-    for atom in _abs_atoms(state):
+    for atom in _abs_atoms((residual, premises)):
         slack = sp.Symbol(names("a"), nonnegative=True)
         abstractions.append({"atom": sp.sstr(atom), "slack": slack.name})
         x = atom.args[0]
         residual, premises = apply_state((residual, premises + [(slack - x, ">="), (slack + x, ">=")]), {atom: slack})
     statement = {"residual": sp.sstr(sp.expand(state[0])), "premises": sorted(premise_text(p) for p in state[1]),
-                 "abs": abstractions}
+                 "abs_signs": signs, "abs": abstractions}
     found = _search((residual, premises), names, "sign")
     if found is not None:
         return {"kind": "sign", **statement, "steps": found[1], **({"gram": [found[2]]} if found[2] else {})}
