@@ -6,13 +6,14 @@ import contextlib
 import math
 import os
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 
 from dzsym.errors import ModelError
 from dzsym.simulate.integrate import MAX_STEPS
 
-__all__ = ["MAX_SEED", "add_preset", "count", "default_jobs", "jobs", "output_folder", "pairs", "positive", "seed",
-           "writable"]
+__all__ = ["MAX_SEED", "add_preset", "add_run_options", "count", "default_jobs", "jobs", "output_folder", "pairs",
+           "positive", "run_options_text", "seed", "with_run_options", "writable"]
 
 #: Why ``--timeout`` has a ceiling (:data:`dzsym.prove.check.MAX_QUERY_TIMEOUT`).
 TIMEOUT_WHY = "z3 takes a query's timeout as a 32-bit count of milliseconds"
@@ -153,3 +154,60 @@ def pairs(items, what) -> dict:
             raise ModelError(f"--{what} {item!r}: value {value!r} must be a finite number")
         out[key.strip()] = number
     return out
+
+
+def add_run_options(parser, *, dt: bool = True) -> None:
+    """``--limit NAME=VALUE`` (repeatable) and, unless the command has its own, ``--dt``: how the command's
+    runs are made, over the law's ``Horizons`` (:func:`with_run_options`)."""
+    parser.add_argument("--limit", action="append", default=[], metavar="NAME=VALUE", dest="limits",
+                        help="the bound past which a signal counts as blown up (repeatable), e.g. --limit v=1e7; "
+                        "default: the law's Horizons(limits=...), else 1e6")
+    if dt:
+        parser.add_argument("--dt", type=float, default=None,
+                            help="the step of every RK4 run (default: the law's Horizons dt; the adaptive integrator "
+                            "picks its own steps)")
+
+
+def with_run_options(case, args, *, among=None):
+    """``case`` with its horizons' step and limits as ``--dt`` and ``--limit`` say (the others as declared).
+
+    Every bound is a finite number > 0 and names a signal of the case's loop (a state or an output);
+    ``--dt`` is a finite number > 0. Anything else is a ModelError naming the option and the value.
+    ``among``: the cases of one command (``dzsym check`` of every law): a signal must be one of some
+    case's, and each case takes the bounds of the signals it has.
+    """
+    limits = pairs(getattr(args, "limits", None) or [], "limit")
+    step = getattr(args, "dt", None)
+    if step is not None:
+        positive("--dt", step)
+    if not limits and step is None:
+        return case
+    for name, bound in limits.items():
+        positive(f"--limit {name}={bound!r}:", bound)
+    signals = _signals(case)
+    among = None if among is not None and len(among) < 2 else among
+    known = signals if among is None else list(dict.fromkeys(s for c in among if c.loop is not None
+                                                             for s in _signals(c)))
+    unknown = sorted(set(limits) - set(known))
+    if unknown:
+        whose = f"of {case.name!r}" if among is None else f"of any of {', '.join(repr(c.name) for c in among)}"
+        raise ModelError(f"--limit {unknown[0]}={limits[unknown[0]]!r}: {unknown[0]!r} is not a signal {whose}; "
+                         f"{'its' if among is None else 'their'} signals are {', '.join(known)}")
+    limits = {name: bound for name, bound in limits.items() if name in signals}
+    if case.horizons is None:
+        raise ModelError(f"--limit/--dt: case {case.name!r} declares no horizons (Horizons(dt=..., t_final=..., "
+                         "check=...)) to run with")
+    merged = {**dict(case.horizons.limits), **limits}
+    return replace(case, horizons=replace(case.horizons, dt=case.horizons.dt if step is None else float(step),
+                                          limits=merged))
+
+
+def _signals(case) -> list:
+    loop = case.require_loop("run")
+    return [str(s) for s in loop.states] + [str(name) for name in loop.outputs]
+
+
+def run_options_text(args) -> str:
+    """``--dt`` and ``--limit`` as given, for a replay command that must run the same way (``""`` if none)."""
+    text = f" --dt {args.dt!r}" if getattr(args, "dt", None) is not None else ""
+    return text + "".join(f" --limit {item}" for item in getattr(args, "limits", None) or [])

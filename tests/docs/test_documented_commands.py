@@ -73,6 +73,8 @@ NOT_RUN = {
 #: Lines of the default tier's shape that take a minute or more, run with --thorough, each with why.
 SLOW_LINES = {
     "dzsym verify tests/prove/corpus/textbook.py": "twelve textbook derivations and their 25 mutants",
+    "dzsym verify tests/prove/corpus/smooth.py": "44 textbook claims with smooth functions, a branch and bound "
+    "among them",
     "dzsym verify docs/examples/raw_coordinates.py --jobs 1": "theorem 1 in raw coordinates for n = 3 and 4, "
     "one process",
 }
@@ -85,7 +87,7 @@ _SPAN_COMMAND = re.compile(r"^(?:\.venv/bin/)?dzsym\s|^/usr/bin/time\s.*\bdzsym\
 _SHELL = {"sh", "bash", "shell", "console"}
 _SPAN = re.compile(r"`([^`\n]+)`")
 _PLACEHOLDERS = {"NAME", "FILE", "CLAIM", "ID", "N", "S", "K", "DIR", "PATH", "OP", "ADDR", "P", "R", "A",
-                 "k=v", "x=v", "PNG", "JSON", "COMMAND"}
+                 "k=v", "x=v", "PNG", "JSON", "COMMAND", "DT", "SIGNAL=BOUND"}
 _SLOW_COMMANDS = {"check", "mutate", "experiment", "bench"}
 
 
@@ -302,6 +304,9 @@ def _law_values(target: str) -> dict:
             parameter = (str(loop.parameters[0]), float(loop.parameter_vector()[0]))
         values["k=v"] = f"{parameter[0]}={parameter[1]!r}"
         values["x=v"] = f"{loop.states[0]}={float(loop.initial_state[0])!r}"
+        values["SIGNAL=BOUND"] = f"{loop.states[0]}=1e7"  # wider than the default 1e6: the run is the law's
+    if case.horizons is not None:
+        values["DT"] = repr(float(case.horizons.dt))
     presets = list(getattr(case, "presets", {}) or {})
     if presets:
         values["P"] = shlex.quote(presets[0])
@@ -339,7 +344,7 @@ def _instantiate(words, law):
             out.append(law)
         elif word == "CLAIM":
             out.append(_law_values(BUNDLED_LAW)["CLAIM"])
-        elif word in ("ID", "k=v", "x=v", "P"):
+        elif word in ("ID", "k=v", "x=v", "P", "DT", "SIGNAL=BOUND"):
             if word not in values:
                 return None
             out.append(values[word])
@@ -392,7 +397,7 @@ def _is_slow(words) -> bool:
         return True
     command, options = rest[0], _options(rest)
     positional = [w for w in rest[1:] if not w.startswith("-") and w not in options.values()]
-    if command in _SLOW_COMMANDS or "--certify" in options or "--weakest" in options:
+    if command in _SLOW_COMMANDS or {"--certify", "--weakest", "--certificates"} & set(options):
         return True
     if command == "verify" and not positional and "--claim" not in options:
         return True  # every bundled claim
@@ -420,6 +425,8 @@ def _prerequisites(words) -> tuple:
         first.append(" ".join(w for w in words if w != "--resume"))
     if command == "generate" and "--check" in options and "--output" in options:
         first.append(" ".join(w for w in words if w != "--check"))
+    if command == "certificate" and len(rest) > 2:  # the certificates it checks, written by verify first
+        first.append(f"dzsym verify {options.get('--law') or 'sato2005'} --certificates {rest[2]}")
     return tuple(first)
 
 
@@ -501,6 +508,22 @@ def _run(command: str, work: Path, env: dict, timeout: float) -> subprocess.Comp
                           timeout=timeout)
 
 
+def _wait_for_scheduler(command: str, *, seconds: float = 120.0) -> None:
+    """Until the scheduler a command names (``tcp://HOST:PORT``) accepts connections, then a few seconds
+    more for its workers to join."""
+    import socket
+
+    found = re.search(r"tcp://([\d.]+):(\d+)", command)
+    deadline = time.monotonic() + seconds
+    while found and time.monotonic() < deadline:
+        try:
+            socket.create_connection((found.group(1), int(found.group(2))), timeout=1).close()
+            break
+        except OSError:
+            time.sleep(0.5)
+    time.sleep(5)
+
+
 def _params():
     out = []
     for run in runs():
@@ -526,7 +549,7 @@ def test_a_documented_command_runs_as_written(run: Run, tmp_path):
                                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                              start_new_session=True))
         if documented.background:
-            time.sleep(5)  # the scheduler and its workers up before the line that uses them
+            _wait_for_scheduler(run.command)
         if "$DZSYM_TEST_SCHEDULER" in run.command:
             from distributed import LocalCluster
 

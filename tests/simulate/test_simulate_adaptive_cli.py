@@ -45,3 +45,13 @@ def test_adaptive_simulate_refuses_a_tolerance_its_estimate_cannot_reach(capsys)
     assert main(["simulate", "wang2004", "--method", "adaptive", "--rtol", "1e-14"]) == 64
     err = capsys.readouterr().err
     assert "--rtol 1e-14" in err and err.count("\n") == 1
+
+
+def test_sparse_samples_do_not_make_a_correct_law_violated(capsys):
+    # Samples 0.2 s apart: a trapezoid of the dissipated integral over those samples over-counts a
+    # convex decay by 0.028 whatever the tolerances, so a pair of runs on the same sample times once
+    # called this correct law violated with an estimated error of 5e-9. The properties are read at
+    # every accepted step, not at the samples kept.
+    code = main(["simulate", TOUR_LAW, "--method", "adaptive", "--dt", "0.2", "--json"])
+    summary = json.loads(capsys.readouterr().out)
+    assert code == 0 and summary["properties"]["dissipation"]["outcome"] == "holds"
