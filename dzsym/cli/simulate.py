@@ -54,7 +54,8 @@ def register(commands) -> None:
     parser.add_argument("--property", action="append", default=[], metavar="NAME", dest="extra_properties",
                         help="check this property too (repeatable), e.g. dissipation_windows, the windowed form "
                         "V(t2) + int_t1^t2 k_d s_eps^2 <= V(t1) that no bundled law claims")
-    parser.add_argument("--plot", metavar="PNG", help="save x_tilde_1, s, v and V to this PNG")
+    parser.add_argument("--plot", metavar="FILE", help="save x_tilde_1, s, v and V to this file, in the format its "
+                        "extension names (.png, .pdf, .svg, ...); an existing file is replaced whole, keeping its mode")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     parser.add_argument("--in-memory", action="store_true", help="do not compile to C")
     parser.add_argument("--force", action="store_true",

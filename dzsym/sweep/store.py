@@ -226,7 +226,7 @@ class ResultsStore:
             hashes = set(table.column("source_hash").to_pylist()) - {self.identity.source_hash}
             if stray or hashes:
                 why = (f"draws {stray[:3]} are not chunk {chunk}'s" if stray
-                       else f"its rows are of another law's source (hash {sorted(hashes)[0]!r})")
+                       else f"its rows are of another law's source (hash {min(hashes)!r})")
                 raise self._foreign(file, why)
             found[chunk] = set(draws)
         return found
