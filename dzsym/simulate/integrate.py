@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from dzsym.codegen.adaptive import ADAPTIVE_CODES, compiled_adaptive
+from dzsym.codegen.adaptive import ADAPTIVE_CODES, Watch, compiled_adaptive
 from dzsym.codegen.build import CompilerNotFound
 from dzsym.codegen.config import CodegenConfig
 from dzsym.codegen.evaluate import evaluate
@@ -153,23 +153,27 @@ def functions_for(loop, *, compiled: bool = True, directory=None):
     return built
 
 
-def adaptive_for(loop, *, directory=None):
+def adaptive_for(loop, *, directory=None, watch: Watch | None = None):
     """The (cached) compiled adaptive integrator of ``loop``, or ``None`` without a C compiler (warned).
 
-    See :func:`dzsym.codegen.adaptive.compiled_adaptive`.
+    ``watch`` adds quadratures and a monitor (:class:`~dzsym.codegen.adaptive.Watch`; cached by the
+    object, so keep one per loop). See :func:`dzsym.codegen.adaptive.compiled_adaptive`.
     """
-    hit = _ADAPTIVE_CACHE.get(id(loop))
-    if hit is not None and hit[0] is loop:
+    key = (id(loop), id(watch))
+    hit = _ADAPTIVE_CACHE.get(key)
+    if hit is not None and hit[0] is loop and hit[2] is watch:
         return hit[1]
+    extra = {} if watch is None else {"quadratures": watch.quadratures, "monitor": watch.monitor,
+                                      "switches": watch.switches}
     try:
-        built = compiled_adaptive(loop, functions=functions_for(loop, compiled=False), **(
+        built = compiled_adaptive(loop, functions=functions_for(loop, compiled=False), **extra, **(
             {} if directory is None else {"config": CodegenConfig(cache_directory=directory)}))
     except CompilerNotFound as missing:
         warnings.warn(f"{missing}; integrating {loop.name!r} with scipy's RK45 and the in-memory right-hand "
                       "side instead of the compiled adaptive integrator (no event location)", RuntimeWarning,
                       stacklevel=3)
         built = None
-    _ADAPTIVE_CACHE[id(loop)] = (loop, built)
+    _ADAPTIVE_CACHE[key] = (loop, built, watch)
     return built
 
 
@@ -233,6 +237,13 @@ def _limits(names, limits, default_limit):
     return table
 
 
+def _remedy(signal: str, *, step: bool = True) -> str:
+    """What a user can change after a blow-up of ``signal``: the options that change it, by their names."""
+    reduce = "reduce the step (--dt), " if step else ""
+    return (f"{reduce}shorten the horizon (--t-final), or widen its bound (--limit {signal}=VALUE; in a law file "
+            f"Horizons(limits={{{signal!r}: VALUE}}))")
+
+
 def _screen(times, block, names, table, loop_name):
     """Raise SimulationError at the first sample (earliest time) where a signal is bad."""
     bounds = np.array([table[n] for n in names])[:, None]
@@ -248,7 +259,7 @@ def _screen(times, block, names, table, loop_name):
     others = [names[r] for r in rows[1:4]]
     also = f" (also {', '.join(others)})" if others else ""
     raise SimulationError(f"closed loop {loop_name!r}: signal {names[row]!r} {what} at t = {times[column]:.6g} s"
-                          f"{also}; reduce dt, shorten t_final, or widen limits[{names[row]!r}]")
+                          f"{also}; {_remedy(names[row])}")
 
 
 def _outputs_block(functions, times, X, p, mapped_cache=None):
@@ -296,7 +307,7 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
              limits: Mapping | None = None, default_limit: float = DEFAULT_LIMIT, method: str = "rk4",
              functions=None, tolerance: float = 1e-8, memory_limit: float | None = MEMORY_LIMIT,
              rtol: float = 1e-6, atol: float = 1e-8, events: bool = True, sample_times=None,
-             adaptive_options: Mapping | None = None) -> Trajectory:
+             adaptive_options: Mapping | None = None, watch: Watch | None = None) -> Trajectory:
     """Integrate ``loop`` from ``t0`` to ``t0 + t_final`` and return every state and output.
 
     Parameters
@@ -346,6 +357,10 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
     memory_limit : float or None
         Bytes the kept samples may take (:data:`MEMORY_LIMIT`); a run that would keep more is
         refused before it starts, saying how much it needs (``None``: no limit).
+    watch : Watch, optional
+        Adaptive only: quadratures integrated along (their values become signals of the run, named
+        by the watch) and a monitor read at every accepted step (``metadata["monitor"]``: per label,
+        the smallest ``g - f``, its time, ``f`` and ``g``); see :class:`~dzsym.codegen.adaptive.Watch`.
 
     Returns
     -------
@@ -393,9 +408,10 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
                          f"use t_final = k * dt (k = {max(1, n_steps)} gives {max(1, n_steps) * dt!r})")
     if n_steps % decimation:
         raise ModelError(f"t_final/dt = {n_steps} steps is not a multiple of decimation={decimation}")
-    needed = 8.0 * (n_steps // decimation + 1) * (len(loop.states) + len(loop.outputs) + 1)
+    kept = n_steps // decimation + 1 if sample_times is None else np.size(sample_times) + 1
+    needed = 8.0 * kept * (len(loop.states) + len(loop.outputs) + 1)
     if memory_limit is not None and needed > memory_limit:
-        raise ModelError(f"t_final={t_final!r} at dt={dt!r} keeps {n_steps // decimation + 1} samples of "
+        raise ModelError(f"t_final={t_final!r} at dt={dt!r} keeps {kept} samples of "
                          f"{len(loop.states) + len(loop.outputs)} signals, about {needed / 2**30:.1f} GiB (limit "
                          f"{memory_limit / 2**30:.1f} GiB): raise dt or decimation, shorten t_final, or lift "
                          "the limit (memory_limit=None; --force on the command line)")
@@ -424,12 +440,15 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
                 or grid[-1] > t0 + t_final * (1 + 1e-12):
             raise ModelError(f"sample_times must be increasing finite times in (t0, t0 + t_final] = ({t0!r}, "
                              f"{t0 + t_final!r}]")
+    if watch is not None and method != "adaptive":
+        raise ModelError("watch (quadratures and a monitor) is for method='adaptive'")
     if method == "cvodes" and bounds:
         raise ModelError(f"method='cvodes' cannot project the estimates of {loop.name!r} "
                          f"({[str(loop.states[i]) for i in bounds]}); use method='rk4'")
 
-    if functions is None:
-        functions = functions_for(loop, compiled=compiled and method in ("rk4", "adaptive"))
+    if functions is None:  # the adaptive run is one call into its own library: its outputs, at the kept
+        # samples only, are read by CasADi's virtual machine rather than a second compiled library
+        functions = functions_for(loop, compiled=compiled and method == "rk4")
     state_names = tuple(str(s) for s in loop.states)
     output_names = tuple(functions.output_names)
     names = state_names + output_names
@@ -443,14 +462,15 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
     elif method == "adaptive":
         grid = t0 + dt * decimation * np.arange(1, n_steps // decimation + 1) if sample_times is None else grid
         times, X, Y, extra = _adaptive(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol, events,
-                                       dict(adaptive_options or {}), compiled)
+                                       dict(adaptive_options or {}), compiled, watch)
     else:
         times, X, Y = _cvodes(functions, loop.name, x0, p, t0, dt, n_steps, decimation, names, table, tolerance)
     times = np.concatenate([[t0], times])
-    X = np.hstack([x0[:, None], X])
+    X = np.hstack([np.concatenate([x0, np.zeros(X.shape[0] - x0.size)])[:, None], X])
     Y = np.hstack([y0, Y])
     signals = {name: X[i] for i, name in enumerate(state_names)}
     signals.update({name: Y[i] for i, name in enumerate(output_names)})
+    signals.update({name: X[x0.size + i] for i, name in enumerate(extra.pop("quadrature_names", ()))})
     return Trajectory(
         name=loop.name, t=times, signals=signals,
         parameters={str(s): v for s, v in zip(loop.parameters, p)},
@@ -515,18 +535,22 @@ def _cvodes(functions, loop_name, x0, p, t0, dt, n_steps, decimation, names, tab
     return np.concatenate(times), np.hstack(states), np.hstack(outputs)
 
 
-def _adaptive(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol, events, options, compiled):
+def _adaptive(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol, events, options, compiled,
+              watch=None):
     n_x = x0.size
-    integrator = adaptive_for(loop) if compiled else None
+    integrator = adaptive_for(loop, watch=watch) if compiled else None
     state_limits = np.array([table[n] for n in names[:n_x]])
     if integrator is None:
+        if watch is not None:
+            raise ModelError(f"closed loop {loop.name!r}: quadratures and a monitor need the compiled adaptive "
+                             "integrator (a C compiler; compiled=True)")
         return _adaptive_fallback(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol)
     result = integrator.run(x0, p, t0, grid, rtol=rtol, atol=atol, projection=bounds, limits=state_limits,
                             events=events, **options)
     X = result.X
     times = grid[:X.shape[1]]
-    Y = _outputs_block(functions, times, X, p) if X.shape[1] else np.empty((len(names) - n_x, 0))
-    _screen(times, np.vstack([X, Y]), names, table, loop.name)
+    Y = _outputs_block(functions, times, X[:n_x], p) if X.shape[1] else np.empty((len(names) - n_x, 0))
+    _screen(times, np.vstack([X[:n_x], Y]), names, table, loop.name)
     if result.code != 0:
         stats = result.stats
         t_bad = stats["t_reached"]
@@ -536,12 +560,18 @@ def _adaptive(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol
             raise SimulationError(
                 f"closed loop {loop.name!r}: signal {signal!r} is non-finite or exceeds its bound "
                 f"{table[signal]:.6g} at t = {t_bad:.6g} s (adaptive integrator: {ADAPTIVE_CODES[result.code]}); "
-                f"shorten t_final, check the parameters, or widen limits[{signal!r}]")
+                f"check the parameters, or {_remedy(signal, step=False)}")
         raise SimulationError(f"closed loop {loop.name!r}: the adaptive integrator stopped at t = {t_bad:.6g} s: "
                               f"{ADAPTIVE_CODES.get(result.code, result.code)} (after {stats['accepted_steps']} "
                               f"steps); loosen rtol/atol, shorten t_final or use method='rk4'")
-    return times, X, Y, {"adaptive": {**result.stats, "crossings": result.events}, "rtol": rtol, "atol": atol,
-                         "events": bool(events), "compiled": True}
+    extra = {"adaptive": {**result.stats, "crossings": result.events}, "rtol": rtol, "atol": atol,
+             "events": bool(events), "compiled": True}
+    if watch is not None:
+        extra["quadrature_names"] = tuple(watch.quadrature_names)
+        if result.monitor is not None:
+            extra["monitor"] = {label: tuple(float(v) for v in row) for label, row in zip(watch.monitor_labels,
+                                                                                       result.monitor)}
+    return times, X, Y, extra
 
 
 def _adaptive_fallback(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol):
