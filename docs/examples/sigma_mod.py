@@ -8,6 +8,7 @@
                  + rho^2/(2 k_d m_min^2)   (Young's inequality on s d/m and on each leakage term)
             G1b: W1 <= -c0 V + d0,   c0 = min(k_d b m, sigma gamma, sigma eta)
             G1:  V' <= -c0 V + d0, stated directly; G1-chain: the same, from G1a and G1b
+            G2:  V' <= -k_d s^2/2 + d0, from G1a (a second inequality the runs check)
 
 There is no robust term: the dead zone's d(v) is not cancelled but bounded, and the leakage
 (sigma) keeps the estimates bounded without projection. What is proved is not V' <= 0 but
@@ -98,7 +99,8 @@ def derivation(law=LAW):
         claims=(Claim("G1a", W1, "V' <= W1 (Young's inequality on s d/m and on the leakage terms)"),
                 Claim("G1b", -c0 * V + d0, "W1 <= -c0 V + d0", lhs=W1),
                 Claim("G1", -c0 * V + d0, "V' <= -c0 V + d0 (ultimate boundedness)"),
-                Claim("G1-chain", -c0 * V + d0, "V' <= -c0 V + d0, from G1a and G1b", follows=("G1a", "G1b"))),
+                Claim("G1-chain", -c0 * V + d0, "V' <= -c0 V + d0, from G1a and G1b", follows=("G1a", "G1b")),
+                Claim("G2", -k_d * s**2 / 2 + d0, "V' <= -k_d s^2/2 + d0, from G1a", follows=("G1a",))),
     )
 
 
@@ -126,9 +128,11 @@ CASE = Case(
     # Estimates start far from the truth too: V(0) above its ultimate bound d0/c0, so the comparison
     # lemma's bound decays and an estimate that does not (no leakage) shows.
     estimate_box=(-4.0, 4.0),
-    properties=("bounded", "dissipation", "energy", "rate", "ultimate"),
-    dissipation=Dissipation(rates=(), decay="c0", offset="d0", claim="G1: V' <= -c0 V + d0"),
-    property_values={"c0": c0.xreplace(ALONG_LOOP), "d0": d0.xreplace(ALONG_LOOP)},
+    # Two inequalities, each checked along runs: G1's (the plain names) and G2's (named @G2).
+    properties=("bounded", "dissipation", "energy", "rate", "ultimate", "rate@G2", "dissipation@G2"),
+    dissipation=(Dissipation(rates=(), decay="c0", offset="d0", claim="G1: V' <= -c0 V + d0"),
+                 Dissipation(rates=(("k_d_half", "s"),), offset="d0", claim="G2: V' <= -k_d s^2/2 + d0")),
+    property_values={"c0": c0.xreplace(ALONG_LOOP), "d0": d0.xreplace(ALONG_LOOP), "k_d_half": k_d / 2},
     hypothesis_values=EXAMPLE.bounds.named_values(),
     law=LAW,
     rebuild=rebuild,

@@ -93,7 +93,8 @@ class Dissipation:
         second inequality's properties are named by (``rate@G2``).
     decay, offset : str, optional
         The names (loop parameters or ``property_values``) of ``c`` and ``d`` in ``V' <= -c V + d``:
-        ultimate boundedness, with the ultimate bound ``d/c``.
+        ultimate boundedness, with the ultimate bound ``d/c``. An offset alone (``V' <= -k s^2 + d``)
+        is integrated like a supply.
     source : str, optional
         Where the claim is proved (its paper's equations); the derivation's source by default.
 
@@ -127,9 +128,6 @@ class Dissipation:
             if value is not None and (not isinstance(value, str) or not value):
                 raise DerivationError(f"dissipation {role}={value!r} must be the name of a loop parameter or a "
                                       "property value")
-        if self.offset is not None and self.decay is None:
-            raise DerivationError(f"dissipation offset={self.offset!r} needs a decay rate (V' <= -c V + d): "
-                                  "declare decay=...")
 
     @property
     def id(self) -> str:

@@ -16,6 +16,7 @@ import pytest
 import sympy as sp
 
 from dzsym.derive.derivation import PROVED, REFUTED
+from dzsym.errors import DerivationError
 from dzsym.load import load_case
 from dzsym.prove.suite import verify
 from dzsym.testing.properties import HOLDS, VIOLATED, check_draw
@@ -76,9 +77,17 @@ def test_ultimate_boundedness_is_proved_directly_and_through_its_chain(cases):
 
 
 def test_the_comparison_lemma_along_a_run_gives_the_ultimate_bound(cases):
-    result = check_draw(cases["sigma_mod"], t_final=3.0).results["ultimate"]
+    results = check_draw(cases["sigma_mod"], t_final=3.0).results
+    result = results["ultimate"]
     assert result.outcome == HOLDS and "the ultimate bound d0/c0" in result.detail
     assert "comparison lemma" in result.source and "G1: V' <= -c0 V + d0" in result.source
+    # The second inequality is checked on its own, citing its own claim.
+    assert results["rate@G2"].outcome == HOLDS and results["rate@G2"].source.startswith("G2: V' <= -k_d s^2/2")
+
+
+def test_a_property_of_an_inequality_the_case_lacks_is_refused(cases):
+    with pytest.raises(DerivationError, match="names the inequality 'G9'"):
+        replace(cases["sigma_mod"], properties=("rate@G9",))
 
 
 def _without_leakage(case, estimate_name):
