@@ -6,7 +6,8 @@ import argparse
 import json
 import sys
 
-from dzsym.cli.options import MAX_SEED, TIMEOUT_WHY, count, default_jobs, jobs, positive, writable
+from dzsym.cli.options import (MAX_SEED, TIMEOUT_WHY, add_run_options, count, default_jobs, jobs, positive,
+                               with_run_options, writable)
 from dzsym.errors import ModelError
 from dzsym.files import atomic_write_text
 from dzsym.load import load_case
@@ -29,6 +30,9 @@ def register(commands) -> None:
         "sampled states, and a short sweep on it.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="examples:\n  dzsym mutate first_order.py\n  dzsym mutate wang2004 --operator flip --json\n\n"
+        "A kill along a run counts only on a draw where the unmutated law, run on the same draw, holds; an\n"
+        "edit that matches nothing is 'not applied', one no check can tell from the law 'equivalent' (with\n"
+        "its reason); neither is scored. The mutants' compiled libraries leave the cache when the run ends.\n\n"
         "exit codes: 0 every mutant that changes the loop is killed by some stage, 1 some survive, 64 bad input.",
     )
     parser.add_argument("target", metavar="NAME|FILE")
@@ -45,15 +49,19 @@ def register(commands) -> None:
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
     parser.add_argument("--markdown", action="store_true", help="print the report as a Markdown table")
     parser.add_argument("--write", metavar="JSON", help="also write the report as JSON to this file")
+    add_run_options(parser)
     parser.set_defaults(handler=run)
 
 
 def format_report(report) -> str:
     """The table of a :class:`~dzsym.mutate.MutationReport`: one row a mutant, then the scores."""
-    lines = [f"{report.case}: {len(report.outcomes)} mutants, {len(report.outcomes) - len(report.scored)} "
-             f"equivalent, in {report.seconds:.0f} s", "",
+    lines = [f"{report.case}: {len(report.outcomes)} mutants, {len(report.equivalents)} equivalent, "
+             f"{len(report.not_applied)} not applied, in {report.seconds:.0f} s", "",
              f"  {'mutant':<12} " + " ".join(f"{s:<{WIDTHS[s]}}" for s in STAGES) + " edit"]
     for o in report.outcomes:
+        if o.not_applied:
+            lines.append(f"  {o.id:<12} not applied ({o.not_applied}): {o.description}")
+            continue
         if o.equivalent:
             lines.append(f"  {o.id:<12} equivalent ({o.equivalent}): {o.description}")
             continue
@@ -72,7 +80,8 @@ def format_report(report) -> str:
 def format_markdown(report) -> str:
     """The report as a Markdown section: one row a mutant (stages and edit), then the scores and survivors."""
     lines = [f"### {report.case}", "",
-             f"{len(report.outcomes)} mutants, {len(report.outcomes) - len(report.scored)} equivalent, "
+             f"{len(report.outcomes)} mutants, {len(report.equivalents)} equivalent, {len(report.not_applied)} not "
+             "applied, "
              f"{len(report.survivors)} surviving; killed by inputs {percent(report.score('inputs'))}, proof "
              f"{percent(report.score('proof'))}, properties along runs {percent(report.score('properties'))}, "
              f"the rate at sampled states {percent(report.score('states'))}, sweep "
@@ -83,7 +92,9 @@ def format_markdown(report) -> str:
              "| mutant | edit | " + " | ".join(STAGES) + " | survived |",
              "|---|---|" + "---|" * len(STAGES) + "---|"]
     for o in report.outcomes:
-        if o.equivalent:
+        if o.not_applied:
+            lines.append(f"| {o.id} | {o.description} | not applied: {o.not_applied} |" + " |" * len(STAGES))
+        elif o.equivalent:
             lines.append(f"| {o.id} | {o.description} | equivalent: {o.equivalent} |" + " |" * len(STAGES))
         else:
             lines.append(f"| {o.id} | {o.description} | " + " | ".join(o.stages[s] for s in STAGES)
@@ -99,11 +110,12 @@ def run(args) -> int:
     positive("--timeout", args.timeout, most=MAX_QUERY_TIMEOUT, why=TIMEOUT_WHY)
     if args.write:
         writable("--write", args.write)  # before the mutants run: a bad path must not cost the whole run
-    case = load_case(args.target)
+    case = with_run_options(load_case(args.target), args)
     chosen = set(args.operator)
 
     def progress(outcome):
-        verdict = "equivalent" if outcome.equivalent else ("killed" if outcome.killed else "SURVIVED")
+        verdict = "not applied" if outcome.not_applied else "equivalent" if outcome.equivalent else (
+            "killed" if outcome.killed else "SURVIVED")
         print(f"[mutate] {outcome.id}: {verdict} ({outcome.seconds:.1f} s) {outcome.description}",
               file=sys.stderr, flush=True)
 

@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 
-from dzsym.cli.options import add_preset, pairs, positive, steps, writable
+from dzsym.cli.options import add_preset, add_run_options, pairs, positive, steps, with_run_options, writable
 from dzsym.errors import ModelError
 from dzsym.load import load_case
 from dzsym.simulate.integrate import DEFAULT_LIMIT, MEMORY_LIMIT, RTOL_RANGE
@@ -70,6 +70,7 @@ def register(commands) -> None:
     parser.add_argument("--atol", type=float, default=CHECK_ATOL,
                         help=f"absolute tolerance of the adaptive method ({CHECK_ATOL:g})")
     add_preset(parser)
+    add_run_options(parser, dt=False)
     parser.add_argument("--property", action="append", default=[], metavar="NAME", dest="extra_properties",
                         help="check this property too (repeatable), e.g. dissipation_windows, the windowed form "
                         "V(t2) + int_t1^t2 k_d s_eps^2 <= V(t1) that no bundled law claims")
@@ -83,7 +84,7 @@ def register(commands) -> None:
 
 
 def run(args) -> int:
-    case = load_case(args.target)
+    case = with_run_options(load_case(args.target), args)
     case.require_loop("simulated")
     chosen = case.preset_values(args.preset)
     horizons = case.horizons
