@@ -841,7 +841,8 @@ def check_draw(case, *, parameters=None, initial_state=None, t_final=None, dt=No
 
     def run_at(step, decimation):
         return simulate(loop, t_final=t_final, dt=step, parameters=parameters, initial_state=initial_state,
-                        decimation=decimation, compiled=compiled, memory_limit=memory_limit)
+                        decimation=decimation, compiled=compiled, memory_limit=memory_limit,
+                        limits=dict(horizons.limits) if horizons is not None else None)
 
     coarse = run_at(dt, 1)
     simulations = 1
@@ -882,7 +883,8 @@ def _check_adaptive(case, loop, parameters, initial_state, t_final, dt, wanted, 
 
     def run_at(r, a, times=None):
         return simulate(loop, t_final=t_final, dt=dt, parameters=parameters, initial_state=initial_state,
-                        method="adaptive", rtol=r, atol=a, watch=watch, memory_limit=memory_limit, sample_times=times)
+                        method="adaptive", rtol=r, atol=a, watch=watch, memory_limit=memory_limit, sample_times=times,
+                        limits=dict(case.horizons.limits) if case.horizons is not None else None)
 
     coarse = run_at(rtol, atol)
     simulations = 1
