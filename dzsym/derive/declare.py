@@ -232,37 +232,3 @@ def _example(fields: Fields, name, source, example, derived) -> Example:
                       f"{len(plant.states)} states {tuple(map(str, plant.states))}")
     return Example(name=name, source=source, plant=plant, true_values=dict(true_values), dead_zone=dead,
                    bounds=bounds, reference=sp.sympify(reference), initial_state=tuple(start))
-
-def _example(fields: Fields, name, source, example, derived) -> Example:
-    values = fields.values
-    if example is not None:
-        if not isinstance(example, Example):
-            fields.refuse(f"example={example!r} is not a dzsym.Example")
-        clash = sorted(k for k in ("plant", "true_values", "dead_zone", "bounds", "reference", "initial_state")
-                       if k in values)
-        if clash:
-            fields.refuse(f"example=... already gives {', '.join(clash)}: give either the example or the fields")
-        return example
-    plant = fields.need("plant", "plant=dzsym.PlantA(\"my_plant\", states=(x,), coefficients=(a,), "
-                                 "regressors=(-sp.sin(x),), gain=b, time=t),")
-    if not isinstance(plant, PlantA | PlantB):
-        fields.refuse(f"plant={plant!r} is neither a dzsym.PlantA nor a dzsym.PlantB")
-    symbols = (*plant.coefficients, plant.gain) if isinstance(plant, PlantA) else tuple(plant.parameters)
-    true_values = fields.need("true_values", "true_values={" + ", ".join(f"{s}: 1.0" for s in symbols) + "},")
-    missing = [str(s) for s in symbols if s not in true_values]
-    if missing:
-        fields.refuse(f"true_values has no value for {', '.join(missing)}; add them: true_values={{..., "
-                      + ", ".join(f"{s}: 1.0" for s in missing) + "}")
-    dead = fields.need("dead_zone", "dead_zone=dzsym.DeadZone(b_r=0.4, b_l=-0.3, m_r=1.0),")
-    if not isinstance(dead, DeadZone):
-        fields.refuse(f"dead_zone={dead!r} is not a dzsym.DeadZone")
-    bounds = fields.need("bounds", "bounds=dzsym.DeadZoneBounds(b_r=(0.1, 0.5), b_l=(-0.5, -0.1), m=(0.8, 1.2)),")
-    if not isinstance(bounds, DeadZoneBounds):
-        fields.refuse(f"bounds={bounds!r} is not a dzsym.DeadZoneBounds")
-    reference = fields.need("reference", f"reference=sp.sin({plant.time}),")
-    start = fields.need("initial_state", f"initial_state={tuple(0.0 for _ in plant.states)},")
-    if len(tuple(start)) != len(plant.states):
-        fields.refuse(f"initial_state={tuple(start)!r} has {len(tuple(start))} entries for the plant's "
-                      f"{len(plant.states)} states {tuple(map(str, plant.states))}")
-    return Example(name=name, source=source, plant=plant, true_values=dict(true_values), dead_zone=dead,
-                   bounds=bounds, reference=sp.sympify(reference), initial_state=tuple(start))
