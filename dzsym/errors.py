@@ -15,6 +15,7 @@ __all__ = [
     "UnsupportedExpressionError",
     "CodegenError",
     "CompilerNotFound",
+    "IntegratorStalled",
     "SimulationError",
     "ResultsError",
     "SolverError",
@@ -47,6 +48,11 @@ class CodegenError(DzsymError, RuntimeError):
 
 class SimulationError(DzsymError, RuntimeError):
     """A closed-loop integration blew up: the message names the time and the signal."""
+
+
+class IntegratorStalled(SimulationError):
+    """The adaptive integrator ran out of steps before the horizon (no signal blew up): a limit of the
+    integrator near a chattering surface, not a finding about the law."""
 
 
 class CompilerNotFound(CodegenError):

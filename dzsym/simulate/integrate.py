@@ -37,7 +37,7 @@ from dzsym.codegen.build import CompilerNotFound
 from dzsym.codegen.config import CodegenConfig
 from dzsym.codegen.evaluate import evaluate
 from dzsym.codegen.functions import compiled_loop_functions, loop_functions
-from dzsym.errors import ModelError, SimulationError
+from dzsym.errors import IntegratorStalled, ModelError, SimulationError
 from dzsym.simulate.plots import run_png
 
 __all__ = ["DEFAULT_LIMIT", "MAX_STEPS", "MEMORY_LIMIT", "METHODS", "RTOL_RANGE", "Trajectory", "adaptive_for", "at_states", "functions_for",
@@ -561,7 +561,7 @@ def _adaptive(loop, functions, x0, p, t0, grid, bounds, names, table, rtol, atol
                 f"closed loop {loop.name!r}: signal {signal!r} is non-finite or exceeds its bound "
                 f"{table[signal]:.6g} at t = {t_bad:.6g} s (adaptive integrator: {ADAPTIVE_CODES[result.code]}); "
                 f"check the parameters, or {_remedy(signal, step=False)}")
-        raise SimulationError(f"closed loop {loop.name!r}: the adaptive integrator stopped at t = {t_bad:.6g} s: "
+        raise IntegratorStalled(f"closed loop {loop.name!r}: the adaptive integrator stopped at t = {t_bad:.6g} s: "
                               f"{ADAPTIVE_CODES.get(result.code, result.code)} (after {stats['accepted_steps']} "
                               f"steps); loosen rtol/atol, shorten t_final or use method='rk4'")
     extra = {"adaptive": {**result.stats, "crossings": result.events}, "rtol": rtol, "atol": atol,

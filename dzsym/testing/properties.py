@@ -72,7 +72,7 @@ import numpy as np
 import sympy as sp
 
 from dzsym.derive.case import property_parts
-from dzsym.errors import ModelError, SimulationError
+from dzsym.errors import IntegratorStalled, ModelError, SimulationError
 from dzsym.model.filtered_error import omega_eps_bounds
 from dzsym.simulate.integrate import MEMORY_LIMIT, adaptive_for, at_states, simulate
 from dzsym.testing.rate import UNIT_ROUNDOFF, rate_along_run
@@ -835,8 +835,11 @@ def check_draw(case, *, parameters=None, initial_state=None, t_final=None, dt=No
     wanted = tuple(case.properties if properties is None else properties)
     loop = case.require_loop("checked") if loop is None else loop
     if method == "adaptive" and compiled and adaptive_for(loop, watch=watch_for(case, wanted, loop=loop)) is not None:
-        return _check_adaptive(case, loop, parameters, initial_state, t_final, dt, wanted, refinements, pair, rtol,
-                               atol, samples, memory_limit)
+        try:
+            return _check_adaptive(case, loop, parameters, initial_state, t_final, dt, wanted, refinements, pair,
+                                   rtol, atol, samples, memory_limit)
+        except IntegratorStalled:
+            pass  # the adaptive run stalled at a chattering surface (a limit of the integrator): the RK4 pair decides
     dt = horizons.dt if dt is None else dt
 
     def run_at(step, decimation):
