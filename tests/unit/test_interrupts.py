@@ -137,7 +137,9 @@ def test_a_huge_sweep_into_a_store_starts_at_the_memory_of_a_small_one(tmp_path)
 @pytest.mark.parametrize("attempt", range(3))
 def test_ctrl_c_while_claims_are_decided_stops_verify_every_time(attempt):
     # The falsifier runs hypothesis, whose garbage-collector callback is where a Ctrl-C used to be dropped.
-    process = _start(["verify", "wang2004", "--jobs", "1"])
+    # Theorem 1's three claims take seconds to decide (law W's one claim about 1.4 s, which the latest
+    # interrupt, 1.9 s after the header, could miss: the run had ended with exit 0).
+    process = _start(["verify", "jasim_t1", "--jobs", "1"])
     deadline = time.monotonic() + 120
     while "claim" not in process.stdout.readline() and time.monotonic() < deadline:
         pass  # until the table's header: the claims are being decided
