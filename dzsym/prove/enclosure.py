@@ -23,6 +23,7 @@ Every proved and unresolved box is kept as data (:class:`BoxRecord`) for the ver
 
 from __future__ import annotations
 
+import functools
 import time
 from collections import deque
 from dataclasses import dataclass, field
@@ -270,18 +271,10 @@ class ArbPrinter(Printer):
         return self._print(expr.args[0]).max(-limit).min(limit)
 
     def _print_Min(self, expr):
-        values = [self._print(a) for a in expr.args]
-        result = values[0]
-        for value in values[1:]:
-            result = result.min(value)
-        return result
+        return functools.reduce(lambda low, value: low.min(value), (self._print(a) for a in expr.args))
 
     def _print_Max(self, expr):
-        values = [self._print(a) for a in expr.args]
-        result = values[0]
-        for value in values[1:]:
-            result = result.max(value)
-        return result
+        return functools.reduce(lambda high, value: high.max(value), (self._print(a) for a in expr.args))
 
     def _print_Piecewise(self, expr):
         result = None
