@@ -176,7 +176,7 @@ def check_verify(cases, *, settings=None, progress=None, jobs: int = 1, certific
     if certificates is not None:
         _tick(progress, "verify", len(pairs), len(pairs), "writing and checking the proof certificates")
         laws = {d.name: law_name(case) for case in cases for d in case.derivations}
-        found = certify(pairs, verdicts, certificates, law_of=lambda d: laws[d.name])
+        found = certify(pairs, verdicts, certificates, law_of=lambda d: laws[d.name], jobs=jobs)
         for entry in entries:
             entry["certificate"] = found.get((entry["derivation"], entry["id"]))
     statuses = [e["status"] for e in entries] + [a["status"] for a in agreement] + [d["status"] for d in design]

@@ -128,7 +128,8 @@ def run(args) -> int:
     certificates = {}
     if args.certificates:
         laws = {d.name: law_name(case) for case in cases for d in case.derivations}
-        certificates = certify(pairs, verdicts, args.certificates, law_of=lambda d: laws[d.name])
+        certificates = certify(pairs, verdicts, args.certificates, law_of=lambda d: laws[d.name],
+                               jobs=args.jobs)
     total = time.perf_counter() - started
     weakest = []
     if args.weakest:
@@ -152,7 +153,10 @@ def run(args) -> int:
             if verdict.note:
                 print(f"  {verdict.claim_id}: {verdict.note}")
             if (verdict.derivation, verdict.claim_id) in certificates:
-                print(f"  {verdict.claim_id}: {summary_line(certificates[verdict.derivation, verdict.claim_id])}")
+                summary = certificates[verdict.derivation, verdict.claim_id]
+                print(f"  {verdict.claim_id}: {summary_line(summary)}")
+                for leaf in summary["uncertified"]:
+                    print(f"    {leaf['kind']} on '{leaf['conditions']}': {leaf['reason']}")
         passed = sum(v.passed for v in verdicts)
         print(f"{passed} passed, {len(verdicts) - passed} failed or unknown, of {len(verdicts)} claims "
               f"in {total:.1f} s")

@@ -19,8 +19,10 @@ like any other. At a leaf:
 
 from __future__ import annotations
 
+import concurrent.futures
 import itertools
 import json
+import multiprocessing
 import os
 import time
 from pathlib import Path
@@ -28,6 +30,7 @@ from pathlib import Path
 import sympy as sp
 
 from dzsym.files import atomic_write_text
+from dzsym.interrupts import ProcessPool
 from dzsym.prove.certificate_check import (
     FORMAT,
     VERSION,
@@ -100,15 +103,20 @@ def _violation(premises) -> tuple | None:
 
 
 class _Names:
-    def __init__(self, taken):
-        self.taken, self.count = {s.name for s in taken}, 0
+    """Fresh names for one node of the tree: ``t_<path>_<n>``, the node's path (its branch at each split) in
+    the name, so that nodes found apart (in other processes) never share one and the names do not depend
+    on the order the nodes were found in."""
+
+    def __init__(self, taken, path=()):
+        self.taken, self.count = {getattr(s, "name", s) for s in taken}, 0
+        self.middle = "".join(f"{i}_" for i in path)
 
     def __call__(self, stem):
         self.count += 1
-        name = f"{stem}_{self.count}"
+        name = f"{stem}_{self.middle}{self.count}"
         while name in self.taken:
             self.count += 1
-            name = f"{stem}_{self.count}"
+            name = f"{stem}_{self.middle}{self.count}"
         self.taken.add(name)
         return name
 
@@ -384,28 +392,79 @@ def _leaf(state, names, solver, depth=0):
             "reason": "no sign argument or Gram block found; the region rests on the solver's proof"}
 
 
-def _tree(state, names, solver, conditions=0):
+def _node(task):
+    """One node of the tree, from ``(state, seeds, path, taken, solver)``: ``("done", node)`` (an
+    infeasible piece or a leaf), or ``("split", atom, children)`` with each child an ``empty`` node or
+    ``(state, seeds)`` to be found in its turn (``seeds``: the piece's conditions, ``None`` at the root)."""
+    state, seeds, path, taken, solver = task
+    names = _Names(taken, path)
+    if seeds:
+        empty = _infeasible_leaf(state, names, seeds=seeds)
+        if empty is not None:
+            return "done", empty
     residual, premises = state
     atom = _innermost_atom(residual)
     if atom is None:
-        return _leaf(state, names, solver)
-    branches = []
+        return "done", _leaf(state, names, solver)
+    children = []
     for value, condition in pieces_of(atom):
         if isinstance(condition, sp.logic.boolalg.BooleanFunction):
             condition = sp.simplify_logic(condition)
         if condition == sp.false:
-            branches.append({"kind": "empty"})
+            children.append({"kind": "empty"})
             continue
         new = apply_state((residual, premises + normalise(condition)), {atom: value})
-        empty = _infeasible_leaf(new, names, seeds=normalise(condition)) if condition != sp.true else None
-        branches.append(empty if empty is not None else _tree(new, names, solver, conditions + 1))
-    return {"split": sp.sstr(atom), "branches": branches}
+        children.append((new, normalise(condition) if condition != sp.true else None))
+    return "split", sp.sstr(atom), children
 
 
-def find_certificate(derivation, claim, *, law: str, solver: str = "z3", coordinates: bool = True) -> dict:
+def _tree(state, taken, solver, jobs=1):
+    """The certificate's tree from the region ``state``: nodes found one by one, or in ``jobs`` forked
+    processes (a node's children are handed out as soon as it is split)."""
+    found = {}
+
+    def record(path, result, submit):
+        found[path] = result
+        if result[0] == "split":
+            for index, child in enumerate(result[2]):
+                if isinstance(child, tuple):
+                    submit((child[0], child[1], (*path, index), taken, solver))
+
+    root = (state, None, (), taken, solver)
+    if jobs <= 1:
+        pending = [root]
+        while pending:
+            task = pending.pop()
+            record(task[2], _node(task), pending.append)
+    else:
+        with ProcessPool(jobs, multiprocessing.get_context("fork")) as executor:
+            running = {}
+
+            def submit(task):
+                running[executor.submit(_node, task)] = task[2]
+
+            submit(root)
+            while running:
+                done, _ = concurrent.futures.wait(running, return_when=concurrent.futures.FIRST_COMPLETED)
+                for future in done:
+                    record(running.pop(future), future.result(), submit)
+
+    def assemble(path):
+        result = found[path]
+        if result[0] == "done":
+            return result[1]
+        return {"split": result[1], "branches": [child if isinstance(child, dict) else assemble((*path, index))
+                                                 for index, child in enumerate(result[2])]}
+
+    return assemble(())
+
+
+def find_certificate(derivation, claim, *, law: str, solver: str = "z3", coordinates: bool = True,
+                     jobs: int = 1) -> dict:
     """A certificate (a JSON-ready dict) for ``claim`` of ``derivation``, which the provers proved.
 
-    ``law`` is how the checker finds the law again (a bundled name or a file path).
+    ``law`` is how the checker finds the law again (a bundled name or a file path); with ``jobs > 1`` the
+    regions are searched in that many forked processes (the same certificate as with one).
     """
     started = time.perf_counter()
     residual, premises = claim_statement(derivation, claim)
@@ -421,8 +480,10 @@ def find_certificate(derivation, claim, *, law: str, solver: str = "z3", coordin
                                       "replaced": [str(r) for r in change.replaced]}
         state = apply_coordinates(certificate, state, Reader(symbols))
     state = (sp.expand(state[0]), state[1])
-    names = _Names(symbols | set(change.new if change is not None else ()))
-    certificate["tree"] = _tree(state, names, solver)
+    taken = frozenset(str(s) for s in symbols | set(change.new if change is not None else ()))
+    if jobs > 1 and "fork" not in multiprocessing.get_all_start_methods():
+        jobs = 1
+    certificate["tree"] = _tree(state, taken, solver, jobs)
     certificate["seconds_to_find"] = round(time.perf_counter() - started, 3)
     return certificate
 
@@ -433,10 +494,11 @@ def certificate_name(derivation, claim) -> str:
     return f"{safe}.json"
 
 
-def write_certificates(pairs, verdicts, directory, *, law_of) -> list:
+def write_certificates(pairs, verdicts, directory, *, law_of, jobs: int = 1) -> list:
     """Write a certificate for every proved claim of ``pairs`` into ``directory``; returns the paths.
 
-    ``law_of(derivation)`` names the law a checker loads the derivation from.
+    ``law_of(derivation)`` names the law a checker loads the derivation from; ``jobs`` processes search
+    each claim's regions.
     """
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
@@ -446,21 +508,21 @@ def write_certificates(pairs, verdicts, directory, *, law_of) -> list:
             continue
         certificate = find_certificate(derivation, claim, law=law_of(derivation),
                                        coordinates="coordinates" in verdict.extras
-                                       or derivation.change_of_coordinates() is not None)
+                                       or derivation.change_of_coordinates() is not None, jobs=jobs)
         path = directory / certificate_name(derivation, claim)
         atomic_write_text(path, json.dumps(certificate, indent=1) + "\n")
         paths.append(path)
     return paths
 
 
-def certify(pairs, verdicts, directory, *, law_of) -> dict:
+def certify(pairs, verdicts, directory, *, law_of, jobs: int = 1) -> dict:
     """Write a certificate for every proved claim and check it (:mod:`dzsym.prove.certificate_check`).
 
     Returns ``{(derivation name, claim id): summary}``, each summary the regions of the certificate's
     tree, how many the checker accepted, how many rest on a solver's word, and why any was not accepted.
     """
     summaries = {}
-    for path in write_certificates(pairs, verdicts, directory, law_of=law_of):
+    for path in write_certificates(pairs, verdicts, directory, law_of=law_of, jobs=jobs):
         certificate = json.loads(path.read_text(encoding="utf-8"))
         derivation, claim = next((d, c) for d, c in pairs
                                  if d.name == certificate["derivation"] and c.id == certificate["claim"])

@@ -158,6 +158,8 @@ def _claim_card(claim) -> str:
     note = f'<p class="note">Note: {escape(claim["note"])}</p>' if claim.get("note") else ""
     if claim.get("certificate"):
         note += f'<p class="note">Certificate: {escape(certificate_line(claim["certificate"]))}</p>'
+        note += "".join(f'<p class="note">{escape(leaf["kind"])} on {escape(leaf["conditions"])}: '
+                        f'{escape(leaf["reason"])}</p>' for leaf in claim["certificate"].get("uncertified", []))
 
     return (
         f'<div class="claim" id="claim-{escape(claim["id"])}">'

@@ -59,6 +59,9 @@ def _verify(section, lines):
             lines += [f"Note: {c['note']}", ""]
         if c.get("certificate"):
             lines += [f"Certificate: {certificate_line(c['certificate'])}", ""]
+            uncertified = c["certificate"].get("uncertified", [])  # each region a certificate does not cover
+            if uncertified:
+                lines += [f"- {leaf['kind']} on `{leaf['conditions']}`: {leaf['reason']}" for leaf in uncertified] + [""]
 
 
 def _weakest(section, lines):

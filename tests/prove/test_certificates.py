@@ -13,10 +13,11 @@ import sympy as sp
 
 from dzsym import Assumption, Claim, Derivation, sat
 from dzsym.cli import main
+from dzsym.cli.options import default_jobs
 from dzsym.load import load_cases
 from dzsym.pipeline import check_verify, results_from_verdicts
 from dzsym.prove.certificate_check import Rejected, check_certificate, evident_sign, gram_value
-from dzsym.prove.certificates import find_certificate
+from dzsym.prove.certificates import certificate_summary, find_certificate
 from dzsym.report.html import render_html
 from dzsym.report.markdown import render_markdown
 
@@ -39,6 +40,14 @@ SMALL = Derivation(
     lyapunov=x**2 / 2, design=(k, eps), claims=(Claim("SMALL1", sp.S.Zero, "V' <= 0"),))
 
 
+#: A switch with pieces the hypotheses rule out: |x| <= epsilon/2 leaves only sat's middle piece.
+INSIDE = Derivation(
+    name="inside_sat", title="a saturated gain inside its boundary layer", source="tests",
+    dynamics={x: -k * sat(x / eps)}, lyapunov=x**2 / 2, design=(k, eps),
+    hypotheses=(Assumption("below", x <= eps / 2), Assumption("above", x >= -eps / 2)),
+    claims=(Claim("INSIDE1", sp.S.Zero, "V' <= 0"),))
+
+
 def _pair(law, claim_id):
     for case in load_cases(law):
         for derivation, claim in case.claims:
@@ -57,6 +66,12 @@ def sato():
 def own():
     claim = SMALL.claims[0]
     return SMALL, claim, find_certificate(SMALL, claim, law="tests")
+
+
+@pytest.fixture(scope="module")
+def inside():
+    claim = INSIDE.claims[0]
+    return INSIDE, claim, find_certificate(INSIDE, claim, law="tests")
 
 
 def _leaves(node):
@@ -117,6 +132,49 @@ def test_dropped_constraint_is_rejected(own):
     dropped = leaf["premises"].pop(0)
     result = check_certificate(tampered, derivation, claim)
     assert not result.accepted and f"premise {dropped!r} is missing" in result.reason
+
+
+def test_negative_multiplier_is_rejected(own):
+    derivation, claim, certificate = own
+    tampered = copy.deepcopy(certificate)
+    leaf = next(leaf for leaf in _leaves(tampered["tree"]) if leaf.get("steps"))
+    leaf["steps"] = [{"premise": leaf["steps"][0]["premise"], "multiplier": "-k"}]
+    result = check_certificate(tampered, derivation, claim)
+    assert not result.accepted and "is not evidently nonnegative" in result.reason
+
+
+def test_certificate_of_another_law_with_the_same_names_is_rejected(own):
+    """The checker derives V' from the law it is given, not from the certificate: the same names with
+    another rate (x' = -k sat(x/epsilon) + k) and the certificate no longer fits."""
+    _, claim, certificate = own
+    changed = Derivation(name=SMALL.name, title=SMALL.title, source="tests", dynamics={x: -k * sat(x / eps) + k},
+                         lyapunov=x**2 / 2, design=(k, eps), claims=SMALL.claims)
+    result = check_certificate(certificate, changed, claim)
+    assert not result.accepted and "not this region's V' - W" in result.reason
+
+
+def test_infeasible_pieces_are_certified_and_a_wrong_violation_rejected(inside):
+    _, claim, certificate = inside
+    result = check_certificate(certificate, INSIDE, claim)
+    assert result.accepted and result.certified == len(result.leaves) == 3, result.leaves
+    assert [leaf.kind for leaf in result.leaves] == ["infeasible", "infeasible", "sign"]
+    tampered = copy.deepcopy(certificate)
+    leaf = next(leaf for leaf in _leaves(tampered["tree"]) if leaf["kind"] == "infeasible")
+    leaf["violated"] = leaf["premises"][0]  # a premise the steps did not turn negative
+    rejected = check_certificate(tampered, INSIDE, claim)
+    assert not rejected.accepted and ("not evidently violated" in rejected.reason
+                                      or "not among the premises after the steps" in rejected.reason)
+    leaf = next(leaf for leaf in _leaves(copy.deepcopy(certificate)["tree"]) if leaf["kind"] == "infeasible")
+    leaf["steps"] = []  # the contradiction no longer shown
+    tampered = dict(certificate, tree={**certificate["tree"], "branches": [leaf, *certificate["tree"]["branches"][1:]]})
+    assert not check_certificate(tampered, INSIDE, claim).accepted
+
+
+def test_regions_found_in_parallel_give_the_same_certificate(inside):
+    _, claim, alone = inside
+    pooled = find_certificate(INSIDE, claim, law="tests", jobs=2)
+    assert {**alone, "seconds_to_find": 0} == {**pooled, "seconds_to_find": 0}
+    assert check_certificate(pooled, INSIDE, claim).accepted
 
 
 def test_step_on_a_premise_the_region_lacks_is_rejected(own):
@@ -219,8 +277,11 @@ def test_certificate_check_bad_input(tmp_path, capsys):
 @pytest.mark.parametrize(("law", "claim_id"), [("wang2004", "W1"), ("sato2005", "S1"), ("jasim_t1", "T1"),
                                                ("jasim_t2", "T2"), ("docs/examples/first_order.py", "F1")])
 def test_bundled_claims_share_certified(law, claim_id):
+    """Issue 29's measure: at least 90% of every bundled claim's regions (and the tour's law's) carry a
+    certificate the checker accepts, read back from its JSON (theorem 2: minutes, on every core)."""
     derivation, claim = _pair(law, claim_id)
-    result = check_certificate(find_certificate(derivation, claim, law=law), derivation, claim)
+    certificate = find_certificate(derivation, claim, law=law, jobs=default_jobs())
+    result = check_certificate(json.loads(json.dumps(certificate)), derivation, claim)
     assert result.accepted, result.reason
     assert result.certified >= 0.9 * len(result.leaves), [leaf for leaf in result.leaves if not leaf.accepted]
 
@@ -246,10 +307,20 @@ def test_declared_coordinates_are_in_the_certificate_and_checked():
 
 
 @pytest.mark.solver
-def test_check_report_shows_the_certified_regions(tmp_path):
+def test_check_report_shows_the_certified_regions(tmp_path, own):
     section = check_verify(load_cases("sato2005"), certificates=tmp_path / "certs")
     proved = [e for e in section["claims"] if e["verdict"] == "proved"]
     assert proved and all(e["certificate"]["certified"] == e["certificate"]["regions"] for e in proved)
     results = results_from_verdicts([], sections={"verify": section})
     line = "Certificate: 1/1 regions by certificate, 0 on a solver&#x27;s word"
     assert line.replace("&#x27;", "'") in render_markdown(results) and line in render_html(results)
+    # A region on a solver's word is listed with its conditions and why.
+    derivation, claim, certificate = own
+    tampered = copy.deepcopy(certificate)
+    next(_leaves(tampered["tree"])).update(kind="solver", solver="z3", reason="no sign argument found")
+    proved[0]["certificate"] = certificate_summary(check_certificate(tampered, derivation, claim))
+    results = results_from_verdicts([], sections={"verify": section})
+    listed = "rests on z3's word: no sign argument found"
+    assert f"- solver on `{proved[0]['certificate']['uncertified'][0]['conditions']}`: {listed}" in \
+        render_markdown(results)
+    assert listed.replace("'", "&#x27;") in render_html(results)
