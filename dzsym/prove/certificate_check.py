@@ -71,6 +71,8 @@ FORMAT = "dzsym-certificate"
 VERSION = 1
 _FUNCTIONS = {"Abs": sp.Abs, "sat": sat, "sign": sp.sign, "Heaviside": sp.Heaviside, "Min": sp.Min,
               "Max": sp.Max, "Piecewise": sp.Piecewise, "And": sp.And, "Or": sp.Or, "Not": sp.Not}
+#: The truth values, as a ``Piecewise``'s otherwise-branch writes them (``(0, True)``): Python's own literals.
+_LITERALS = {"True", "False"}
 _TEXT = re.compile(r"^[A-Za-z0-9_ +\-*/(),<>=!]*$")
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
@@ -251,11 +253,11 @@ class Reader:
         if not isinstance(text, str) or not _TEXT.match(text) or not text.strip():
             raise Rejected(f"expression {text!r} is not plain exact arithmetic (no floats, no other characters)")
         for name in _NAME.findall(text):
-            if name not in self.names and name not in _FUNCTIONS:
+            if name not in self.names and name not in _FUNCTIONS and name not in _LITERALS:
                 raise Rejected(f"expression {text!r} names {name!r}, which is not a symbol of the claim")
         local = {**self.names, **_FUNCTIONS}
         for name in set(_NAME.findall(text)):
-            if keyword.iskeyword(name):  # a symbol named like a Python keyword (lambda): parsed under an alias
+            if keyword.iskeyword(name) and name not in _LITERALS:  # a symbol named like a Python keyword (lambda): parsed under an alias
                 alias = f"dzsym_keyword_{name}"
                 text = re.sub(rf"\b{name}\b", alias, text)
                 local[alias] = local.pop(name)

@@ -20,6 +20,7 @@ like any other. At a leaf:
 from __future__ import annotations
 
 import concurrent.futures
+import functools
 import itertools
 import json
 import multiprocessing
@@ -61,6 +62,8 @@ __all__ = [
     "write_certificates",
 ]
 
+#: The checker's evident sign, remembered: the search asks it of the same terms again and again.
+_sign = functools.lru_cache(maxsize=1 << 17)(evident_sign)
 _MAX_STEPS = 40
 _ABS_DEPTH = 2
 #: Multipliers tried after a substitution that gains nothing by itself; bad terms at most for a Gram block.
@@ -78,25 +81,98 @@ def _bad_terms(expr) -> int:
     """Terms of ``expr``'s numerator without an evident nonnegative sign (the denominator must have one)."""
     expr = sp.expand(expr)
     if not _compound_denominator(expr):
-        return sum(evident_sign(t) not in ("pos", "nonneg", "zero") for t in sp.Add.make_args(expr))
+        return sum(_sign(t) not in ("pos", "nonneg", "zero") for t in sp.Add.make_args(expr))
     numerator, denominator = sp.fraction(sp.together(expr))
-    if evident_sign(denominator) != "pos":
+    if _sign(denominator) != "pos":
         return 10**6
-    return sum(evident_sign(t) not in ("pos", "nonneg", "zero") for t in sp.Add.make_args(sp.expand(numerator)))
+    return sum(_sign(t) not in ("pos", "nonneg", "zero") for t in sp.Add.make_args(sp.expand(numerator)))
+
+
+_GOOD = ("pos", "nonneg", "zero")
+
+
+def _good_term(term) -> bool:
+    """Whether one term has an evident nonnegative sign."""
+    return _sign(term) in _GOOD
+
+
+@functools.lru_cache(maxsize=1 << 17)
+def _good_monomial(monomial, positive: bool) -> bool:
+    """Whether ``c * monomial`` has an evident nonnegative sign, for any rational ``c`` of that sign (a term's
+    sign depends on its coefficient's sign alone: the monomials recur across the candidates of a search)."""
+    return _good_term(monomial if positive else -monomial)
+
+
+def _good(monomial, coefficient) -> bool:
+    if coefficient.is_Rational:
+        return _good_monomial(monomial, bool(coefficient > 0))
+    return _good_term(coefficient * monomial)
+
+
+class _Target:
+    """``-R`` as its expanded terms ``{monomial: coefficient}``, so that a candidate step is scored by
+    expanding only the terms it changes, not all of ``-R`` again; where ``-R`` (or what a step brings)
+    has a compound denominator it is kept whole and scored after ``together`` (:func:`_bad_terms`)."""
+
+    def __init__(self, expr=None, terms=None):
+        if terms is None and not _compound_denominator(expr):
+            terms = dict(sp.expand(expr).as_coefficients_dict())
+        self._expr, self.terms = expr, terms
+
+    @property
+    def expr(self):
+        if self._expr is None:
+            self._expr = sp.Add(*(c * m for m, c in self.terms.items()))
+        return self._expr
+
+    def bad(self) -> int:
+        """:func:`_bad_terms` of ``-R``."""
+        if self.terms is None:
+            return _bad_terms(self.expr)
+        return sum(1 for m, c in self.terms.items() if c != 0 and not _good(m, c))
+
+    def bad_terms(self) -> list:
+        """The terms without an evident sign, in sympy's order of the expanded sum's terms."""
+        if self.terms is None:
+            return [t for t in sp.Add.make_args(sp.expand(self.expr)) if not _good_term(t)]
+        bad = [c * m for m, c in self.terms.items() if c != 0 and not _good(m, c)]
+        return sorted(bad, key=functools.cmp_to_key(sp.Basic.compare))
+
+    def _merged(self, kept, extra):
+        if _compound_denominator(extra):
+            return _Target(sp.Add(*(c * m for m, c in kept.items())) + extra)
+        merged = dict(kept)
+        for m, c in sp.expand(extra).as_coefficients_dict().items():
+            merged[m] = merged.get(m, 0) + c
+        return _Target(terms=merged)
+
+    def substituted(self, variable, value) -> _Target:
+        """``-R`` with ``value`` for ``variable``: only the terms that name it are expanded again."""
+        if self.terms is None:
+            return _Target(self.expr.xreplace({variable: value}))
+        kept = {m: c for m, c in self.terms.items() if variable not in m.free_symbols}
+        moved = sp.Add(*(c * m for m, c in self.terms.items() if variable in m.free_symbols))
+        return self._merged(kept, moved.xreplace({variable: value}))
+
+    def minus(self, product) -> _Target:
+        """``-R - product`` (a multiplier times a premise added to ``R``)."""
+        if self.terms is None:
+            return _Target(self.expr - product)
+        return self._merged(self.terms, -product)
 
 
 def _distance(premise) -> int:
     """How many terms of a premise keep it from being evidently violated."""
     g, op = premise
     terms = sp.Add.make_args(sp.expand(g))
-    wrong = sum(evident_sign(t) not in ("neg", "nonpos", "zero") for t in terms)
-    return wrong if op != "==" else min(wrong, sum(evident_sign(t) not in ("pos", "nonneg", "zero") for t in terms))
+    wrong = sum(_sign(t) not in ("neg", "nonpos", "zero") for t in terms)
+    return wrong if op != "==" else min(wrong, sum(_sign(t) not in ("pos", "nonneg", "zero") for t in terms))
 
 
 def _violation(premises) -> tuple | None:
     """The first premise the assumptions alone contradict."""
     for g, op in premises:
-        sign = evident_sign(g)
+        sign = _sign(g)
         if sign == "neg" or (op == ">" and sign in ("nonpos", "zero")) or (op == "==" and sign in ("pos", "neg")):
             return g, op
     return None
@@ -130,7 +206,7 @@ def _candidates(state, wanted):
             if variable in denominator.free_symbols:
                 continue
             poly = sp.Poly(sp.expand(numerator), variable)
-            if poly.degree() == 1 and evident_sign(poly.all_coeffs()[0]) in ("pos", "neg"):
+            if poly.degree() == 1 and _sign(poly.all_coeffs()[0]) in ("pos", "neg"):
                 yield premise, variable
 
 
@@ -155,17 +231,18 @@ def _search(state, names, goal):
         else:
             state = _open_bounds(state, steps, names)
             residual, premises = state
-            score = _bad_terms(-residual)
+            target = _Target(-residual)
+            score = target.bad()
             if score == 0:
                 return state, steps, None
             gram = _gram(residual) if score <= _GRAM_BAD else None
             if gram is not None:
                 return state, steps, gram
-            numerator = sp.expand(-residual)
-            if _compound_denominator(numerator):
-                numerator = sp.expand(sp.fraction(sp.together(numerator))[0])
-            wanted = set().union(*(t.free_symbols for t in sp.Add.make_args(numerator)
-                                   if evident_sign(t) not in ("pos", "nonneg", "zero")))
+            if target.terms is not None:
+                wanted = set().union(*(t.free_symbols for t in target.bad_terms()))
+            else:
+                numerator = sp.expand(sp.fraction(sp.together(sp.expand(-residual)))[0])
+                wanted = set().union(*(t.free_symbols for t in sp.Add.make_args(numerator) if not _good_term(t)))
         best = None
         unsigned = _unsigned(sp.sympify(residual))
         for premise, variable in _candidates(state, wanted):
@@ -178,20 +255,20 @@ def _search(state, names, goal):
                             variable not in _unsigned(premise[0]), len(steps))
                 else:  # scored on the residual alone: the premises follow only for the step taken
                     value = solve_premise(premise, variable, slack)
-                    after = residual.xreplace({variable: value})
-                    bad = _bad_terms(-after)
+                    after = target.substituted(variable, value)
+                    bad = after.bad()
                     if bad >= score and bad <= score + 1:  # no gain by itself: does a multiplier then pay?
                         trial = substitute_premise(state, premise, variable, slack)
-                        follow = itertools.islice(_multipliers(trial, sp.expand(-trial[0])), _LOOKAHEAD)
-                        bad = min([bad + 0.5] + [_bad_terms(-(trial[0] + m * p[0])) + 0.5 for p, m in follow])
+                        follow = itertools.islice(_multipliers(trial, after.bad_terms()), _LOOKAHEAD)
+                        bad = min([bad + 0.5] + [after.minus(m * p[0]).bad() + 0.5 for p, m in follow])
                     rank = (bad, variable not in unsigned, len(steps))
             except Rejected:
                 continue
             if best is None or rank < best[0]:
                 best = (rank, premise, variable)
         if goal == "sign":
-            for premise, multiplier in _multipliers(state, sp.expand(-residual)):
-                rank = (_bad_terms(-(residual + multiplier * premise[0])), False, len(steps))
+            for premise, multiplier in _multipliers(state, target.bad_terms()):
+                rank = (target.minus(multiplier * premise[0]).bad(), False, len(steps))
                 if rank[0] < score and (best is None or rank < best[0]):
                     best = (rank, premise, ("multiplier", multiplier))
         if _TRACE:
@@ -225,7 +302,7 @@ def _open_bounds(state, steps, names):
         changed = False
         residual, premises = state
         target = sp.expand(-residual)
-        good = [t for t in sp.Add.make_args(target) if evident_sign(t) in ("pos", "nonneg", "zero")]
+        good = [t for t in sp.Add.make_args(target) if _sign(t) in ("pos", "nonneg", "zero")]
         bad_symbols = set().union(*(t.free_symbols for t in sp.Add.make_args(target) if t not in good))
         for premise in premises:
             g, op = premise
@@ -239,7 +316,7 @@ def _open_bounds(state, steps, names):
                 if poly.degree() != 1:
                     continue
                 c, rest = poly.all_coeffs()
-                if evident_sign(c) != "pos" or evident_sign(-rest) not in ("pos", "nonneg"):
+                if _sign(c) != "pos" or _sign(-rest) not in ("pos", "nonneg"):
                     continue
                 slack_name = names("t")
                 slack = sp.Symbol(slack_name, **({"positive": True} if op == ">" else {"nonnegative": True}))
@@ -252,19 +329,18 @@ def _open_bounds(state, steps, names):
     return state
 
 
-def _multipliers(state, target):
-    """``(premise, A)`` with ``A >= 0`` evidently such that ``A g`` has a bad term of ``target`` as a term."""
-    bad = [t for t in sp.Add.make_args(target) if evident_sign(t) not in ("pos", "nonneg", "zero")]
+def _multipliers(state, bad):
+    """``(premise, A)`` with ``A >= 0`` evidently such that ``A g`` has one of the ``bad`` terms of ``-R`` as a term."""
     seen = set()
     for premise in state[1]:
         if premise[1] == "==" or _compound_denominator(premise[0]):
             continue
         for term in sp.Add.make_args(sp.expand(premise[0])):
-            if evident_sign(term) not in ("neg", "nonpos"):
+            if _sign(term) not in ("neg", "nonpos"):
                 continue
             for b in bad:
                 multiplier = sp.expand(b / term)
-                if (premise, multiplier) not in seen and evident_sign(multiplier) in ("pos", "nonneg"):
+                if (premise, multiplier) not in seen and _sign(multiplier) in ("pos", "nonneg"):
                     seen.add((premise, multiplier))
                     yield premise, multiplier
 
@@ -291,7 +367,7 @@ def _gram(residual):
         gram_value(free, matrix)
     except Rejected:
         return None
-    if evident_sign(rest / denominator) not in ("pos", "nonneg", "zero"):
+    if _sign(rest / denominator) not in ("pos", "nonneg", "zero"):
         return None
     return {"basis": [str(v) for v in free], "matrix": [[sp.sstr(e) for e in row] for row in matrix]}
 

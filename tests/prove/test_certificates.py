@@ -16,7 +16,7 @@ from dzsym.cli import main
 from dzsym.cli.options import default_jobs
 from dzsym.load import load_cases
 from dzsym.pipeline import check_verify, results_from_verdicts
-from dzsym.prove.certificate_check import Rejected, check_certificate, evident_sign, gram_value
+from dzsym.prove.certificate_check import Reader, Rejected, check_certificate, evident_sign, gram_value
 from dzsym.prove.certificates import certificate_summary, find_certificate
 from dzsym.report.html import render_html
 from dzsym.report.markdown import render_markdown
@@ -235,6 +235,15 @@ def test_evident_sign_and_ldl():
         gram_value([x, d], [[1, 2], [2, 1]])
     with pytest.raises(Rejected, match="not symmetric"):
         gram_value([x, d], [[1, 0], [1, 1]])
+
+
+def test_reader_takes_the_truth_values_of_a_piecewise():
+    """A region restated before its Piecewise is split names ``(0, True)`` (theorem 2's projection of beta)."""
+    read = Reader({x, k})
+    assert read("k*Piecewise((x, x > 0), (0, True))") == k * sp.Piecewise((x, x > 0), (0, True))
+    for bad in ("Truex + x", "None", "lambda"):
+        with pytest.raises(Rejected):
+            read(bad)
 
 
 def test_checker_imports_no_solver_and_no_float_library():
