@@ -3,10 +3,15 @@ kind of tampering rejected with its reason."""
 
 from __future__ import annotations
 
+import ast
 import copy
+import io
 import json
+import re
 import subprocess
 import sys
+import tokenize
+from pathlib import Path
 
 import pytest
 import sympy as sp
@@ -21,6 +26,7 @@ from dzsym.prove.certificates import certificate_summary, find_certificate
 from dzsym.report.html import render_html
 from dzsym.report.markdown import render_markdown
 
+REPOSITORY = Path(__file__).resolve().parents[2]
 x = sp.Symbol("x", real=True)
 k, eps, rho = sp.symbols("k epsilon rho", positive=True)
 d = sp.Symbol("d", real=True)
@@ -244,6 +250,32 @@ def test_reader_takes_the_truth_values_of_a_piecewise():
     for bad in ("Truex + x", "None", "lambda"):
         with pytest.raises(Rejected):
             read(bad)
+
+
+def _code_lines(source: str) -> int:
+    """Lines holding code: not blank, not only a comment, not part of a docstring (tokenize and ast)."""
+    docstrings = set()
+    for node in ast.walk(ast.parse(source)):
+        body = getattr(node, "body", None)
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and body and \
+                isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) and \
+                isinstance(body[0].value.value, str):
+            docstrings.update(range(body[0].lineno, body[0].end_lineno + 1))
+    code = set()
+    skipped = (tokenize.COMMENT, tokenize.NL, tokenize.NEWLINE, tokenize.INDENT, tokenize.DEDENT, tokenize.ENDMARKER)
+    for token in tokenize.generate_tokens(io.StringIO(source).readline):
+        if token.type not in skipped:
+            code.update(range(token.start[0], token.end[0] + 1))
+    return len(code - docstrings)
+
+
+def test_checker_size_is_as_documented():
+    """docs/CERTIFICATES.md states the checker's size; this keeps the statement true."""
+    source = (REPOSITORY / "dzsym/prove/certificate_check.py").read_text(encoding="utf-8")
+    page = (REPOSITORY / "docs/CERTIFICATES.md").read_text(encoding="utf-8")
+    stated = re.search(r"`dzsym/prove/certificate_check.py` is (\d+) lines \(`wc -l`\), (\d+) of them code", page)
+    assert stated, "docs/CERTIFICATES.md no longer states the checker's size"
+    assert (int(stated.group(1)), int(stated.group(2))) == (len(source.splitlines()), _code_lines(source))
 
 
 def test_checker_imports_no_solver_and_no_float_library():
