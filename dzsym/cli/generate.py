@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from dzsym.cli.options import output_folder
+from dzsym.codegen.config import PRECISIONS, precision_config
 from dzsym.codegen.emit import check, generate
 from dzsym.errors import CodegenError
 from dzsym.load import bundled_generated_root, is_law_file, load_cases
@@ -25,7 +26,8 @@ def register(commands) -> None:
         "compare with DIR instead (exit 1, naming the stale files, when they differ).",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="examples:\n  dzsym generate\n  dzsym generate --check\n  dzsym generate --output build/gen wang2004\n"
-        "  dzsym generate --output build/gen my_law.py\n\n"
+        "  dzsym generate --output build/gen my_law.py\n"
+        "  dzsym generate --precision single --output build/gen wang2004\n\n"
         "exit codes: 0 written (or up to date), 1 stale (--check), 64 bad input.",
     )
     parser.add_argument("targets", nargs="*", metavar="NAME|FILE",
@@ -35,6 +37,9 @@ def register(commands) -> None:
                         "generated/ beside a law file)")
     parser.add_argument("--check", action="store_true",
                         help="do not write: regenerate into a temporary folder and diff against DIR")
+    parser.add_argument("--precision", choices=tuple(PRECISIONS), default="double",
+                        help="the C type of casadi_real: double (default, DIR/<law>/) or single, float32 C for "
+                        "targets that compute in float, written beside it in DIR/<law>-float32/")
     parser.set_defaults(handler=run)
 
 
@@ -58,8 +63,9 @@ def run(args) -> int:
     if not args.check:
         output_folder("--output", output)  # before the code is built: a bad folder fails now, in one line
     names = ", ".join(case.name for case in cases)
+    config = precision_config(args.precision)
     if args.check:
-        stale = check(cases, output)
+        stale = check(cases, output, config=config)
         if stale:
             print(f"{output} is stale; run `dzsym generate` to refresh it:", file=sys.stderr)
             for entry in stale:
@@ -67,7 +73,7 @@ def run(args) -> int:
             return EXIT_FAILED
         print(f"{output} is up to date ({len(cases)} laws: {names})")
         return EXIT_OK
-    written = generate(cases, output)
+    written = generate(cases, output, config=config)
     total = sum(path.stat().st_size for path in written)
     print(f"wrote {len(written)} files ({total / 1024:.0f} KiB) to {output}/ for {names}")
     return EXIT_OK

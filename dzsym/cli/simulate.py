@@ -12,6 +12,8 @@ from dzsym.load import load_case
 from dzsym.simulate.integrate import DEFAULT_LIMIT, MEMORY_LIMIT, RTOL_RANGE
 from dzsym.simulate.plots import plot_path, save_plot
 from dzsym.status import EXIT_FAILED, EXIT_OK, EXIT_UNKNOWN
+from dzsym.simulate.sampled import PRECISIONS as SAMPLED_PRECISIONS
+from dzsym.testing.sampled import check_sampled
 from dzsym.testing.properties import (
     CHECK_ATOL,
     CHECK_METHODS,
@@ -46,7 +48,9 @@ def register(commands) -> None:
         "  dzsym simulate jasim_t1 --preset paper --set Phi_max=0.3 --init Phihat=0.2 --property dissipation_windows\n"
         "  dzsym simulate my_law.py --plot my_law.png\n"
         "  dzsym simulate jasim_t2 --t-final 200 --rtol 1e-9 --atol 1e-11\n"
-        "  dzsym simulate jasim_t2 --method rk4 --dt 1e-4 --t-final 5\n\n"
+        "  dzsym simulate jasim_t2 --method rk4 --dt 1e-4 --t-final 5\n"
+        "  dzsym simulate wang2004 --sample-period 1e-3 --delay\n"
+        "  dzsym simulate my_law.py --precision single\n\n"
         "exit codes: 0 every claimed property holds, 1 a property is violated or the run blew up, 2 a property\n"
         "fails within the numerical error (inconclusive), 64 bad input.",
     )
@@ -79,6 +83,15 @@ def register(commands) -> None:
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     parser.add_argument("--in-memory", action="store_true",
                         help="do not compile to C (CasADi's virtual machine; the adaptive method needs C, so RK4)")
+    parser.add_argument("--sample-period", type=float, default=None, metavar="T",
+                        help="run the controller as a target does: sampled every T seconds, its command held (zero-order "
+                        "hold), its observer and estimates advanced by forward Euler at T, the plant integrated between "
+                        "samples (docs/DEPLOY.md); horizon: the law's check horizon unless --t-final")
+    parser.add_argument("--delay", action="store_true",
+                        help="with --sample-period: apply each command one sample late")
+    parser.add_argument("--precision", choices=SAMPLED_PRECISIONS, default=None,
+                        help="single: the controller's generated C in float32 (the plant in double), sampled at "
+                        "--sample-period (default: the law's dt), against the float64 controller at the same period")
     parser.add_argument("--force", action="store_true",
                         help=f"run even when the samples kept would exceed {MEMORY_LIMIT / 2**30:g} GiB")
     parser.set_defaults(handler=run)
@@ -87,6 +100,8 @@ def register(commands) -> None:
 def run(args) -> int:
     case = with_run_options(load_case(args.target), args)
     case.require_loop("simulated")
+    if args.sample_period is not None or args.precision is not None or args.delay:
+        return _run_sampled(case, args)
     chosen = case.preset_values(args.preset)
     horizons = case.horizons
     t_final = args.t_final if args.t_final is not None else (horizons.t_final if horizons else None)
@@ -162,6 +177,58 @@ def run(args) -> int:
     if args.plot:  # after the results are printed: they are kept even if the plot fails
         sys.stdout.flush()
         replaced = save_plot(run_, args.plot)
+        print(f"plot: {args.plot}{' (replaced the existing file)' if replaced else ''}", file=sys.stderr)
+    if check.outcome == HOLDS:
+        return EXIT_OK
+    return EXIT_UNKNOWN if check.outcome == INCONCLUSIVE else EXIT_FAILED
+
+
+def _run_sampled(case, args) -> int:
+    """``--sample-period``, ``--delay``, ``--precision``: the sampled loop (:func:`dzsym.testing.sampled.check_sampled`)."""
+    if args.delay and args.sample_period is None:
+        raise ModelError("--delay needs --sample-period T (the delay is one sample)")
+    horizons = case.horizons
+    if args.sample_period is None and horizons is None:
+        raise ModelError(f"case {case.name!r} declares no horizons: pass --sample-period")
+    period = positive("--sample-period", args.sample_period if args.sample_period is not None else horizons.dt)
+    t_final = args.t_final if args.t_final is not None else (horizons.check or horizons.t_final if horizons else None)
+    if t_final is None:
+        raise ModelError(f"case {case.name!r} declares no horizons: pass --t-final")
+    positive("--t-final", t_final)
+    steps("--t-final", t_final, period)
+    if abs(round(t_final / period) * period - t_final) > 1e-9 * max(1.0, t_final):
+        raise ModelError(f"--t-final {t_final!r} must be a whole number of sample periods {period!r}")
+    if args.plot:
+        writable("--plot", plot_path("--plot", args.plot))
+    chosen = case.preset_values(args.preset)
+    parameters = {**chosen.parameters, **pairs(args.set, "set")}
+    initial = {**chosen.initial_state, **pairs(args.init, "init")}
+    for row in (row for row in case.design_check(parameters, preset=args.preset) if not row.holds):
+        print(f"note: hypothesis {row}: the claims do not cover this run", file=sys.stderr)
+    precision = args.precision or "double"
+    check = check_sampled(case, period=period, delay=args.delay, precision=precision, parameters=parameters,
+                          initial_state=initial or None, t_final=t_final)
+    if args.json:
+        print(json.dumps({"name": case.name, "t_final": t_final, **check.as_dict()}, indent=2, default=str))
+    else:
+        hold = "zero-order hold" + (", one sample of delay" if args.delay else "")
+        where = ("controller in float32 C, plant in double" if precision == "single" else "controller in double")
+        print(f"{case.name}: t_final={t_final:g} s, sampled at T={period:g} s ({hold}; observer and estimates by "
+              f"forward Euler at T; plant by RK4 at {check.substeps} and {2 * check.substeps} steps per period); "
+              f"{where}")
+        if check.command is not None:
+            print(f"  {check.command}")
+        for result in check.results.values():
+            print(f"  {result}")
+        if check.reference is not None:
+            verdicts = ", ".join(f"{name} {r.outcome}" for name, r in check.reference.items())
+            print(f"  float64 controller at the same period: {verdicts}")
+        if check.skipped:
+            print(f"  not read on a sampled run: {', '.join(check.skipped)} (the continuous law's pointwise rate; "
+                  "`dzsym simulate` without --sample-period checks it)")
+    if args.plot:
+        sys.stdout.flush()
+        replaced = save_plot(check.run, args.plot)
         print(f"plot: {args.plot}{' (replaced the existing file)' if replaced else ''}", file=sys.stderr)
     if check.outcome == HOLDS:
         return EXIT_OK

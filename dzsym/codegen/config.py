@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import os
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-__all__ = ["CODEGEN_OPTIONS", "COMPILER_FLAGS", "CodegenConfig", "DEFAULT_CONFIG", "c_basename",
-           "default_cache_directory", "function_name"]
+from dzsym.errors import CodegenError
+
+__all__ = ["CODEGEN_OPTIONS", "COMPILER_FLAGS", "CodegenConfig", "DEFAULT_CONFIG", "PRECISIONS", "c_basename",
+           "case_folder", "default_cache_directory", "function_name", "precision_config"]
 
 _IDENTIFIER = re.compile(r"[^0-9A-Za-z_]")
 
@@ -75,8 +77,38 @@ class CodegenConfig:
     def cache(self) -> Path:
         return Path(self.cache_directory) if self.cache_directory is not None else default_cache_directory()
 
+    @property
+    def precision(self) -> str:
+        """``"double"`` or ``"single"``: the C type of ``casadi_real`` (:data:`PRECISIONS`)."""
+        real = self.options.get("casadi_real", "double")
+        for name, c_type in PRECISIONS.items():
+            if c_type == real:
+                return name
+        raise CodegenError(f"codegen option casadi_real={real!r} is neither of {sorted(PRECISIONS.values())}")
+
 
 DEFAULT_CONFIG = CodegenConfig()
+
+#: The precisions ``dzsym generate --precision`` writes, and the C type each gives ``casadi_real``.
+PRECISIONS = {"double": "double", "single": "float"}
+
+
+def precision_config(precision: str, config: CodegenConfig = DEFAULT_CONFIG) -> CodegenConfig:
+    """``config`` with ``casadi_real`` of ``precision`` (``"double"`` or ``"single"``), every other option kept.
+
+    Single precision is CasADi's own option: each intermediate is a ``float`` variable, so every
+    operation is rounded to float32; the math library's functions (``sin``, ``exp``) are C's double ones
+    applied to the float argument and rounded back (a target's ``sinf`` may differ in the last bit).
+    """
+    if precision not in PRECISIONS:
+        raise CodegenError(f"--precision {precision!r} must be one of {', '.join(PRECISIONS)}")
+    return replace(config, options={**config.options, "casadi_real": PRECISIONS[precision]})
+
+
+def case_folder(case_name: str, config: CodegenConfig = DEFAULT_CONFIG) -> str:
+    """The folder of a case's generated files: its name for double precision, ``<name>-float32`` for single,
+    so that the single-precision C lies beside the double C and never replaces it."""
+    return case_name if config.precision == "double" else f"{case_name}-float32"
 
 
 def function_name(loop_name: str, kind: str) -> str:

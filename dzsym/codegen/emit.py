@@ -28,7 +28,7 @@ import sympy as sp
 
 from dzsym import __version__
 from dzsym.codegen.build import write_c
-from dzsym.codegen.config import CODEGEN_OPTIONS, DEFAULT_CONFIG, CodegenConfig, c_basename
+from dzsym.codegen.config import CODEGEN_OPTIONS, DEFAULT_CONFIG, CodegenConfig, c_basename, case_folder
 from dzsym.codegen.functions import FUNCTION_KINDS, LoopFunctions, loop_functions
 from dzsym.files import exclusive_lock, inside, install_files
 
@@ -118,7 +118,7 @@ def _file_sha256(path: Path) -> str:
 
 
 def write_case(case, root, *, config: CodegenConfig = DEFAULT_CONFIG) -> list[Path]:
-    """Generate ``<root>/<case name>/`` for a case's closed loop.
+    """Generate ``<root>/<case name>/`` for a case's closed loop (``<case name>-float32/`` in single precision).
 
     Parameters
     ----------
@@ -134,7 +134,7 @@ def write_case(case, root, *, config: CodegenConfig = DEFAULT_CONFIG) -> list[Pa
     """
     loop = case.require_loop("generated")
     functions = loop_functions(loop)
-    directory = Path(root) / case.name
+    directory = Path(root) / case_folder(case.name, config)
     directory.mkdir(parents=True, exist_ok=True)
     origin = f"{case.origin} (case {case.name!r})" if case.origin else f"case {case.name!r}"
     c_file, h_file = emit_c(functions, directory, origin=origin, config=config)
@@ -204,8 +204,9 @@ def generate(cases, root, *, config: CodegenConfig = DEFAULT_CONFIG) -> list[Pat
             staging = Path(tempfile.mkdtemp(dir=root, prefix=f".{case.name}.staging-"))
             try:
                 files = write_case(case, staging, config=config)
-                target = root / case.name
-                install_files(staging / case.name, target, written_before=_written_before(target))
+                folder = case_folder(case.name, config)
+                target = root / folder
+                install_files(staging / folder, target, written_before=_written_before(target))
             finally:
                 shutil.rmtree(staging, ignore_errors=True)
             written.extend(target / path.name for path in files)
@@ -226,7 +227,7 @@ def check(cases, root, *, config: CodegenConfig = DEFAULT_CONFIG) -> list[str]:
     with tempfile.TemporaryDirectory(prefix="dzsym-generate-check-") as fresh:
         for case in cases:
             write_case(case, fresh, config=config)
-            name = case.name
+            name = case_folder(case.name, config)
             expected_dir, actual_dir = Path(fresh) / name, root / name
             expected = {p.name for p in expected_dir.iterdir()}
             actual = {p.name for p in actual_dir.iterdir()} if actual_dir.is_dir() else set()
