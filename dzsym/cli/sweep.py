@@ -20,6 +20,7 @@ from dzsym.errors import DerivationError, ModelError
 from dzsym.load import load_case
 from dzsym.status import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_UNKNOWN
 from dzsym.sweep.local import run_sweep
+from dzsym.sweep.sampled import sweep_sampled
 from dzsym.sweep.search import SEARCHES
 from dzsym.testing.properties import HOLDS, INCONCLUSIVE
 
@@ -37,7 +38,8 @@ def register(commands) -> None:
         epilog="examples:\n  dzsym sweep jasim_t1 --samples 20\n  dzsym sweep wang2004 --samples 5 --t-final 1 --seed 3\n"
         "  dzsym sweep sato2005 --samples 30 --search targeted\n  dzsym sweep my_law.py --samples 50\n"
         "  dzsym sweep wang2004 --samples 2000 --t-final 0.5 --workers 2 --store w.sweep\n"
-        "  dzsym sweep wang2004 --samples 2000 --t-final 0.5 --workers 2 --store w.sweep --resume\n\n"
+        "  dzsym sweep wang2004 --samples 2000 --t-final 0.5 --workers 2 --store w.sweep --resume\n"
+        "  dzsym sweep my_law.py --samples 10 --sample-period 0.01 --delay\n\n"
         + EPILOG + "\n\n"
         "exit codes: 0 every property held on every draw, 1 a draw violated one or blew up, 2 a failure\n"
         "within the numerical error (inconclusive) and nothing violated, 64 bad input, 130 interrupted\n"
@@ -56,6 +58,11 @@ def register(commands) -> None:
                         help="draw this design value too, in [LOW, HIGH] (repeatable; added to the law's own "
                         "design_ranges); both ends must keep the claims' hypotheses")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON on stdout (the rest on stderr)")
+    parser.add_argument("--sample-period", type=float, default=None, metavar="T",
+                        help="run each draw with the controller sampled every T seconds and its command held, as "
+                        "`dzsym simulate --sample-period` does (random draws, in this process; horizon: the law's "
+                        "check horizon unless --t-final)")
+    parser.add_argument("--delay", action="store_true", help="with --sample-period: apply each command one sample late")
     add_options(parser)
     parser.set_defaults(handler=run)
 
@@ -82,6 +89,13 @@ def run(args) -> int:
             case = replace(case, design_ranges={**case.design_ranges, **ranges(args.vary, case)})
         except DerivationError as error:
             raise ModelError(f"--vary: {error}") from None
+    if args.sample_period is not None or args.delay:
+        if args.delay and args.sample_period is None:
+            raise ModelError("--delay needs --sample-period T (the delay is one sample)")
+        if chunked or args.search != "random":
+            raise ModelError("--sample-period runs random draws in this process: it cannot be combined with "
+                             "--search targeted, --chunk, --workers, --scheduler, --store or --resume")
+        return _run_sampled(args, case)
     if chunked:  # chunks of draws, here or on Dask, kept in a store
         return run_chunked(args, case)
     stream = sys.stderr if args.json else sys.stdout
@@ -136,6 +150,49 @@ def run(args) -> int:
         print(f"dzsym sweep: interrupted after {result.done} of {result.samples} draws; the worst cases above "
               "are those of the finished draws (the same --seed replays them)", file=sys.stderr)
         return EXIT_INTERRUPTED
+    if result.outcome == HOLDS:
+        return EXIT_OK
+    return EXIT_UNKNOWN if result.outcome == INCONCLUSIVE else EXIT_FAILED
+
+
+def _run_sampled(args, case) -> int:
+    """``--sample-period T [--delay]``: the sampled loop on each random draw (:func:`dzsym.sweep.sampled.sweep_sampled`)."""
+    period = positive("--sample-period", args.sample_period)
+    horizons = case.horizons
+    t_final = args.t_final if args.t_final is not None else (horizons.check or horizons.t_final)
+    if abs(round(t_final / period) * period - t_final) > 1e-9 * max(1.0, t_final) or round(t_final / period) < 1:
+        raise ModelError(f"--t-final {t_final!r} must be a whole number of sample periods {period!r}")
+    stream = sys.stderr if args.json else sys.stdout
+
+    def progress(index, draw, outcome):
+        if isinstance(outcome, Exception):
+            print(f"  draw {index}: {outcome}", file=stream)
+
+    result = sweep_sampled(case, samples=args.samples, seed=args.seed, period=period, delay=args.delay,
+                           t_final=t_final, preset=args.preset, progress=progress)
+    extra = result.replay_options() + run_options_text(args)
+    if args.json:
+        print(json.dumps({
+            "name": case.name, "samples": result.samples, "seed": result.seed, "t_final": result.t_final,
+            "period": result.period, "delay": result.delay, "outcome": result.outcome,
+            "blow_ups": len(result.blow_ups), "not_read": list(result.skipped),
+            "worst": {k: {**{f: _json_number(v) for f, v in w.result.as_dict().items()}, "draw": w.draw.index,
+                          "parameters": w.draw.parameters, "initial_state": w.draw.initial_state,
+                          "replay": w.draw.replay(args.target, result.t_final) + extra}
+                      for k, w in result.worst.items()},
+        }, indent=2))
+    else:
+        hold = "zero-order hold" + (", one sample of delay" if args.delay else "")
+        print(f"{case.name}: {result.samples} draws (random, seed {result.seed}), t_final={result.t_final:g} s, "
+              f"sampled at T={period:g} s ({hold}), {len(result.blow_ups)} blow-ups; worst case of each property:")
+        for worst in result.worst.values():
+            print(f"  {worst.result}\n      draw {worst.draw.index}; replay: "
+                  f"{worst.draw.replay(args.target, result.t_final)}{extra}")
+        for draw, error in result.blow_ups:
+            print(f"  blow-up at draw {draw.index}: {error}\n      replay: {draw.replay(args.target, result.t_final)}"
+                  f"{extra}")
+        if result.skipped:
+            print(f"  not read on a sampled run: {', '.join(result.skipped)} (the continuous law's pointwise rate)")
     if result.outcome == HOLDS:
         return EXIT_OK
     return EXIT_UNKNOWN if result.outcome == INCONCLUSIVE else EXIT_FAILED
