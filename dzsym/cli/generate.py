@@ -9,6 +9,7 @@ from pathlib import Path
 from dzsym.cli.options import output_folder
 from dzsym.codegen.config import PRECISIONS, precision_config
 from dzsym.codegen.emit import check, generate
+from dzsym.codegen.fmu import write_fmu
 from dzsym.errors import CodegenError
 from dzsym.load import bundled_generated_root, is_law_file, load_cases
 from dzsym.status import EXIT_FAILED, EXIT_OK
@@ -27,7 +28,8 @@ def register(commands) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="examples:\n  dzsym generate\n  dzsym generate --check\n  dzsym generate --output build/gen wang2004\n"
         "  dzsym generate --output build/gen my_law.py\n"
-        "  dzsym generate --precision single --output build/gen wang2004\n\n"
+        "  dzsym generate --precision single --output build/gen wang2004\n"
+        "  dzsym generate --fmu build/fmu wang2004\n\n"
         "exit codes: 0 written (or up to date), 1 stale (--check), 64 bad input.",
     )
     parser.add_argument("targets", nargs="*", metavar="NAME|FILE",
@@ -40,6 +42,10 @@ def register(commands) -> None:
     parser.add_argument("--precision", choices=tuple(PRECISIONS), default="double",
                         help="the C type of casadi_real: double (default, DIR/<law>/) or single, float32 C for "
                         "targets that compute in float, written beside it in DIR/<law>-float32/")
+    parser.add_argument("--fmu", default=None, metavar="DIR",
+                        help="write an FMI 2.0 co-simulation FMU of each law's controller to DIR/<law>_fmu.fmu instead "
+                        "(inputs: the measured states; outputs: the command and the controller's states; parameters: "
+                        "the design values), built from its generated C with this machine's C compiler (docs/DEPLOY.md)")
     parser.set_defaults(handler=run)
 
 
@@ -59,6 +65,16 @@ def run(args) -> int:
     cases = [case for target in (args.targets or [None]) for case in load_cases(target)]
     for case in cases:
         case.require_loop("generated")
+    if args.fmu is not None:
+        if args.check or args.output is not None:
+            raise CodegenError("--fmu DIR writes only the FMUs: it takes neither --check nor --output")
+        output_folder("--fmu", Path(args.fmu))
+        config = precision_config(args.precision)
+        for case in cases:
+            path = write_fmu(case, args.fmu, config=config)
+            print(f"wrote {path} ({path.stat().st_size / 1024:.0f} KiB): the FMI 2.0 co-simulation FMU of {case.name}'s "
+                  "controller")
+        return EXIT_OK
     output = _output(args)
     if not args.check:
         output_folder("--output", output)  # before the code is built: a bad folder fails now, in one line

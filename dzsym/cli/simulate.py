@@ -11,9 +11,8 @@ from dzsym.errors import ModelError
 from dzsym.load import load_case
 from dzsym.simulate.integrate import DEFAULT_LIMIT, MEMORY_LIMIT, RTOL_RANGE
 from dzsym.simulate.plots import plot_path, save_plot
-from dzsym.status import EXIT_FAILED, EXIT_OK, EXIT_UNKNOWN
 from dzsym.simulate.sampled import PRECISIONS as SAMPLED_PRECISIONS
-from dzsym.testing.sampled import check_sampled
+from dzsym.status import EXIT_FAILED, EXIT_OK, EXIT_UNKNOWN
 from dzsym.testing.properties import (
     CHECK_ATOL,
     CHECK_METHODS,
@@ -25,6 +24,7 @@ from dzsym.testing.properties import (
     TOLERANCE_RATIO,
     check_draw,
 )
+from dzsym.testing.sampled import check_sampled
 
 __all__ = ["SAMPLES", "register", "run"]
 

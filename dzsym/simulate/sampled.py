@@ -27,6 +27,7 @@ import sympy as sp
 
 from dzsym.codegen.evaluate import evaluate
 from dzsym.codegen.functions import loop_functions
+from dzsym.codegen.interface import controller_interface
 from dzsym.codegen.single import single_precision_functions
 from dzsym.codegen.to_casadi import CasadiTranslator
 from dzsym.errors import ModelError, SimulationError
@@ -72,10 +73,6 @@ class SampledLoop:
     outputs: ca.Function
 
 
-def _state_names(loop, part) -> list:
-    return [str(name) for name in (loop.laws.get(part) or {})]
-
-
 def sampled_loop(loop) -> SampledLoop:
     """Split ``loop`` into plant and controller (cached per loop).
 
@@ -89,12 +86,8 @@ def sampled_loop(loop) -> SampledLoop:
     if key in _SAMPLED and _SAMPLED[key][0] is loop:
         return _SAMPLED[key][1]
     names = [str(s) for s in loop.states]
-    controller_names = _state_names(loop, "observer") + _state_names(loop, "adaptation")
-    missing = [n for n in controller_names if n not in names]
-    if missing:
-        raise ModelError(f"closed loop {loop.name!r}: the laws name {missing}, which are not states")
-    controller = tuple(names.index(n) for n in controller_names)
-    plant = tuple(i for i in range(len(names)) if i not in controller)
+    interface = controller_interface(loop)
+    plant, controller = interface.plant, interface.controller
     command = loop.laws["controller"]["v"]
     held = sp.Symbol(f"{loop.command}_held", real=True)
     swap = {loop.dead_zone.xreplace({loop.command: command}): loop.dead_zone.xreplace({loop.command: held}),
@@ -108,12 +101,8 @@ def sampled_loop(loop) -> SampledLoop:
             raise ModelError(f"closed loop {loop.name!r}: the plant's rate of {names[i]} reads the controller's "
                              f"{stray} other than through the command D(v); it cannot be run sampled")
         plant_rows.append(row)
-    laws = [sp.sympify(e) for part in ("controller", "observer", "adaptation")
-            for e in (loop.laws.get(part) or {}).values()]
-    read = set().union(*(e.free_symbols for e in laws),
-                       *(sp.sympify(b).free_symbols for bounds in loop.projection.values() for b in bounds))
-    measured = tuple(names[i] for i in plant if loop.states[i] in read)
-    parameters = tuple(str(p) for p in loop.parameters if p in read)
+    measured = tuple(interface.names(loop)["measured"])
+    parameters = tuple(interface.names(loop)["parameters"])
 
     t, x, p = ca.SX.sym("t"), ca.SX.sym("x", len(names)), ca.SX.sym("p", len(loop.parameters))
     v, h = ca.SX.sym("v"), ca.SX.sym("h")

@@ -24,7 +24,7 @@ from dzsym.errors import ModelError
 from dzsym.simulate.sampled import simulate_sampled
 from dzsym.testing.properties import INCONCLUSIVE, SAFETY_FACTOR, VIOLATED, check_run, combine_outcomes
 
-__all__ = ["CommandDifference", "NOT_SAMPLED", "SampledCheck", "check_sampled", "command_difference", "substeps_for"]
+__all__ = ["NOT_SAMPLED", "CommandDifference", "SampledCheck", "check_sampled", "command_difference", "substeps_for"]
 
 #: Properties not read on a sampled run (see the module's notes).
 NOT_SAMPLED = ("rate",)

@@ -82,7 +82,7 @@ def test_the_held_command_is_constant_between_samples(tour):
 
 
 def _dzsym(*args, tmp_path):
-    return subprocess.run([*DZSYM, *args], capture_output=True, text=True, cwd=tmp_path, timeout=600)
+    return subprocess.run([*DZSYM, *args], check=False, capture_output=True, text=True, cwd=tmp_path, timeout=600)
 
 
 def test_sweep_sample_period_replays_its_worst_draw(tmp_path):

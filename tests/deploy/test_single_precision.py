@@ -28,7 +28,7 @@ FLOAT32_RELATIVE = 1e-4
 
 
 def _dzsym(*args, cwd):
-    return subprocess.run([*DZSYM, *args], capture_output=True, text=True, cwd=cwd, timeout=600)
+    return subprocess.run([*DZSYM, *args], check=False, capture_output=True, text=True, cwd=cwd, timeout=600)
 
 
 @pytest.mark.compiled
