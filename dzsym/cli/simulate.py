@@ -24,7 +24,7 @@ from dzsym.testing.properties import (
     TOLERANCE_RATIO,
     check_draw,
 )
-from dzsym.testing.sampled import check_sampled
+from dzsym.testing.sampled import check_sampled, largest_period
 
 __all__ = ["SAMPLES", "register", "run"]
 
@@ -50,6 +50,7 @@ def register(commands) -> None:
         "  dzsym simulate jasim_t2 --t-final 200 --rtol 1e-9 --atol 1e-11\n"
         "  dzsym simulate jasim_t2 --method rk4 --dt 1e-4 --t-final 5\n"
         "  dzsym simulate wang2004 --sample-period 1e-3 --delay\n"
+        "  dzsym simulate my_law.py --largest-period --delay\n"
         "  dzsym simulate my_law.py --precision single\n\n"
         "exit codes: 0 every claimed property holds, 1 a property is violated or the run blew up, 2 a property\n"
         "fails within the numerical error (inconclusive), 64 bad input.",
@@ -89,6 +90,9 @@ def register(commands) -> None:
                         "samples (docs/DEPLOY.md); horizon: the law's check horizon unless --t-final")
     parser.add_argument("--delay", action="store_true",
                         help="with --sample-period: apply each command one sample late")
+    parser.add_argument("--largest-period", action="store_true",
+                        help="find, by bisection over sampled runs of this draw, the largest sample period at which "
+                        "every property holds (with --delay: with a delay of one sample)")
     parser.add_argument("--precision", choices=SAMPLED_PRECISIONS, default=None,
                         help="single: the controller's generated C in float32 (the plant in double), sampled at "
                         "--sample-period (default: the law's dt), against the float64 controller at the same period")
@@ -100,6 +104,8 @@ def register(commands) -> None:
 def run(args) -> int:
     case = with_run_options(load_case(args.target), args)
     case.require_loop("simulated")
+    if args.largest_period:
+        return _run_largest_period(case, args)
     if args.sample_period is not None or args.precision is not None or args.delay:
         return _run_sampled(case, args)
     chosen = case.preset_values(args.preset)
@@ -183,10 +189,30 @@ def run(args) -> int:
     return EXIT_UNKNOWN if check.outcome == INCONCLUSIVE else EXIT_FAILED
 
 
+def _run_largest_period(case, args) -> int:
+    """``--largest-period [--delay]``: :func:`dzsym.testing.sampled.largest_period` on this draw."""
+    if args.sample_period is not None or args.precision is not None:
+        raise ModelError("--largest-period finds the period itself: it takes neither --sample-period nor --precision")
+    if case.horizons is None:
+        raise ModelError(f"case {case.name!r} declares no horizons: --largest-period bisects from its step")
+    if args.t_final is not None:
+        positive("--t-final", args.t_final)
+    chosen = case.preset_values(args.preset)
+    parameters = {**chosen.parameters, **pairs(args.set, "set")}
+    initial = {**chosen.initial_state, **pairs(args.init, "init")}
+    found = largest_period(case, delay=args.delay, parameters=parameters, initial_state=initial or None,
+                           t_final=args.t_final)
+    if args.json:
+        print(json.dumps({"name": case.name, **found.as_dict()}, indent=2))
+    else:
+        print(f"{case.name}: {found}")
+    return EXIT_OK if found.kept is not None else EXIT_FAILED
+
+
 def _run_sampled(case, args) -> int:
     """``--sample-period``, ``--delay``, ``--precision``: the sampled loop (:func:`dzsym.testing.sampled.check_sampled`)."""
     if args.delay and args.sample_period is None:
-        raise ModelError("--delay needs --sample-period T (the delay is one sample)")
+        raise ModelError("--delay needs --sample-period T or --largest-period (the delay is one sample)")
     horizons = case.horizons
     if args.sample_period is None and horizons is None:
         raise ModelError(f"case {case.name!r} declares no horizons: pass --sample-period")

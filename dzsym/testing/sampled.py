@@ -20,11 +20,11 @@ import numpy as np
 
 from dzsym.codegen.evaluate import evaluate
 from dzsym.codegen.functions import loop_functions
-from dzsym.errors import ModelError
+from dzsym.errors import ModelError, SimulationError
 from dzsym.simulate.sampled import simulate_sampled
 from dzsym.testing.properties import INCONCLUSIVE, SAFETY_FACTOR, VIOLATED, check_run, combine_outcomes
 
-__all__ = ["NOT_SAMPLED", "CommandDifference", "SampledCheck", "check_sampled", "command_difference", "substeps_for"]
+__all__ = ["NOT_SAMPLED", "CommandDifference", "LargestPeriod", "SampledCheck", "check_sampled", "command_difference", "largest_period", "substeps_for"]
 
 #: Properties not read on a sampled run (see the module's notes).
 NOT_SAMPLED = ("rate",)
@@ -203,3 +203,88 @@ def check_sampled(case, *, period: float, delay: bool = False, precision: str = 
         double_run, reference = _pair(case, wanted, period=period, substeps=substeps, precision="double", **options)
         command = command_difference(case, run, double_run)
     return SampledCheck(results, run, period, substeps, delay, precision, skipped, command, reference)
+
+
+@dataclass(frozen=True)
+class LargestPeriod:
+    """What :func:`largest_period` found: the largest period that keeps every property, the next that breaks one.
+
+    ``kept`` is ``None`` when even the finest period tried (the law's step) breaks a property; ``broken``
+    is ``None`` when every period up to the horizon keeps them all.
+    """
+
+    kept: float | None
+    broken: float | None
+    broken_by: tuple
+    delay: bool
+    t_final: float
+    checks: int
+
+    def __str__(self):
+        hold = "zero-order hold" + (" and one sample of delay" if self.delay else "")
+        if self.kept is None:
+            return (f"a property breaks at every period tried, down to T = {self.broken:g} s ({', '.join(self.broken_by)}"
+                    f"; {hold}, t_final = {self.t_final:g} s)")
+        if self.broken is None:
+            return f"every property holds up to T = {self.kept:g} s, the whole horizon ({hold})"
+        return (f"largest sample period keeping every property: T = {self.kept:g} s; T = {self.broken:g} s breaks "
+                f"{', '.join(self.broken_by)} ({hold}, t_final = {self.t_final:g} s, {self.checks} checks by bisection)")
+
+    def as_dict(self) -> dict:
+        return {"kept": self.kept, "broken": self.broken, "broken_by": list(self.broken_by), "delay": self.delay,
+                "t_final": self.t_final, "checks": self.checks}
+
+
+def largest_period(case, *, delay: bool = False, parameters=None, initial_state=None, t_final: float | None = None,
+                   resolution: float = 0.05, below: int = 4) -> LargestPeriod:
+    """The largest sample period ``T = t_final / n`` at which every property holds on one draw, by bisection.
+
+    The bisection runs on the number of periods ``n`` of the horizon, between the law's step
+    (``Horizons(dt=...)``, the finest period, where the sampled loop is nearest the continuous one) and
+    the whole horizon, until the two periods are within ``resolution`` of each other (relative); when
+    the law's step already breaks one, its halves are tried first, ``below`` times at most. It
+    assumes one crossing (a property kept below some period and broken above it); an ``inconclusive``
+    check counts as broken. Other draws can break a property at a smaller period: a sweep
+    (``dzsym sweep --sample-period``) checks them.
+    """
+    horizons = case.horizons
+    if horizons is None:
+        raise ModelError(f"case {case.name!r} declares no horizons")
+    t_final = t_final if t_final is not None else (horizons.check or horizons.t_final)
+    checks = {"count": 0}
+
+    def failing(n):
+        checks["count"] += 1
+        try:
+            check = check_sampled(case, period=t_final / n, delay=delay, parameters=parameters,
+                                  initial_state=initial_state, t_final=t_final)
+        except SimulationError:
+            return ("a blow-up",)  # a run that leaves its limits keeps no property
+        return tuple(k for k, r in check.results.items() if not r.holds)
+
+    finest = max(1, round(t_final / horizons.dt))
+    broken_by = failing(finest)
+    breaks_at = None
+    for _ in range(below if broken_by else 0):  # the law's step breaks one: smaller periods, halving
+        breaks_at, finest = finest, 2 * finest
+        found = failing(finest)
+        if not found:
+            break
+        broken_by = found
+    else:
+        if broken_by:
+            return LargestPeriod(None, t_final / finest, broken_by, delay, t_final, checks["count"])
+    if breaks_at is None:
+        broken_by = failing(1)
+        if not broken_by:
+            return LargestPeriod(t_final, None, (), delay, t_final, checks["count"])
+        breaks_at = 1
+    holds_at = finest  # counts of periods: more periods, smaller T
+    while holds_at - breaks_at > 1 and holds_at / breaks_at > 1 + resolution:
+        middle = max(breaks_at + 1, min(holds_at - 1, round(math.sqrt(holds_at * breaks_at))))
+        found = failing(middle)
+        if found:
+            breaks_at, broken_by = middle, found
+        else:
+            holds_at = middle
+    return LargestPeriod(t_final / holds_at, t_final / breaks_at, broken_by, delay, t_final, checks["count"])

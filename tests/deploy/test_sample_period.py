@@ -14,7 +14,7 @@ from dzsym.load import load_case
 from dzsym.simulate.integrate import simulate
 from dzsym.simulate.sampled import sampled_loop, simulate_sampled
 from dzsym.testing.properties import HOLDS, VIOLATED
-from dzsym.testing.sampled import check_sampled
+from dzsym.testing.sampled import check_sampled, largest_period
 
 REPOSITORY = Path(__file__).resolve().parents[2]
 TOUR_LAW = str(REPOSITORY / "docs" / "examples" / "first_order.py")
@@ -107,3 +107,14 @@ def test_sweep_sample_period_replays_its_worst_draw(tmp_path):
 def test_bad_sampling_options_are_refused_in_one_line(tmp_path, args, message):
     done = _dzsym(*args, tmp_path=tmp_path)
     assert done.returncode == 64 and message in done.stderr and "Traceback" not in done.stderr
+
+
+def test_the_largest_period_keeps_every_property_and_the_next_breaks_one(tour):
+    found = largest_period(tour, resolution=0.1)
+    assert found.kept is not None and found.broken is not None
+    assert found.kept < found.broken
+    counts = (round(found.t_final / found.kept), round(found.t_final / found.broken))  # periods in the horizon
+    assert found.broken / found.kept <= 1.1 or counts[0] - counts[1] == 1  # within the resolution, or adjacent
+    assert check_sampled(tour, period=found.kept).outcome == HOLDS
+    again = check_sampled(tour, period=found.broken)
+    assert {name for name, r in again.results.items() if not r.holds} == set(found.broken_by)
