@@ -15,8 +15,12 @@
  * fresh first stage, on the new side.
  *
  * Sliding (Filippov). At each located crossing of a surface g_i with a nonzero gradient, the two
- * one-sided fields f-, f+ are evaluated at the points of the same normal where g_i = -delta and
- * +delta; when both point at the surface (dg/dt > 0 below, < 0 above) the solution slides: the
+ * one-sided fields f-, f+ are the limits on the surface, each extrapolated linearly from the points
+ * of the same normal where g_i = -delta, -2 delta (and +delta, +2 delta): a component that is
+ * continuous across the surface (an estimate's rate |s_eps| that is zero on s = epsilon) then has no
+ * O(delta) error, which the convex combination below would integrate into a drift of V at a rate
+ * proportional to delta, whatever the tolerance. When both point at the surface (dg/dt > 0 below,
+ * < 0 above) the solution slides: the
  * right-hand side becomes (1 - a) f- + a f+, a = s-/(s- - s+) (dg_i/dt = 0), the surfaces that
  * change sign between the two points are not located, and the sliding ends (located by bisection
  * on the dense output) where the condition stops holding. Chattering guard, for surfaces where
@@ -48,7 +52,7 @@ typedef struct {
   int failed;
   long slide;        /* the surface slid on, or -1 */
   double delta;      /* half-width of the two sides, in units of g */
-  double *xm, *xp, *fm, *fp, *jg, *jx, *jt, *gs; /* scratch */
+  double *xm, *xp, *fm, *fp, *x2, *f2, *jg, *jx, *jt, *gs; /* scratch */
 } dz_ctx;
 
 static void dz_raw(dz_ctx* c, double t, const double* x, double* out) {
@@ -63,8 +67,9 @@ static void dz_g(dz_ctx* c, double t, const double* x, double* out) {
   c->event_calls++;
 }
 
-/* The one-sided fields of surface i at (t, x): c->fm, c->fp at the points c->xm, c->xp of the
- * gradient's line where g_i = -delta, +delta; *sm, *sp their dg_i/dt. 0 when the gradient is 0. */
+/* The one-sided fields of surface i at (t, x): c->fm, c->fp, the limits on the surface of the fields
+ * below and above it, from the points of the gradient's line where g_i = -delta, -2 delta and +delta,
+ * +2 delta (c->xm, c->xp are left at -delta, +delta); *sm, *sp their dg_i/dt. 0 when the gradient is 0. */
 static int dz_sides(dz_ctx* c, double t, const double* x, long i, double* sm, double* sp) {
   long n = c->n, n_ev = c->n_ev, k;
   c->arg[0] = &t; c->arg[1] = x; c->arg[2] = c->p;
@@ -81,6 +86,12 @@ static int dz_sides(dz_ctx* c, double t, const double* x, long i, double* sm, do
   }
   dz_raw(c, t, c->xm, c->fm);
   dz_raw(c, t, c->xp, c->fp);
+  for (long side = -1; side <= 1; side += 2) {
+    double* f1 = side < 0 ? c->fm : c->fp;
+    for (k = 0; k < n; k++) c->x2[k] = x[k] + (2.0 * side * c->delta - gi) * (c->jx[i + n_ev * k] / norm2);
+    dz_raw(c, t, c->x2, c->f2);
+    for (k = 0; k < n; k++) f1[k] = 2.0 * f1[k] - c->f2[k];
+  }
   double a = gt, b = gt;
   for (k = 0; k < n; k++) { a += c->jx[i + n_ev * k] * c->fm[k]; b += c->jx[i + n_ev * k] * c->fp[k]; }
   *sm = a; *sp = b;
@@ -204,7 +215,7 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
   n_mon = 0;
 #endif
   long m = n_ev > 0 ? n_ev : 1;
-  double* work = (double*)calloc((size_t)(19 * n + 7 * m + m * n + 2 * n_mon + sz_w + 8), sizeof(double));
+  double* work = (double*)calloc((size_t)(21 * n + 7 * m + m * n + 2 * n_mon + sz_w + 8), sizeof(double));
   int* mode = (int*)calloc((size_t)m, sizeof(int));
   int* coupled = (int*)calloc((size_t)m, sizeof(int));
   long* count = (long*)calloc((size_t)m, sizeof(long));
@@ -218,9 +229,10 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
   double *y = work, *y1 = y + n, *k1 = y1 + n, *k2 = k1 + n, *k3 = k2 + n, *k4 = k3 + n, *k5 = k4 + n,
          *k6 = k5 + n, *k7 = k6 + n, *ys = k7 + n, *r1 = ys + n, *rc2 = r1 + n, *rc3 = rc2 + n, *rc4 = rc3 + n,
          *rc5 = rc4 + n, *xm = rc5 + n, *xp = xm + n, *fm = xp + n, *fp = fm + n,
-         *g = fp + n, *gm = g + m, *window = gm + m, *guard = window + m, *jg = guard + m, *jt = jg + m,
+         *x2 = fp + n, *f2 = x2 + n, *g = f2 + n, *gm = g + m, *window = gm + m, *guard = window + m,
+         *jg = guard + m, *jt = jg + m,
          *gs = jt + m, *jx = gs + m, *mon = jx + m * n, *cw = mon + 2 * n_mon;
-  dz_ctx ctx = {n, n_ev, p, arg, res, iw, cw, 0, 0, 0, -1, delta, xm, xp, fm, fp, jg, jx, jt, gs};
+  dz_ctx ctx = {n, n_ev, p, arg, res, iw, cw, 0, 0, 0, -1, delta, xm, xp, fm, fp, x2, f2, jg, jx, jt, gs};
 
 /* (after dz_slides at T on surface I, which left the two sides in xm, xp) */
 #define DZ_ENTER_SLIDING(T, I) do {                                                              \

@@ -104,6 +104,23 @@ def test_a_surface_pressed_from_both_sides_is_slid_on():
     assert stats["accepted_steps"] < 100
 
 
+def test_a_rate_continuous_across_the_sliding_surface_is_its_value_on_the_surface():
+    # x slides on x = c from t = c; theta' = |x - c| is continuous across the surface and 0 on it, as an
+    # estimate's rate |s_eps| is on theorem 2's layer edge s = epsilon. The sides are read at g = +-delta:
+    # their convex combination alone gives theta' = delta there (theta rose by 1.6e-8 over t = 0.4..2,
+    # whatever the tolerance, before the sides were extrapolated to the surface); extrapolated, theta' is
+    # zero to second order in delta (1e-16) plus rounding, so theta stays at its value at the crossing,
+    # int_0^c (c - x) = c^2/2, to the run's error there.
+    loop = toy_loop("toy_sliding_rate", {X: sp.Piecewise((1, X < C), (-1, True)), THETA: sp.Abs(X - C)},
+                    (0.0, 0.0), {C: 0.3})
+    run = simulate(loop, t_final=2.0, dt=0.1, method="adaptive", rtol=1e-8, atol=1e-10)
+    assert run.metadata["adaptive"]["sliding_phases"] == 1
+    sliding = run.t >= 0.4
+    drift = float(np.ptp(run["theta"][sliding]))
+    assert drift <= 1e-14, f"theta drifts by {drift:.3g} while sliding"
+    assert abs(run["theta"][-1] - 0.045) <= 1e-10
+
+
 @pytest.mark.parametrize("name", ["sato2005", "jasim_t1"])
 def test_adaptive_agrees_with_rk4_at_a_fine_step(name):
     """Within the sum of the local tolerances of its steps plus RK4's own error (Richardson estimate).
