@@ -292,7 +292,9 @@ def run_chunked_sweep(case, *, samples: int, seed: int = 0, target: str | None =
     spec = SweepSpec(seed=seed, t_final=t_final, dt=dt, preset=preset, parameters=tuple(first.parameters),
                      initial_state=tuple(first.initial_state), properties=tuple(case.properties), source_hash=digest)
     identity = StoreIdentity(law=case.name, target=target or case.name, source_hash=digest, seed=seed,
-                             dzsym_version=dzsym.__version__, t_final=t_final, dt=dt, preset=preset,
+                             dzsym_version=dzsym.__version__, t_final=t_final, dt=dt,
+                             limits=tuple(sorted((str(k), float(v)) for k, v in dict(case.horizons.limits).items())),
+                             preset=preset,
                              chunk=chunk or default_chunk(samples), samples=samples, parameters=spec.parameters,
                              initial_state=spec.initial_state, properties=spec.properties)
     opened = ResultsStore.open(store, identity, resume=resume) if store is not None else None

@@ -53,10 +53,10 @@ __all__ = [
 #: The metadata file's name inside the store folder (``_``: pyarrow.dataset skips it).
 METADATA_NAME = "_dzsym_store.json"
 #: The version of the store's layout.
-STORE_SCHEMA = 1
+STORE_SCHEMA = 2  # 2: the blow-up limits are part of the identity
 _CHUNK = re.compile(r"^chunk-(\d{6,})\.parquet$")
 #: The fields a resumed sweep must share with the store (what makes two draws of one index the same draw).
-IDENTITY_FIELDS = ("law", "source_hash", "seed", "dzsym_version", "t_final", "dt", "preset")
+IDENTITY_FIELDS = ("law", "source_hash", "seed", "dzsym_version", "t_final", "dt", "limits", "preset")
 
 
 def chunk_name(chunk: int) -> str:
@@ -68,7 +68,9 @@ def chunk_name(chunk: int) -> str:
 class StoreIdentity:
     """What a store holds draws of; a store is resumed only by a sweep with the same identity.
 
-    ``parameters``, ``initial_state`` and ``properties`` are the names of the columns' subjects, in order.
+    ``parameters``, ``initial_state`` and ``properties`` are the names of the columns' subjects, in order;
+    ``limits`` the blow-up bounds the draws ran under (``(signal, bound)`` pairs, sorted), since a draw
+    that blows up under one bound may pass under another.
     """
 
     law: str
@@ -78,6 +80,7 @@ class StoreIdentity:
     dzsym_version: str
     t_final: float
     dt: float
+    limits: tuple
     preset: str | None
     chunk: int
     samples: int
@@ -93,12 +96,14 @@ class StoreIdentity:
     def from_json(cls, data: dict, origin: str) -> StoreIdentity:
         try:
             if data.get("schema") != STORE_SCHEMA:
-                raise StoreError(f"{origin}: store schema {data.get('schema')!r} is not {STORE_SCHEMA}")
+                raise StoreError(f"{origin}: store schema {data.get('schema')!r} is not {STORE_SCHEMA} (made by "
+                                 "another version of dzsym): sweep into a new --store folder")
             fields = {k: data[k] for k in cls.__dataclass_fields__}
         except (AttributeError, KeyError) as missing:
             raise StoreError(f"{origin} is not a dzsym sweep store's metadata (no {missing})") from None
         for key in ("parameters", "initial_state", "properties"):
             fields[key] = tuple(fields[key])
+        fields["limits"] = tuple(tuple(pair) for pair in fields["limits"])
         return cls(**fields)
 
 

@@ -300,3 +300,15 @@ def test_resume_names_a_damaged_or_foreign_chunk_file_and_what_to_do(how, two_ch
 def test_the_help_lists_the_closed_stdout_code(capsys):
     assert main([]) == 64
     assert "\n  141  stdout was closed" in capsys.readouterr().out
+
+
+def test_resume_under_other_blow_up_limits_is_refused(two_chunk_store, tmp_path, capsys):
+    # a draw that blows up under one bound may pass under another: the rows of both must not mix
+    import shutil
+
+    store = tmp_path / "copy.sweep"
+    shutil.copytree(two_chunk_store, store)
+    line, _ = _refused(capsys, ["sweep", FIRST_ORDER, "--samples", "6", "--t-final", "0.2", "--store", str(store),
+                                "--resume", "--limit", "v=1e7"], "holds another sweep: its limits")
+    assert "'v', 10000000.0" in line
+    assert main(["sweep", FIRST_ORDER, "--samples", "6", "--t-final", "0.2", "--store", str(store), "--resume"]) == 0
