@@ -95,7 +95,7 @@ def test_ctrl_c_keeps_the_finished_chunks_and_resume_completes_them(case, refere
     command = [sys.executable, "-m", "dzsym.cli", "sweep", FIRST_ORDER, "--samples", str(SAMPLES * 4),
                "--seed", "7", "--t-final", str(T_FINAL), "--chunk", "20", "--store", str(store)]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + 300  # a bound on the wait only: a loaded machine compiles and runs slower
     while len(list(store.glob("chunk-*.parquet"))) < 2 and time.monotonic() < deadline and process.poll() is None:
         time.sleep(0.02)
     process.send_signal(signal.SIGINT)
