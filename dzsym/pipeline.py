@@ -52,12 +52,14 @@ from dzsym.prove.weakest import run_weakest_studies
 from dzsym.status import STATUSES, combine_status
 from dzsym.status import exit_code as status_exit_code
 from dzsym.testing.properties import HOLDS, INCONCLUSIVE, check_draw, check_rate_at_states, combine_outcomes
+from dzsym.testing.sampled import check_sampled, largest_period
 from dzsym.testing.strategies import case_samples
 
 __all__ = [
     "OPT_IN",
     "SECTIONS",
     "STATUSES",
+    "check_deploy",
     "check_experiments",
     "check_generated",
     "check_mutation",
@@ -74,9 +76,17 @@ __all__ = [
 ]
 
 #: The sections of a check, in the order they run and are reported.
-SECTIONS = ("verify", "weakest", "generated", "experiments", "properties", "mutation")
-#: The sections that run unless asked for (``mutation`` takes minutes: every mutant of every law).
-OPT_IN = ("mutation",)
+SECTIONS = ("verify", "weakest", "generated", "experiments", "properties", "mutation", "deploy")
+#: The sections that run only when asked for (``mutation`` takes minutes: every mutant of every law;
+#: ``deploy`` a float32 run and two bisections of the sample period per law).
+OPT_IN = ("mutation", "deploy")
+#: The horizon of the deploy section's runs: at most each law's check horizon, at most this.
+DEPLOY_HORIZON = 0.5
+#: How often the deploy section halves a law's step that already breaks a property (docs/DEPLOY.md).
+DEPLOY_HALVINGS = 2
+#: How each opt-in section is asked for.
+_ASK = {"mutation": "dzsym check --mutate: minutes, every mutant of every law",
+        "deploy": "dzsym check --deploy: a float32 run and two bisections of the sample period per law"}
 
 
 def exit_code(results: dict) -> int:
@@ -373,6 +383,51 @@ def check_mutation(cases, *, jobs: int = 1, progress=None) -> dict:
                     "checks, the proof, the property checks, a short sweep and, for survivors, a harsher run")
 
 
+def check_deploy(cases, *, progress=None) -> dict:
+    """Per law: the float32 controller's command error and verdicts, and the largest sample period (docs/DEPLOY.md).
+
+    Each law with a loop and horizons, over ``min(horizons.check,`` :data:`DEPLOY_HORIZON` ``)``: the float32
+    controller sampled at the law's step against the float64 one (:func:`dzsym.testing.sampled.check_sampled`),
+    and the largest period keeping every property with a zero-order hold and with one sample of delay
+    (:func:`dzsym.testing.sampled.largest_period`). ``pass`` when float32 keeps every property float64
+    keeps and a period keeps them all; ``unknown`` otherwise (a finding about the target, not the proof);
+    ``skipped`` without a C compiler (float32 C has no in-memory stand-in).
+    """
+    deployed = [case for case in cases if case.loop is not None and case.horizons is not None and case.properties]
+    if not deployed:
+        return _skipped("no case declares a loop with horizons and properties")
+    if find_c_compiler() is None:
+        return _skipped("no C compiler: the float32 controller is compiled C")
+    started = time.perf_counter()
+    laws = []
+    for index, case in enumerate(deployed):
+        _tick(progress, "deploy", index, len(deployed), f"{case.name}: float32 and sample periods")
+        horizon = min(case.horizons.check or case.horizons.t_final, DEPLOY_HORIZON)
+        try:
+            single = check_sampled(case, period=case.horizons.dt, precision="single", t_final=horizon)
+        except SimulationError as error:
+            laws.append({"name": case.name, "t_final": horizon, "status": "FAIL", "error": str(error)})
+            continue
+        periods = {delay: largest_period(case, delay=delay, t_final=horizon, below=DEPLOY_HALVINGS)
+                   for delay in (False, True)}
+        float32 = {k: r.outcome for k, r in single.results.items()}
+        float64 = {k: r.outcome for k, r in single.reference.items()}
+        lost = sorted(k for k in float32 if float32[k] != HOLDS and float64.get(k) == HOLDS)
+        kept = all(found.kept is not None for found in periods.values())
+        laws.append({"name": case.name, "t_final": horizon, "period": case.horizons.dt,
+                     "command": single.command.as_dict(), "command_text": str(single.command),
+                     "float32": float32, "float64": float64, "lost_to_float32": lost,
+                     "largest_period": periods[False].as_dict(), "largest_period_text": str(periods[False]),
+                     "largest_period_delay": periods[True].as_dict(),
+                     "largest_period_delay_text": str(periods[True]),
+                     "status": "pass" if not lost and kept else "unknown"})
+    _tick(progress, "deploy", len(deployed), len(deployed), "done")
+    return _section(combine_status(law["status"] for law in laws), started, laws=laws,
+                    note=f"each law over min(its check horizon, {DEPLOY_HORIZON:g} s): the float32 controller sampled "
+                    "at the law's step against float64 at the same period, and the largest sample period keeping "
+                    "every property (zero-order hold; with one sample of delay), by bisection on the law's draw")
+
+
 def section_summary(name: str, section: dict) -> str:
     """A few words on a section's outcome (``"8 / 8 claims pass"``, ``"fresh"`` ...)."""
     if section["status"] == "skipped":
@@ -392,6 +447,9 @@ def section_summary(name: str, section: dict) -> str:
     if name == "mutation":
         return ", ".join(f"{law['case']} {100 * law['score']['any']:.0f}% killed, properties alone "
                          f"{100 * law['properties_of_runnable']:.0f}%" for law in section["laws"])
+    if name == "deploy":
+        return ", ".join(f"{law['name']} T <= {law['largest_period']['kept']:.3g} s" if law.get("largest_period", {})
+                         .get("kept") is not None else f"{law['name']} {law['status']}" for law in section["laws"])
     draws = [d for law in section["laws"] for d in law["draws"]]
     return f"{sum(d['status'] == 'pass' for d in draws)} / {len(draws)} draws hold"
 
@@ -476,11 +534,12 @@ def run_checks(cases, *, experiments=(), skip=(), draws: int = 2, seed: int = 0,
         "experiments": lambda: check_experiments(experiments, progress=progress),
         "properties": lambda: check_properties(cases, draws=draws, seed=seed, progress=progress),
         "mutation": lambda: check_mutation(cases, jobs=jobs, progress=progress),
+        "deploy": lambda: check_deploy(cases, progress=progress),
     }
     sections = {}
     for name in SECTIONS:
         if name in OPT_IN and name not in include:
-            sections[name] = _skipped("not asked for (dzsym check --mutate: minutes, every mutant of every law)")
+            sections[name] = _skipped(f"not asked for ({_ASK[name]})")
         else:
             sections[name] = _skipped() if name in skip else runners[name]()
         if on_section is not None and name != SECTIONS[-1]:

@@ -47,6 +47,9 @@ CHECK_EPILOG = f"""what it does, in order (sections, for --skip):
   properties   the claimed closed-loop properties on a few random draws per law
   mutation     only with --mutate: the mutation score of each law (as `dzsym mutate`;
                minutes: every mutant of every law through every stage)
+  deploy       only with --deploy: per law, the float32 controller's command error and
+               verdicts, and the largest sample period keeping every property (with a
+               zero-order hold, and with one sample of delay; docs/DEPLOY.md)
 
 It writes DIR/report.html (self-contained: MathML formulas, embedded plots, works
 offline), DIR/report.md with DIR/figures/*.png, and DIR/results.json.
@@ -88,6 +91,9 @@ def register(commands) -> None:
                        help="do not run this section (repeatable): " + ", ".join(SECTIONS))
     check.add_argument("--mutate", action="store_true",
                        help="also run the mutation section (as `dzsym mutate` for each law; minutes)")
+    check.add_argument("--deploy", action="store_true",
+                       help="also run the deploy section: float32 and the largest sample period of each law "
+                       "(docs/DEPLOY.md; a minute or more per law)")
     check.add_argument("--draws", type=int, default=2, metavar="N",
                        help="random draws per law for the property checks (default: %(default)s)")
     check.add_argument("--seed", type=int, default=0, help="hypothesis seed of the draws (default: %(default)s)")
@@ -119,7 +125,7 @@ def register(commands) -> None:
     report.add_argument("--sweep", metavar="STORE", default=None,
                         help="instead: the page of a sweep's results store (dzsym sweep --store STORE) as DIR/sweep.html")
     report.set_defaults(handler=run_report, target=None, skip=[], draws=2, seed=0, timeout=20.0, generated=None,
-                        mutate=False)
+                        mutate=False, deploy=False)
 
 
 def _common(parser) -> None:
@@ -242,7 +248,8 @@ def _run_all(args) -> dict:
     count("--draws", args.draws, most=MAX_SEED, why="a draw's index is a 64-bit integer")
     seed("--seed", args.seed)
     positive("--timeout", args.timeout, most=MAX_QUERY_TIMEOUT, why=TIMEOUT_WHY)
-    include = ("mutation",) if getattr(args, "mutate", False) else ()
+    include = (("mutation",) if getattr(args, "mutate", False) else ()) + (("deploy",) if getattr(args, "deploy", False)
+                                                                           else ())
     if not [n for n in SECTIONS if (n not in OPT_IN or n in include) and n not in args.skip]:
         raise ModelError("--skip names every section: nothing would run")
     loaded = load_cases(args.target)

@@ -75,6 +75,7 @@ _TITLES = {
     "experiments": "Experiments (short horizon)",
     "properties": "Property checks",
     "mutation": "Mutation score",
+    "deploy": "On a target: float32 and a sample period",
 }
 
 
@@ -304,8 +305,26 @@ def _mutation(section) -> str:
     return "".join(parts)
 
 
+def _deploy(section) -> str:
+    parts = [f'<p class="note">{escape(section.get("note", ""))} (docs/DEPLOY.md).</p>']
+    rows = []
+    for law in section["laws"]:
+        if "error" in law:
+            rows.append([_td(law["name"]), _td(law["error"]), _td(""), _td(""), _td(""), _td(_pill(law["status"]), raw=True)])
+            continue
+        command = law["command"]
+        verdicts = "; ".join(f"{k}: {v}" + ("" if law["float64"].get(k) == v else f" (float64: {law['float64'].get(k)})")
+                             for k, v in law["float32"].items())
+        rows.append([_td(law["name"]), _td(f"{command['at_same_state']:.3g} ({command['digits_lost']:.1f} digits lost)"),
+                     _td(verdicts), _td(law["largest_period_text"]), _td(law["largest_period_delay_text"]),
+                     _td(_pill(law["status"]), raw=True)])
+    parts.append(_table(["law", "float32 command error", "properties in float32", "largest sample period",
+                         "with one sample of delay", "status"], rows))
+    return "".join(parts)
+
+
 _RENDER = {"verify": _verify, "weakest": _weakest, "generated": _generated, "experiments": _experiments,
-           "properties": _properties, "mutation": _mutation}
+           "properties": _properties, "mutation": _mutation, "deploy": _deploy}
 
 
 def render_html(results: dict) -> str:

@@ -128,6 +128,23 @@ def _mutation(section, lines):
     lines.append("")
 
 
+def _deploy(section, lines):
+    lines += [f"{section.get('note', '')} (docs/DEPLOY.md).", ""]
+    rows = []
+    for law in section["laws"]:
+        if "error" in law:
+            rows.append([law["name"], law["error"], "", "", "", law["status"]])
+            continue
+        command = law["command"]
+        verdicts = "; ".join(f"{k}: {v}" + ("" if law["float64"].get(k) == v else f" (float64: {law['float64'].get(k)})")
+                             for k, v in law["float32"].items())
+        rows.append([law["name"], f"{command['at_same_state']:.3g} ({command['digits_lost']:.1f} digits lost)", verdicts,
+                     law["largest_period_text"], law["largest_period_delay_text"], f"**{law['status']}**"])
+    lines += _table(["law", "float32 command error", "properties in float32", "largest sample period",
+                     "with one sample of delay", "status"], rows)
+    lines.append("")
+
+
 def render_markdown(results: dict, *, figures: str = "figures") -> str:
     """The report of a results dictionary as Markdown.
 
@@ -153,7 +170,7 @@ def render_markdown(results: dict, *, figures: str = "figures") -> str:
                     [[name, f"**{s['status']}**", f"{s.get('seconds', 0):.1f} s"] for name, s in sections.items()])
     titles = {"verify": "Claims", "weakest": "Weakest conditions", "generated": "Generated code",
               "experiments": "Experiments (short horizon)", "properties": "Property checks",
-              "mutation": "Mutation score"}
+              "mutation": "Mutation score", "deploy": "On a target: float32 and a sample period"}
     for name, section in sections.items():
         lines += [f"## {titles[name]}: {section['status']}", ""]
         if section["status"] == "skipped":
@@ -161,7 +178,8 @@ def render_markdown(results: dict, *, figures: str = "figures") -> str:
         elif name in ("experiments", "properties"):
             {"experiments": _experiments, "properties": _properties}[name](section, lines, figures)
         else:
-            {"verify": _verify, "weakest": _weakest, "generated": _generated, "mutation": _mutation}[name](
+            {"verify": _verify, "weakest": _weakest, "generated": _generated, "mutation": _mutation,
+             "deploy": _deploy}[name](
                 section, lines)
     env = results.get("environment", {})
     lines += ["---", "", ", ".join(f"{k} {v}" for k, v in env.items()), ""]
