@@ -68,7 +68,7 @@ ADAPTIVE_CODES = {0: "ok", 1: "step size too small", 2: "too many steps", 3: "st
 
 _STATS = ("accepted_steps", "rejected_steps", "rhs_calls", "events_located", "t_reached", "bad_state",
           "samples_written", "guards_started", "event_calls", "steps_retaken_to_an_event", "smallest_step",
-          "largest_step", "sliding_phases", "time_sliding", "crossings_logged")
+          "largest_step", "sliding_phases", "time_sliding", "crossings_logged", "slide_surface", "hops_not_crossing")
 
 _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
 _LONG_P = ctypes.POINTER(ctypes.c_long)
@@ -191,7 +191,9 @@ class AdaptiveRun:
         0, or a key of :data:`ADAPTIVE_CODES`.
     stats : dict
         Accepted and rejected steps, right-hand-side calls, events located, the time reached,
-        the offending state's index (``bad_state``, -1 for none), samples written, guards started.
+        the offending state's index (``bad_state``, -1 for none), samples written, guards started, the
+        surface slid on when the run ended (``slide_surface``, -1 for none) and the hops across a surface
+        that did not cross it (``hops_not_crossing``).
     events : tuple of (float, str)
         The first located crossings: the time just past each (within ``event_tol`` of it) and the
         surface's label.

@@ -21,8 +21,9 @@
  * change sign between the two points are not located, and the sliding ends (located by bisection
  * on the dense output) where the condition stops holding. Chattering guard, for surfaces where
  * that is not possible: an event that crosses more than chatter_count times within min_dwell
- * seconds is not located again until min_dwell has passed (the steps then go across it under
- * error control alone, as a blind method does).
+ * seconds (a hop across it that leaves it on the same side counts as a crossing) is not located
+ * again until min_dwell has passed (the steps then go across it under error control alone, as a
+ * blind method does).
  *
  * Projection: after every accepted step (and every hop and sample) each projected estimate is
  * clipped onto [lo, hi]; the first stage is re-evaluated when a clip moved the state.
@@ -146,10 +147,11 @@ static void dz_dense(long n, const double* r1, const double* r2, const double* r
 enum { DZ_OK = 0, DZ_STEP_TOO_SMALL = 1, DZ_TOO_MANY_STEPS = 2, DZ_BAD_STATE = 3, DZ_EVAL_FAILED = 4,
        DZ_NO_MEMORY = 5 };
 
-/* stats (out, 14 entries): 0 accepted steps, 1 rejected steps, 2 rhs calls, 3 events located,
+/* stats (out, 17 entries): 0 accepted steps, 1 rejected steps, 2 rhs calls, 3 events located,
  * 4 t reached, 5 index of the offending state (-1 none), 6 samples written, 7 guards started,
  * 8 event function calls, 9 steps retaken to an event, 10 smallest step, 11 largest step,
- * 12 sliding phases, 13 time spent sliding, 14 crossings logged. event_log (out, 2 log_size): the
+ * 12 sliding phases, 13 time spent sliding, 14 crossings logged, 15 the surface slid on at the end (-1
+ * none), 16 hops that did not cross. event_log (out, 2 log_size): the
  * first log_size located crossings as (time just past the crossing, event index). crossings (out, 2 n_ev, may be NULL): per event, the
  * crossings located, then the crossings stepped over (guarded or coupled). mon_out (out, 4 n_mon,
  * with DZ_MONITOR): per monitored pair k, the smallest g_k - f_k over the accepted steps, its time,
@@ -177,9 +179,10 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
   double t = t0, h, t_end = t_out[n_out - 1], facold = 1e-4;
   int reject = 0;
   double t_event_right = 0.0, h_saved = 0.0, slide_start = 0.0;
-  int to_event = 0, hopped = 0, exit_slide = 0;
+  int to_event = 0, hopped = 0, exit_slide = 0, hop_mode = 0;
+  long hop_event = -1;
 
-  for (i = 0; i < 15; i++) stats[i] = 0.0;
+  for (i = 0; i < 17; i++) stats[i] = 0.0;
   stats[5] = -1; stats[10] = INFINITY;
   DZ_RHS_WORK(&sz_arg, &sz_res, &sz_iw, &sz_w);
   if (n_ev > 0) {
@@ -428,7 +431,7 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
         for (i = 0; i < n; i++) y1[i] = y[i] + (tr - t) * k1[i];
         h_saved = h;
         tph = tr; h = tr - t;
-        hopped = 1; to_event = 0;
+        hopped = 1; to_event = 0; hop_event = first; hop_mode = mode[first];
         for (i = 0; i < n; i++) { r1[i] = y[i]; rc2[i] = y1[i] - y[i]; rc3[i] = rc4[i] = rc5[i] = 0.0; }
       }
     }
@@ -455,6 +458,20 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
     if (hopped) { /* at tr: restart on the new side */
       hopped = 0;
       DZ_REFRESH_MODES(t, y);
+      if (mode[hop_event] == hop_mode && !coupled[hop_event]) {
+        /* The hop did not cross: the step's stages leave the surface while the field at the state keeps
+         * it on its side (pressed onto the surface, or grazing it). Slide on it if both sides push onto
+         * it; otherwise count the hop as a crossing for the chattering guard, which stops locating the
+         * surface for min_dwell (the steps go across it under error control), rather than hopping
+         * event_tol at a time without end (theorem 2 at the LuGre observer's |.| term near qdot = 0:
+         * 300,000 hops of 2e-10 s). */
+        stats[16] += 1;
+        if (sliding && ctx.slide < 0 && dz_slides(&ctx, t, y, hop_event)) DZ_ENTER_SLIDING(t, hop_event);
+        else if (t - window[hop_event] > min_dwell) { window[hop_event] = t; count[hop_event] = 1; }
+        else if (++count[hop_event] > chatter_count) {
+          guard[hop_event] = t + min_dwell; count[hop_event] = 0; window[hop_event] = -INFINITY; stats[7] += 1;
+        }
+      }
       dz_f(&ctx, t, y, k1);
       reject = 0;
       h = fmin(fmax(h_saved, 4.0 * event_tol), h_max);
@@ -507,6 +524,7 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
   stats[6] = (double)j;
   stats[8] = (double)ctx.event_calls;
   stats[14] = (double)n_log;
+  stats[15] = (double)ctx.slide;
   if (code == DZ_OK && ctx.failed) code = DZ_EVAL_FAILED;
   free(work); free(mode); free(coupled); free(count); free(arg); free(res); free(iw);
   return code;

@@ -93,6 +93,7 @@ __all__ = [
     "ROUNDING_ULPS",
     "SAFETY_FACTOR",
     "STATE_COUNT",
+    "STEP_BUDGET",
     "TOLERANCE_RATIO",
     "VIOLATED",
     "DrawCheck",
@@ -108,6 +109,7 @@ __all__ = [
     "omega_eps_entry",
     "rate_excess",
     "relative_margin",
+    "step_budget",
 ]
 
 HOLDS, INCONCLUSIVE, VIOLATED = "holds", "inconclusive", "violated"
@@ -758,6 +760,25 @@ TOLERANCE_RATIO = 10.0
 CHECK_SAMPLES = 1000
 
 
+#: The step attempts an adaptive check run may take, per step of the RK4 run at the law's ``horizons.dt``.
+#: A Dormand-Prince attempt costs 6 right-hand sides, the RK4 pair (``dt`` and ``dt/2``) 12 per step
+#: ``dt``: past 2 attempts per step the pair is the cheaper way to decide the draw. Runs that get there
+#: slide on where two surfaces meet (theorem 2 sticking at ``qdot = 0``, where the LuGre observer's
+#: ``|340 Zhat_2 |qdot|/(10 - 5 exp(-1e4 qdot^2)) - qdot|`` and ``|qdot|`` switch together: steps of
+#: 1.6e-6 s), where one sliding surface at a time cannot follow them; an ordinary run takes a few
+#: hundred to a few thousand (theorem 2 over its 3 s check horizon: about 1,400, against 60,000).
+STEP_BUDGET = 2.0
+
+
+def step_budget(case, t_final) -> int:
+    """The step attempts an adaptive run of ``case`` over ``t_final`` may take before it counts as stalled
+    (:data:`STEP_BUDGET` per RK4 step of the law's ``horizons.dt``; at least 10,000)."""
+    dt = case.horizons.dt if case.horizons is not None else None
+    if not dt:
+        return 10_000_000
+    return max(10_000, int(math.ceil(STEP_BUDGET * float(t_final) / float(dt))))
+
+
 def _failed_fine(coarse_profiles, step, error, extremes):
     """No error estimate (the finer run failed): a failure cannot be told from numerical error."""
     results = {}
@@ -884,10 +905,13 @@ def _check_adaptive(case, loop, parameters, initial_state, t_final, dt, wanted, 
             raise ModelError(f"samples={samples!r} must be an integer >= 1")
         dt = float(t_final) / samples
 
+    budget = {"max_steps": step_budget(case, t_final)}
+
     def run_at(r, a, times=None):
         return simulate(loop, t_final=t_final, dt=dt, parameters=parameters, initial_state=initial_state,
                         method="adaptive", rtol=r, atol=a, watch=watch, memory_limit=memory_limit, sample_times=times,
-                        limits=dict(case.horizons.limits) if case.horizons is not None else None)
+                        limits=dict(case.horizons.limits) if case.horizons is not None else None,
+                        adaptive_options=budget)
 
     coarse = run_at(rtol, atol)
     simulations = 1

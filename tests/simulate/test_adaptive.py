@@ -15,10 +15,11 @@ import sympy as sp
 from dzsym.codegen import adaptive, build
 from dzsym.codegen.adaptive import switching_surfaces
 from dzsym.derive.closed_loop import ClosedLoop
-from dzsym.errors import ModelError, SimulationError
+from dzsym.errors import IntegratorStalled, ModelError, SimulationError
 from dzsym.load import load_case, load_cases
 from dzsym.simulate.integrate import simulate
-from dzsym.testing.properties import check_case
+from dzsym.testing.properties import HOLDS, check_case, check_draw, step_budget
+from dzsym.testing.running import watch_for
 
 pytestmark = [pytest.mark.simulation, pytest.mark.compiled]
 
@@ -191,3 +192,47 @@ def test_without_a_compiler_it_falls_back_with_a_warning(monkeypatch):
         run = simulate(loop, t_final=1.0, dt=0.1, method="adaptive")
     assert run.metadata["adaptive"]["fallback"] == "scipy RK45"
     assert abs(run["theta"][-1] - 0.7) < 1e-2
+
+
+# Two theorem 2 draws of the property tests' strategy (case_samples(jasim_t2, 200, seed=0), draws 103 and
+# 127) on which the adaptive check once stalled; the values are written out so that a change of the
+# strategy does not take the draws away.
+_DEAD_ZONE_SETS = {"Psimax_1": 15.529411764705882, "Psimax_2": 2.1981176470588233, "Psimax_3": 0.19764705882352943}
+HOPPING = ({**_DEAD_ZONE_SETS, "b_r": 0.5811804634288359, "b_l": -0.327496389712467, "m_r": 0.85, "m_l": 0.85},
+           {"q": -1.1624478157296335e-117, "qdot": 0.39718214142573127, "z_1": -5.97251773695289e-247,
+            "Zhat_1": 1.5283291900287897e-60, "Zhat_2": -0.013092980872252413, "z_2": -5.97251773695289e-247,
+            "Phihat": 1.0315077422529706, "Psihat_1": 15.529411764705882, "Psihat_2": 1.2863407666378601,
+            "Psihat_3": 0.09303248860561805, "betahat": 3.0556297415485696e-179})
+STICKING = ({**_DEAD_ZONE_SETS, "b_r": 0.5658351702572002, "b_l": -0.7, "m_r": 0.85, "m_l": 0.85},
+            {"q": 0.3060455843912763, "qdot": -0.07713903446868053, "z_1": 0.016244826755907004,
+             "Zhat_1": -1.1754943508222875e-38, "Zhat_2": -1.1754943508222875e-38, "z_2": 0.016244826755907004,
+             "Phihat": 0.1, "Psihat_1": 2.00001, "Psihat_2": 0.3060455843912763,
+             "Psihat_3": 0.11385316782542926, "betahat": 1.819443088152521})
+
+
+def test_a_hop_that_does_not_cross_its_surface_counts_for_the_chattering_guard():
+    """On this draw a step's stages left the LuGre observer's |.| surface while the field at the state kept
+    it on its side: each hop of event_tol left the mode unchanged, and the run hopped 2e-10 s at a time
+    (300,000 steps to t = 0.038 s). Counted as crossings, the hops start the guard after chatter_count of
+    them, and the run ends in a few hundred steps (the fine run of the property check, the claims watched)."""
+    case = load_case("jasim_t2")
+    parameters, initial = HOPPING
+    run = simulate(case.loop, t_final=3.0, dt=3e-3, parameters=parameters, initial_state=initial,
+                   method="adaptive", rtol=1e-9, atol=1e-11, watch=watch_for(case, case.properties))
+    stats = run.metadata["adaptive"]
+    assert stats["hops_not_crossing"] > 0 and stats["guards_started"] >= 1
+    assert stats["accepted_steps"] < 5_000  # 300,000 (unfinished) before
+
+
+def test_a_run_that_sticks_where_two_surfaces_meet_is_decided_by_the_rk4_pair():
+    """Here the link sticks at qdot = 0, where two of the loop's surfaces switch together (the observer's
+    |340 Zhat_2 |qdot|/(...) - qdot| and |qdot|); sliding on one, the steps fall to 1.6e-6 s. Past the step
+    budget (2 attempts per RK4 step, where the RK4 pair is cheaper) the adaptive check stops and the RK4
+    pair decides the draw, as the CI run's theorem 2 draw that stalled after 5.4 million steps would have."""
+    case = load_case("jasim_t2")
+    parameters, initial = STICKING
+    with pytest.raises(IntegratorStalled, match="too many steps"):
+        simulate(case.loop, t_final=3.0, dt=3e-3, parameters=parameters, initial_state=initial, method="adaptive",
+                 rtol=1e-8, atol=1e-10, adaptive_options={"max_steps": step_budget(case, 3.0)})
+    found = check_draw(case, parameters=parameters, initial_state=initial, t_final=3.0)
+    assert found.method == "rk4" and found.outcome == HOLDS, [str(r) for r in found.results.values()]
