@@ -61,14 +61,16 @@ import sympy as sp
 
 from dzsym.codegen.config import DEFAULT_CONFIG, c_basename
 from dzsym.derive.derivation import PROVED, REFUTED
-from dzsym.errors import DzsymError, ModelError, SimulationError
+from dzsym.errors import DzsymError, IntegratorStalled, ModelError, SimulationError
 from dzsym.interrupts import ProcessPool
 from dzsym.prove.suite import verify
-from dzsym.simulate.integrate import projection_bounds, simulate
+from dzsym.simulate.integrate import compile_for_few_runs, projection_bounds, simulate
 from dzsym.sweep.local import run_sweep
 from dzsym.testing.mutants import Mutant, mutants
-from dzsym.testing.properties import (INCONCLUSIVE, STATE_COUNT, VIOLATED, check_case, check_draw,
-                                      check_rate_at_states)
+from dzsym.testing.properties import (CHECK_ATOL, CHECK_METHODS, CHECK_RTOL, CHECK_SAMPLES, INCONCLUSIVE,
+                                      STATE_COUNT, VIOLATED, check_case, check_draw, check_rate_at_states,
+                                      step_budget)
+from dzsym.testing.running import watch_for
 from dzsym.testing.strategies import LoopDraw, case_samples, edge_draws
 
 __all__ = ["Mutant", "MutantOutcome", "MutationReport", "STAGES", "SIMULATION_STAGES", "NOT_RUNNABLE", "held_to_sets",
@@ -210,20 +212,47 @@ def held_to_sets(original, run, parameters):
     return replace(run, metadata={**run.metadata, "projection": sets})
 
 
+#: The draws of each law, preset and count, kept for the run: the edge draws solve the design extremes
+#: in sympy (about 1.5 s for theorem 1), the same for every mutant.
+_DRAWS: dict = {}
+
+
 def _draws(original, draws: int, preset=None) -> list:
     """What the properties and states stages read a mutant on: the law's edge draws, then ``draws`` of the
     property tests' strategy."""
-    return [*edge_draws(original, preset=preset), *case_samples(original, draws, seed=0)]
+    key = (id(original), draws, preset)
+    hit = _DRAWS.get(key)
+    if hit is None or hit[0] is not original:
+        hit = (original, [*edge_draws(original, preset=preset), *case_samples(original, draws, seed=0)])
+        _DRAWS[key] = hit
+    return list(hit[1])
 
 
-def _runs_fail(original, loop, parameters, initial_state, *, t_final, wanted) -> str:
+def _runs_fail(original, loop, parameters, initial_state, *, t_final, wanted, method="adaptive") -> str:
     """Why ``loop`` fails the law's claimed properties on one draw (``""`` when every one holds): it blew
-    up, or the first property that does not hold; estimates held to the law's sets."""
-    try:
-        run = simulate(loop, t_final=t_final, dt=original.horizons.dt, parameters=parameters,
-                       initial_state=initial_state, compiled=False, limits=dict(original.horizons.limits))
-    except SimulationError as error:
-        return f"a run blew up: {error}"
+    up, or the first property that does not hold; estimates held to the law's sets.
+
+    One run, as the property tests' coarse run: the compiled adaptive integrator at :data:`CHECK_RTOL`,
+    :data:`CHECK_ATOL` with the law's claims watched at every accepted step (``method="adaptive"``), or
+    RK4 at the law's step; an adaptive run that stalls at a chattering surface is made with RK4 instead.
+    """
+    run = None
+    if method == "adaptive":
+        try:
+            run = simulate(loop, t_final=t_final, dt=float(t_final) / CHECK_SAMPLES, parameters=parameters,
+                           initial_state=initial_state, method="adaptive", rtol=CHECK_RTOL, atol=CHECK_ATOL,
+                           watch=watch_for(original, wanted, loop=loop), limits=dict(original.horizons.limits),
+                           adaptive_options={"max_steps": step_budget(original, t_final)})
+        except IntegratorStalled:
+            run = None
+        except SimulationError as error:
+            return f"a run blew up: {error}"
+    if run is None:
+        try:
+            run = simulate(loop, t_final=t_final, dt=original.horizons.dt, parameters=parameters,
+                           initial_state=initial_state, compiled=False, limits=dict(original.horizons.limits))
+        except SimulationError as error:
+            return f"a run blew up: {error}"
     run = held_to_sets(original, run, parameters)
     failed = [str(r) for r in check_case(original, run, properties=wanted, loop=loop).values() if not r.holds]
     return failed[0] if failed else ""
@@ -262,7 +291,7 @@ def _not_evidence(unscored: list) -> str:
             + "; ".join(unscored[:3]) + ("; ..." if len(unscored) > 3 else ""))
 
 
-def _properties(original, mutant: Mutant, draws: int, *, t_final=None, preset=None) -> tuple:
+def _properties(original, mutant: Mutant, draws: int, *, t_final=None, preset=None, method="adaptive") -> tuple:
     """The claimed properties along runs of the mutant's loop on the edge draws and ``draws`` random ones; a
     failure kills only on a draw where the unmutated law, run on the same draw, holds every property."""
     wanted = [p for p in original.properties if p != "omega_eps"]
@@ -272,12 +301,13 @@ def _properties(original, mutant: Mutant, draws: int, *, t_final=None, preset=No
     unscored = []
     for index, draw in enumerate(chosen):
         failed = _runs_fail(original, mutant.case.loop, {**draw.parameters, **base, **mutant.defaults},
-                            draw.initial_state, t_final=t_final, wanted=wanted)
+                            draw.initial_state, t_final=t_final, wanted=wanted, method=method)
         if not failed:
             continue
         law_parameters = {**draw.parameters, **base}
-        law = _law_fails(original, "runs", (t_final, *_draw_key(law_parameters, draw.initial_state)), lambda: _runs_fail(
-            original, original.loop, law_parameters, draw.initial_state, t_final=t_final, wanted=wanted))
+        law = _law_fails(original, "runs", (method, t_final, *_draw_key(law_parameters, draw.initial_state)),
+                         lambda: _runs_fail(original, original.loop, law_parameters, draw.initial_state,
+                                            t_final=t_final, wanted=wanted, method=method))
         if law:
             unscored.append(f"draw {index + 1}: the mutant: {_brief(failed)}; the law: {_brief(law)}")
             continue
@@ -328,13 +358,14 @@ def _covered_presets(original) -> list:
     return [None, *[p for p in original.presets if all(row.holds for row in original.design_check(preset=p))]]
 
 
-def _harsh(original, mutant: Mutant, draws: int) -> tuple:
+def _harsh(original, mutant: Mutant, draws: int, method="adaptive") -> tuple:
     """A survivor's longer, harsher run: the law's full horizon, under its own values and each preset
     the claims cover (:func:`_covered_presets`); like the properties stage, a failure kills only on a
     draw where the unmutated law holds over the same horizon."""
     notes = []
     for preset in _covered_presets(original):
-        outcome, detail = _properties(original, mutant, draws, t_final=original.horizons.t_final, preset=preset)
+        outcome, detail = _properties(original, mutant, draws, t_final=original.horizons.t_final, preset=preset,
+                                      method=method)
         where = f"preset {preset!r}" if preset else "the law's own values"
         if outcome == "killed":
             return "killed", f"over {original.horizons.t_final:g} s with {where}: {detail}"
@@ -345,11 +376,11 @@ def _harsh(original, mutant: Mutant, draws: int) -> tuple:
                         + "".join(f"; {note}" for note in notes))
 
 
-def _law_draw_fails(original, draw, *, t_final, properties) -> str:
+def _law_draw_fails(original, draw, *, t_final, properties, method="adaptive") -> str:
     """Why the unmutated law fails a sweep's draw, rechecked as the sweep does (``""`` when it holds)."""
     try:
         check = check_draw(original, parameters=draw.parameters, initial_state=draw.initial_state, t_final=t_final,
-                           properties=properties)
+                           properties=properties, method=method)
     except SimulationError as error:
         return f"a run blew up: {error}"
     failed = [str(r) for r in check.results.values() if not r.holds]
@@ -364,6 +395,7 @@ def _sweep(original, mutant: Mutant, samples: int) -> tuple:
         **loop.defaults, **{p: v for p in loop.parameters for k, v in mutant.defaults.items() if str(p) == k}}))
     properties = tuple(p for p in original.properties if p != "omega_eps")
     t_final = original.horizons.check
+    compile_for_few_runs(case.loop)
     try:
         result = run_sweep(replace(case, properties=properties, horizons=original.horizons), samples=samples,
                            seed=1, t_final=t_final)
@@ -371,6 +403,9 @@ def _sweep(original, mutant: Mutant, samples: int) -> tuple:
         return "skipped", f"the sweep refuses it: {error}"
     except SimulationError as error:  # a recheck that blew up where the single run did not: no draw to compare
         return "unknown", f"the sweep could not recheck a draw: {error}"
+    finally:
+        if case.loop is not mutant.case.loop:  # its own loop (the edited design value as a default)
+            compile_for_few_runs(case.loop, False)
     failing = [(draw, f"a run blew up: {error}") for draw, error in result.blow_ups]
     failing += [(draw, str(r)) for draw, results in result.failures for r in results.values() if r.outcome == VIOLATED]
     failing += [(w.draw, str(w.result)) for w in result.worst.values() if w.result.outcome == VIOLATED]
@@ -415,7 +450,7 @@ def _inputs(mutant: Mutant) -> tuple:
     return "survived", "accepted"
 
 
-def _run_one(original, mutant: Mutant, *, draws, samples, settings, every_stage) -> MutantOutcome:
+def _run_one(original, mutant: Mutant, *, draws, samples, settings, every_stage, method="adaptive") -> MutantOutcome:
     started = time.perf_counter()
     stages, details = {}, {}
     if mutant.not_applied:
@@ -426,10 +461,10 @@ def _run_one(original, mutant: Mutant, *, draws, samples, settings, every_stage)
         return MutantOutcome(mutant.id, mutant.operator, mutant.description, equivalent,
                              {s: "skipped" for s in STAGES}, {}, time.perf_counter() - started)
     runners = {"inputs": lambda: _inputs(mutant), "proof": lambda: _proof(original, mutant, settings),
-               "properties": lambda: _properties(original, mutant, draws),
+               "properties": lambda: _properties(original, mutant, draws, method=method),
                "states": lambda: _states(original, mutant, draws),
                "sweep": lambda: _sweep(original, mutant, samples),
-               "harsh": lambda: _harsh(original, mutant, draws)}
+               "harsh": lambda: _harsh(original, mutant, draws, method=method)}
     for stage in STAGES:
         if stage == "harsh" and any(v == "killed" for v in stages.values()):
             stages[stage], details[stage] = "skipped", "killed by an earlier stage"
@@ -469,7 +504,7 @@ def _run_pending(index: int) -> MutantOutcome:
 
 
 def run_mutants(case, *, draws: int = 2, samples: int = 3, settings=None, every_stage: bool = True,
-                select=None, progress=None, jobs: int = 1) -> MutationReport:
+                select=None, progress=None, jobs: int = 1, method: str = "adaptive") -> MutationReport:
     """Every mutant of ``case`` through the stages; see the module notes.
 
     Parameters
@@ -488,15 +523,27 @@ def run_mutants(case, *, draws: int = 2, samples: int = 3, settings=None, every_
     jobs : int
         Mutants run in this many forked processes (each mutant's stages are independent of the
         others'); the outcomes come back in catalogue order whatever order the workers finish in.
+    method : {"adaptive", "rk4"}
+        How the properties and harsh stages run the mutant and the law: one watched run of the compiled
+        adaptive integrator (the mutants' libraries built at -O1: :func:`~dzsym.simulate.integrate.
+        compile_for_few_runs`), or RK4 at the law's step on CasADi's virtual machine. The sweep stage
+        runs as ``dzsym sweep`` does, and its rechecks of the law with the same method.
     """
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ModelError(f"jobs={jobs!r} must be an integer >= 1")
+    if method not in CHECK_METHODS:
+        raise ModelError(f"method={method!r} must be one of {CHECK_METHODS}")
     started = time.perf_counter()
     prefix = f"{case.loop.name}_mutant{secrets.token_hex(4)}"
     chosen = [_named(m, prefix) for m in mutants(case) if select is None or select(m)]
-    options = {"draws": draws, "samples": samples, "settings": settings, "every_stage": every_stage}
+    options = {"draws": draws, "samples": samples, "settings": settings, "every_stage": every_stage, "method": method}
     outcomes = []
     _LAW_ON_DRAWS.clear()
+    _DRAWS.clear()
+    loops = [m.case.loop for m in chosen if not m.not_applied and not isinstance(m.case, DzsymError)
+             and m.case.loop is not None]
+    for loop in loops:  # each mutant's loop runs a few times: compiling it is most of its cost
+        compile_for_few_runs(loop)
     try:
         if jobs == 1 or len(chosen) < 2 or "fork" not in multiprocessing.get_all_start_methods():
             for mutant in chosen:
@@ -515,6 +562,9 @@ def run_mutants(case, *, draws: int = 2, samples: int = 3, settings=None, every_
                 _PENDING.clear()
     finally:
         _LAW_ON_DRAWS.clear()
+        _DRAWS.clear()
+        for loop in loops:
+            compile_for_few_runs(loop, False)
         remove_mutant_libraries(prefix)
     return MutationReport(case.name, tuple(outcomes), time.perf_counter() - started)
 

@@ -259,7 +259,7 @@ def check_experiments(experiments, *, progress=None) -> dict:
         name, t_final = experiment.name, experiment.check_t_final
         begun = time.perf_counter()
         try:
-            result = experiment.run(t_final=t_final, dt=1e-4, compiled=False)
+            result = experiment.run(t_final=t_final, dt=1e-4)
         except SimulationError as error:
             runs.append({"name": name, "status": "FAIL", "t_final": t_final, "error": str(error),
                          "measured": {}, "reported": {}, "settings": {}, "figures": {}})

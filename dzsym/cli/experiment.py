@@ -6,6 +6,7 @@ import argparse
 
 from dzsym.cli.options import output_folder, positive
 from dzsym.errors import ModelError
+from dzsym.experiments.common import METHODS
 from dzsym.load import bundled_experiments
 from dzsym.status import EXIT_OK
 
@@ -25,6 +26,9 @@ def register(commands) -> None:
     parser.add_argument("name", metavar="NAME", help="paper001 or paper000")
     parser.add_argument("--out", default="experiments-out", help="folder for the PNG figures")
     parser.add_argument("--t-final", type=float, default=None, help="simulated seconds (default: the paper's)")
+    parser.add_argument("--method", choices=METHODS, default="adaptive",
+                        help="the compiled adaptive integrator with events (default) or fixed-step RK4 at the "
+                        "papers' step, dt = 1e-4")
     parser.set_defaults(handler=run)
 
 
@@ -35,7 +39,7 @@ def run(args) -> int:
     if args.t_final is not None:
         positive("--t-final", args.t_final)
     output_folder("--out", args.out)  # before the runs: the figures must have somewhere to go
-    options = {} if args.t_final is None else {"t_final": args.t_final}
+    options = {"method": args.method} | ({} if args.t_final is None else {"t_final": args.t_final})
     result = experiments[args.name].run(**options)
     for path in result.save(args.out):
         print(f"wrote {path}")

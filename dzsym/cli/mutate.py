@@ -14,6 +14,7 @@ from dzsym.load import load_case
 from dzsym.mutate import STAGES, percent, run_mutants
 from dzsym.prove.check import MAX_QUERY_TIMEOUT, ProverSettings
 from dzsym.status import EXIT_FAILED, EXIT_OK
+from dzsym.testing.properties import CHECK_METHODS
 
 __all__ = ["register", "run", "format_report", "format_markdown"]
 
@@ -45,6 +46,9 @@ def register(commands) -> None:
     parser.add_argument("--timeout", type=float, default=20.0, help="seconds per solver query (default 20)")
     parser.add_argument("--jobs", type=int, default=default_jobs(), metavar="N",
                         help="mutants run in N processes (default: one per core)")
+    parser.add_argument("--method", choices=CHECK_METHODS, default="adaptive",
+                        help="how the properties stages run the mutant and the law: the compiled adaptive "
+                        "integrator (default) or fixed-step RK4 at --dt; the sweep stage runs as dzsym sweep does")
     parser.add_argument("--first-kill", action="store_true", help="stop at the first stage that kills a mutant")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
     parser.add_argument("--markdown", action="store_true", help="print the report as a Markdown table")
@@ -122,7 +126,7 @@ def run(args) -> int:
     report = run_mutants(case, draws=args.draws, samples=args.samples,
                          settings=ProverSettings(query_timeout=args.timeout), every_stage=not args.first_kill,
                          select=(lambda m: m.operator in chosen) if chosen else None, progress=progress,
-                         jobs=args.jobs)
+                         jobs=args.jobs, method=args.method)
     data = report.as_dict()
     if args.json:  # printed first: the report is on stdout even if --write fails after all
         print(json.dumps(data, indent=1))

@@ -5,7 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-__all__ = ["ExperimentResult", "figure"]
+from dzsym.errors import ModelError
+from dzsym.testing.properties import CHECK_ATOL, CHECK_RTOL
+
+__all__ = ["METHODS", "ExperimentResult", "figure", "integrator"]
+
+#: How an experiment's runs are made: the compiled adaptive integrator with events, or fixed-step RK4.
+METHODS = ("adaptive", "rk4")
 
 
 @dataclass(frozen=True)
@@ -58,3 +64,13 @@ def figure(rows=1, cols=1, *, figsize=None, **kwargs):
     fig = Figure(figsize=figsize)
     return fig, fig.subplots(rows, cols, **kwargs)
 
+
+
+def integrator(method: str) -> dict:
+    """The :func:`~dzsym.simulate.integrate.simulate` options of ``method``: ``"adaptive"`` at the property
+    checks' tolerances (their samples every ``dt * decimation``, from the dense output), or ``"rk4"``."""
+    if method not in METHODS:
+        raise ModelError(f"method={method!r} must be one of {METHODS}")
+    if method == "rk4":
+        return {"method": "rk4"}
+    return {"method": "adaptive", "rtol": CHECK_RTOL, "atol": CHECK_ATOL}

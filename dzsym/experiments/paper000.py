@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from dzsym.experiments.common import ExperimentResult, figure
+from dzsym.experiments.common import ExperimentResult, figure, integrator
 from dzsym.simulate.integrate import simulate
 
 __all__ = ["run", "REPORTED"]
@@ -35,7 +35,7 @@ REPORTED = {
 
 
 def run(theorem_1, theorem_2, *, t_final: float = 12.0, dt: float = 1e-4, decimation: int = 10,
-        sets: str = "consistent", compiled: bool = True) -> ExperimentResult:
+        sets: str = "consistent", compiled: bool = True, method: str = "adaptive") -> ExperimentResult:
     """Simulate Figs. 2-5 of paper 000 and measure tracking, estimates and control action.
 
     Parameters
@@ -45,9 +45,12 @@ def run(theorem_1, theorem_2, *, t_final: float = 12.0, dt: float = 1e-4, decima
     t_final : float
         Horizon (the paper's is 12 s).
     dt, decimation : float, int
+        The samples every ``dt * decimation`` (RK4: its step ``dt``).
     sets : {"consistent", "paper"}
         Projection sets (the cases' preset) of the figures' runs.
     compiled : bool
+    method : {"adaptive", "rk4"}
+        The compiled adaptive integrator with events (at the property checks' tolerances) or RK4 at ``dt``.
 
     Returns
     -------
@@ -60,7 +63,7 @@ def run(theorem_1, theorem_2, *, t_final: float = 12.0, dt: float = 1e-4, decima
         chosen = cases[key].preset_values(preset)
         return simulate(cases[key].loop, t_final=t_final, dt=dt, decimation=decimation, compiled=compiled,
                         parameters={**chosen.parameters, **overrides} or None,
-                        initial_state=chosen.initial_state or None)
+                        initial_state=chosen.initial_state or None, **integrator(method))
 
     runs = {k: sim(k, sets) for k in cases}
     bare = {k: sim(k, sets, **NO_DEAD_ZONE) for k in cases}
@@ -110,5 +113,6 @@ def run(theorem_1, theorem_2, *, t_final: float = 12.0, dt: float = 1e-4, decima
         axes[1].set_xlabel("Time (sec)")
         figures[fig_key] = fig
     return ExperimentResult(name="paper000", figures=figures, measured=measured, reported=REPORTED,
-                            settings={"t_final": t_final, "dt": dt, "sets": sets, "window_start": after})
+                            settings={"t_final": t_final, "dt": dt, "sets": sets, "window_start": after,
+                                      **integrator(method)})
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from dzsym.experiments.common import ExperimentResult, figure
+from dzsym.experiments.common import ExperimentResult, figure, integrator
 from dzsym.simulate.integrate import simulate
 
 __all__ = ["run", "REPORTED"]
@@ -40,7 +40,7 @@ STEEPEST = {"b_l": -0.7, "b_r": 0.6, "m_r": 1.25, "m_l": 1.25}
 
 
 def run(law_w, law_s, *, t_final: float = 50.0, dt: float = 1e-4, decimation: int = 10,
-        window_start: float = 10.0, compiled: bool = True) -> ExperimentResult:
+        window_start: float = 10.0, compiled: bool = True, method: str = "adaptive") -> ExperimentResult:
     """Simulate Figs. 4-11 of paper 001 and measure the envelopes.
 
     Parameters
@@ -52,11 +52,13 @@ def run(law_w, law_s, *, t_final: float = 50.0, dt: float = 1e-4, decimation: in
         Horizon (the paper's is 50 s). With ``t_final <= window_start`` the window becomes the
         last half of the run.
     dt, decimation : float, int
-        RK4 step and output decimation.
+        The samples every ``dt * decimation`` (RK4: its step ``dt``).
     window_start : float
         Start of the envelope window.
     compiled : bool
         Use compiled C.
+    method : {"adaptive", "rk4"}
+        The compiled adaptive integrator with events (at the property checks' tolerances) or RK4 at ``dt``.
 
     Returns
     -------
@@ -72,7 +74,8 @@ def run(law_w, law_s, *, t_final: float = 50.0, dt: float = 1e-4, decimation: in
             chosen = laws[law].preset_values(case)
             cache[key] = simulate(laws[law].loop, t_final=t_final, dt=dt, decimation=dec,
                                   parameters={**chosen.parameters, **overrides} or None,
-                                  initial_state=chosen.initial_state or None, compiled=compiled)
+                                  initial_state=chosen.initial_state or None, compiled=compiled,
+                                  **integrator(method))
         return cache[key]
 
     measured, figures = {}, {}
@@ -133,6 +136,7 @@ def run(law_w, law_s, *, t_final: float = 50.0, dt: float = 1e-4, decimation: in
     return ExperimentResult(
         name="paper001", figures=figures, measured=measured, reported=REPORTED,
         settings={"t_final": t_final, "dt": dt, "decimation": decimation, "window": (start, t_final),
+                  **integrator(method),
                   "note": "eps runs use decimation 1 so that s/eps chatter is resolved"},
     )
 

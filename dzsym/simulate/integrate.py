@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import casadi as ca
 import numpy as np
@@ -40,7 +40,8 @@ from dzsym.codegen.functions import compiled_loop_functions, loop_functions
 from dzsym.errors import IntegratorStalled, ModelError, SimulationError
 from dzsym.simulate.plots import run_png
 
-__all__ = ["DEFAULT_LIMIT", "MAX_STEPS", "MEMORY_LIMIT", "METHODS", "RTOL_RANGE", "Trajectory", "adaptive_for", "at_states", "functions_for",
+__all__ = ["DEFAULT_LIMIT", "FEW_RUNS_FLAGS", "MAX_STEPS", "MEMORY_LIMIT", "METHODS", "RTOL_RANGE", "Trajectory", "adaptive_for", "at_states", "compile_for_few_runs",
+           "functions_for",
            "simulate"]
 
 #: The magnitude above which any state or output counts as a blow-up, unless ``limits`` says otherwise.
@@ -59,6 +60,13 @@ CHUNK_STEPS = 10_000
 
 _FUNCTION_CACHE: dict = {}
 _ADAPTIVE_CACHE: dict = {}
+#: ``{id(loop): (loop, CodegenConfig)}``: loops whose adaptive library is built with another configuration
+#: (:func:`compile_for_few_runs`).
+_LOOP_CONFIG: dict = {}
+#: The compiler flags of a loop that runs a few times only (a mutant): -O1 compiles a loop's adaptive
+#: library in about 40% of -O3's time (jasim_t1: 1.7 s against 3.8 s) and runs it about 1.8 times slower
+#: (10 ms against 6 ms for 12 s of theorem 1), which pays wherever a library serves fewer than ~300 runs.
+FEW_RUNS_FLAGS = ("-O1", "-fPIC", "-shared")
 _MAPPED_OUTPUTS: dict = {}
 
 
@@ -153,6 +161,26 @@ def functions_for(loop, *, compiled: bool = True, directory=None):
     return built
 
 
+def compile_for_few_runs(loop, few: bool = True) -> None:
+    """Build ``loop``'s adaptive libraries with :data:`FEW_RUNS_FLAGS` (``few=False``: the default flags again).
+
+    For loops made for a handful of runs (the mutants of ``dzsym mutate``), where compiling costs more
+    than the runs; the libraries land in the same cache, named by the hash of their C and flags.
+    """
+    if few:
+        _LOOP_CONFIG[id(loop)] = (loop, CodegenConfig(compiler_flags=FEW_RUNS_FLAGS))
+    else:
+        _LOOP_CONFIG.pop(id(loop), None)
+
+
+def _config_of(loop, directory):
+    hit = _LOOP_CONFIG.get(id(loop))
+    config = hit[1] if hit is not None and hit[0] is loop else None
+    if directory is None:
+        return {} if config is None else {"config": config}
+    return {"config": replace(config or CodegenConfig(), cache_directory=directory)}
+
+
 def adaptive_for(loop, *, directory=None, watch: Watch | None = None):
     """The (cached) compiled adaptive integrator of ``loop``, or ``None`` without a C compiler (warned).
 
@@ -166,8 +194,8 @@ def adaptive_for(loop, *, directory=None, watch: Watch | None = None):
     extra = {} if watch is None else {"quadratures": watch.quadratures, "monitor": watch.monitor,
                                       "switches": watch.switches}
     try:
-        built = compiled_adaptive(loop, functions=functions_for(loop, compiled=False), **extra, **(
-            {} if directory is None else {"config": CodegenConfig(cache_directory=directory)}))
+        built = compiled_adaptive(loop, functions=functions_for(loop, compiled=False), **extra,
+                                  **_config_of(loop, directory))
     except CompilerNotFound as missing:
         warnings.warn(f"{missing}; integrating {loop.name!r} with scipy's RK45 and the in-memory right-hand "
                       "side instead of the compiled adaptive integrator (no event location)", RuntimeWarning,

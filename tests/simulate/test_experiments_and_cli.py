@@ -14,7 +14,8 @@ pytestmark = pytest.mark.simulation
 def test_paper001_experiment_returns_figures_and_numbers(tmp_path):
     from dzsym.experiments import paper001
 
-    result = paper001.run(load_case("wang2004"), load_case("sato2005"), t_final=2.0, dt=1e-4, compiled=False)
+    result = paper001.run(load_case("wang2004"), load_case("sato2005"), t_final=2.0, dt=1e-4)
+    assert result.settings["method"] == "adaptive"
     assert sorted(result.figures) == [f"fig{k:02d}" for k in range(4, 12)]
     assert set(paper001.REPORTED) <= set(result.measured) | {"fig07 fraction |s/eps|>=1 eps=0.1"}
     assert all(v == v and v >= 0 for v in result.measured.values())
@@ -26,9 +27,24 @@ def test_paper001_experiment_returns_figures_and_numbers(tmp_path):
 def test_paper000_experiment_returns_figures_and_numbers():
     from dzsym.experiments import paper000
 
-    result = paper000.run(load_case("jasim_t1"), load_case("jasim_t2"), t_final=1.0, dt=1e-4, compiled=False)
+    result = paper000.run(load_case("jasim_t1"), load_case("jasim_t2"), t_final=1.0, dt=1e-4)
     assert sorted(result.figures) == ["fig02", "fig03", "fig04", "fig05"]
     assert result.measured["T1 Psihat_1 final"] <= 15.53
+
+
+def test_the_experiments_rk4_runs_measure_what_the_adaptive_runs_measure():
+    """RK4 stays available (``method="rk4"``). Both integrate the same loops: the envelopes agree to 1e-3
+    relative, ten times what RK4's step error across the switches moved them by over 4 s (at most 5.7e-5
+    on paper 001's envelopes, 2.3e-4 on paper 000's difference of two runs, measured)."""
+    from dzsym.experiments import paper001
+
+    laws = load_case("wang2004"), load_case("sato2005")
+    fine = paper001.run(*laws, t_final=1.0, dt=1e-4)
+    rk4 = paper001.run(*laws, t_final=1.0, dt=1e-4, method="rk4")
+    assert rk4.settings["method"] == "rk4" and fine.settings["method"] == "adaptive"
+    for key, value in fine.measured.items():
+        if "fraction" not in key:  # a count of samples past a threshold, not a smooth figure
+            assert value == pytest.approx(rk4.measured[key], rel=1e-3), key
 
 
 def test_simulate_command_json_and_exit_code(capsys):

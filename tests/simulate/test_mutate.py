@@ -71,8 +71,9 @@ def test_a_flipped_update_is_killed_by_the_proof_with_a_counterexample(report):
 
 
 def test_a_harsh_kill_is_not_counted_where_the_unmutated_law_fails_on_the_same_draw():
-    """k_d doubled is a correct law (every claim proved). At an RK4 step of 1 s its runs blow up, and so do
-    the law's own on the same draws: that is the integrator's failure, no evidence against the edit."""
+    """k_d doubled is a correct law (every claim proved). At an RK4 step of 1 s (``method="rk4"``; the
+    adaptive runs choose their own steps) its runs blow up, and so do the law's own on the same draws: that
+    is the integrator's failure, no evidence against the edit."""
     case = load_case(FIRST_ORDER)
     coarse = replace(case, horizons=replace(case.horizons, dt=1.0))
     doubled = next(m for m in mutants(coarse) if m.description == "k_d times 2 in the command")
@@ -81,7 +82,7 @@ def test_a_harsh_kill_is_not_counted_where_the_unmutated_law_fails_on_the_same_d
         with pytest.raises(SimulationError, match="exceeds its bound"):
             simulate(loop, t_final=coarse.horizons.t_final, dt=1.0, parameters=draw.parameters,
                      initial_state=draw.initial_state, compiled=False)
-    outcome, detail = _harsh(coarse, doubled, draws=1)
+    outcome, detail = _harsh(coarse, doubled, draws=1, method="rk4")
     assert outcome == "survived", detail
     assert "not evidence, the unmutated law fails there too" in detail and "the law: a run blew up" in detail
     # At the law's own step the law holds on the same draws, and the same stage can kill: a flipped update.
@@ -139,7 +140,9 @@ def test_the_mutants_compiled_libraries_leave_the_cache_and_the_laws_stay(tmp_pa
         during.append(sorted(p.name for p in cache.iterdir()))
     run_mutants(case, select=lambda m: m.id == "flip-1", progress=look)
     assert [name for name in during[0] if "_mutant" in name]
-    assert sorted(p.name for p in cache.iterdir()) == before
+    after = sorted(p.name for p in cache.iterdir())  # the law's adaptive library, compiled for its runs, stays
+    assert set(before) <= set(after) and not [name for name in after if "_mutant" in name]
+    before = after
 
     def interrupt(outcome):
         look(outcome)
