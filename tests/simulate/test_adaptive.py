@@ -18,6 +18,7 @@ from dzsym.derive.closed_loop import ClosedLoop
 from dzsym.errors import IntegratorStalled, ModelError, SimulationError
 from dzsym.load import load_case, load_cases
 from dzsym.simulate.integrate import simulate
+from dzsym.testing import properties
 from dzsym.testing.properties import HOLDS, check_case, check_draw, step_budget
 from dzsym.testing.running import watch_for
 
@@ -241,15 +242,31 @@ def test_a_hop_that_does_not_cross_its_surface_counts_for_the_chattering_guard()
     assert stats["accepted_steps"] < 5_000  # 300,000 (unfinished) before
 
 
-def test_a_run_that_sticks_where_two_surfaces_meet_is_decided_by_the_rk4_pair():
+def test_a_run_that_sticks_at_qdot_0_slides_in_a_few_hundred_steps():
     """Here the link sticks at qdot = 0, where two of the loop's surfaces switch together (the observer's
-    |340 Zhat_2 |qdot|/(...) - qdot| and |qdot|); sliding on one, the steps fall to 1.6e-6 s. Past the step
-    budget (2 attempts per RK4 step, where the RK4 pair is cheaper) the adaptive check stops and the RK4
-    pair decides the draw, as the CI run's theorem 2 draw that stalled after 5.4 million steps would have."""
+    |340 Zhat_2 |qdot|/(...) - qdot| and |qdot|). With the one-sided fields taken at g = +-delta, the
+    sliding field was off by O(delta) and the steps fell to 1.6e-6 s (100,000 steps to t = 2.66 s, the CI
+    draw's 5.4 million); with their limits on the surface (extrapolated from +-delta and +-2 delta) it
+    slides on the sat surface and ends in a few hundred steps."""
     case = load_case("jasim_t2")
+    parameters, initial = STICKING
+    run = simulate(case.loop, t_final=3.0, dt=3e-3, parameters=parameters, initial_state=initial, method="adaptive",
+                   rtol=1e-8, atol=1e-10, watch=watch_for(case, case.properties))
+    assert run.metadata["adaptive"]["accepted_steps"] < 5_000
+    found = check_draw(case, parameters=parameters, initial_state=initial, t_final=3.0)
+    assert found.method == "adaptive" and found.outcome == HOLDS, [str(r) for r in found.results.values()]
+
+
+def test_a_check_run_past_its_step_budget_is_decided_by_the_rk4_pair(monkeypatch):
+    """Past the step budget (2 attempts per RK4 step of the law, where the RK4 pair is the cheaper way to
+    decide) the adaptive run stops as stalled and the RK4 pair decides the draw: here with a budget of 20
+    attempts, which no run of theorem 2 makes it through."""
+    case = load_case("jasim_t2")
+    assert step_budget(case, 3.0) == 60_000  # 2 x 3 s / 1e-4
     parameters, initial = STICKING
     with pytest.raises(IntegratorStalled, match="too many steps"):
         simulate(case.loop, t_final=3.0, dt=3e-3, parameters=parameters, initial_state=initial, method="adaptive",
-                 rtol=1e-8, atol=1e-10, adaptive_options={"max_steps": step_budget(case, 3.0)})
-    found = check_draw(case, parameters=parameters, initial_state=initial, t_final=3.0)
+                 rtol=1e-8, atol=1e-10, adaptive_options={"max_steps": 20})
+    monkeypatch.setattr(properties, "step_budget", lambda case, t_final: 20)
+    found = check_draw(case, parameters=parameters, initial_state=initial, t_final=1.0)
     assert found.method == "rk4" and found.outcome == HOLDS, [str(r) for r in found.results.values()]
