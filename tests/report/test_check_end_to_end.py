@@ -19,7 +19,7 @@ def test_dzsym_check_passes_and_writes_the_report(tmp_path):
     summary = json.loads(result.stdout)
     assert {name: s["status"] for name, s in summary["sections"].items()} == {
         "verify": "pass", "weakest": "pass", "generated": "pass", "experiments": "pass", "properties": "pass",
-        "mutation": "skipped"}  # minutes: only with --mutate
+        "mutation": "skipped", "deploy": "skipped"}  # minutes: only with --mutate, --deploy
     claims = len(summary["sections"]["verify"]["claims"])
     assert f"[verify {claims}/{claims}]" in result.stderr  # progress lines (stderr is not a terminal)
     assert summary["seconds"] < 300
