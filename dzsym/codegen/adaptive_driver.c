@@ -15,14 +15,19 @@
  * fresh first stage, on the new side.
  *
  * Sliding (Filippov). At each located crossing of a surface g_i with a nonzero gradient, the two
- * one-sided fields f-, f+ are evaluated at the points of the same normal where g_i = -delta and
- * +delta; when both point at the surface (dg/dt > 0 below, < 0 above) the solution slides: the
+ * one-sided fields f-, f+ are the limits on the surface, each extrapolated linearly from the points
+ * of the same normal where g_i = -delta, -2 delta (and +delta, +2 delta): a component that is
+ * continuous across the surface (an estimate's rate |s_eps| that is zero on s = epsilon) then has no
+ * O(delta) error, which the convex combination below would integrate into a drift of V at a rate
+ * proportional to delta, whatever the tolerance. When both point at the surface (dg/dt > 0 below,
+ * < 0 above) the solution slides: the
  * right-hand side becomes (1 - a) f- + a f+, a = s-/(s- - s+) (dg_i/dt = 0), the surfaces that
  * change sign between the two points are not located, and the sliding ends (located by bisection
  * on the dense output) where the condition stops holding. Chattering guard, for surfaces where
  * that is not possible: an event that crosses more than chatter_count times within min_dwell
- * seconds is not located again until min_dwell has passed (the steps then go across it under
- * error control alone, as a blind method does).
+ * seconds (a hop across it that leaves it on the same side counts as a crossing) is not located
+ * again until min_dwell has passed (the steps then go across it under error control alone, as a
+ * blind method does).
  *
  * Projection: after every accepted step (and every hop and sample) each projected estimate is
  * clipped onto [lo, hi]; the first stage is re-evaluated when a clip moved the state.
@@ -48,7 +53,7 @@ typedef struct {
   int failed;
   long slide;        /* the surface slid on, or -1 */
   double delta;      /* half-width of the two sides, in units of g */
-  double *xm, *xp, *fm, *fp, *jg, *jx, *jt, *gs; /* scratch */
+  double *xm, *xp, *fm, *fp, *x2, *f2, *jg, *jx, *jt, *gs; /* scratch */
 } dz_ctx;
 
 static void dz_raw(dz_ctx* c, double t, const double* x, double* out) {
@@ -63,8 +68,9 @@ static void dz_g(dz_ctx* c, double t, const double* x, double* out) {
   c->event_calls++;
 }
 
-/* The one-sided fields of surface i at (t, x): c->fm, c->fp at the points c->xm, c->xp of the
- * gradient's line where g_i = -delta, +delta; *sm, *sp their dg_i/dt. 0 when the gradient is 0. */
+/* The one-sided fields of surface i at (t, x): c->fm, c->fp, the limits on the surface of the fields
+ * below and above it, from the points of the gradient's line where g_i = -delta, -2 delta and +delta,
+ * +2 delta (c->xm, c->xp are left at -delta, +delta); *sm, *sp their dg_i/dt. 0 when the gradient is 0. */
 static int dz_sides(dz_ctx* c, double t, const double* x, long i, double* sm, double* sp) {
   long n = c->n, n_ev = c->n_ev, k;
   c->arg[0] = &t; c->arg[1] = x; c->arg[2] = c->p;
@@ -81,6 +87,12 @@ static int dz_sides(dz_ctx* c, double t, const double* x, long i, double* sm, do
   }
   dz_raw(c, t, c->xm, c->fm);
   dz_raw(c, t, c->xp, c->fp);
+  for (long side = -1; side <= 1; side += 2) {
+    double* f1 = side < 0 ? c->fm : c->fp;
+    for (k = 0; k < n; k++) c->x2[k] = x[k] + (2.0 * side * c->delta - gi) * (c->jx[i + n_ev * k] / norm2);
+    dz_raw(c, t, c->x2, c->f2);
+    for (k = 0; k < n; k++) f1[k] = 2.0 * f1[k] - c->f2[k];
+  }
   double a = gt, b = gt;
   for (k = 0; k < n; k++) { a += c->jx[i + n_ev * k] * c->fm[k]; b += c->jx[i + n_ev * k] * c->fp[k]; }
   *sm = a; *sp = b;
@@ -146,10 +158,11 @@ static void dz_dense(long n, const double* r1, const double* r2, const double* r
 enum { DZ_OK = 0, DZ_STEP_TOO_SMALL = 1, DZ_TOO_MANY_STEPS = 2, DZ_BAD_STATE = 3, DZ_EVAL_FAILED = 4,
        DZ_NO_MEMORY = 5 };
 
-/* stats (out, 14 entries): 0 accepted steps, 1 rejected steps, 2 rhs calls, 3 events located,
+/* stats (out, 17 entries): 0 accepted steps, 1 rejected steps, 2 rhs calls, 3 events located,
  * 4 t reached, 5 index of the offending state (-1 none), 6 samples written, 7 guards started,
  * 8 event function calls, 9 steps retaken to an event, 10 smallest step, 11 largest step,
- * 12 sliding phases, 13 time spent sliding, 14 crossings logged. event_log (out, 2 log_size): the
+ * 12 sliding phases, 13 time spent sliding, 14 crossings logged, 15 the surface slid on at the end (-1
+ * none), 16 hops that did not cross. event_log (out, 2 log_size): the
  * first log_size located crossings as (time just past the crossing, event index). crossings (out, 2 n_ev, may be NULL): per event, the
  * crossings located, then the crossings stepped over (guarded or coupled). mon_out (out, 4 n_mon,
  * with DZ_MONITOR): per monitored pair k, the smallest g_k - f_k over the accepted steps, its time,
@@ -177,9 +190,10 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
   double t = t0, h, t_end = t_out[n_out - 1], facold = 1e-4;
   int reject = 0;
   double t_event_right = 0.0, h_saved = 0.0, slide_start = 0.0;
-  int to_event = 0, hopped = 0, exit_slide = 0;
+  int to_event = 0, hopped = 0, exit_slide = 0, hop_mode = 0;
+  long hop_event = -1;
 
-  for (i = 0; i < 15; i++) stats[i] = 0.0;
+  for (i = 0; i < 17; i++) stats[i] = 0.0;
   stats[5] = -1; stats[10] = INFINITY;
   DZ_RHS_WORK(&sz_arg, &sz_res, &sz_iw, &sz_w);
   if (n_ev > 0) {
@@ -204,7 +218,7 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
   n_mon = 0;
 #endif
   long m = n_ev > 0 ? n_ev : 1;
-  double* work = (double*)calloc((size_t)(19 * n + 7 * m + m * n + 2 * n_mon + sz_w + 8), sizeof(double));
+  double* work = (double*)calloc((size_t)(21 * n + 7 * m + m * n + 2 * n_mon + sz_w + 8), sizeof(double));
   int* mode = (int*)calloc((size_t)m, sizeof(int));
   int* coupled = (int*)calloc((size_t)m, sizeof(int));
   long* count = (long*)calloc((size_t)m, sizeof(long));
@@ -218,9 +232,10 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
   double *y = work, *y1 = y + n, *k1 = y1 + n, *k2 = k1 + n, *k3 = k2 + n, *k4 = k3 + n, *k5 = k4 + n,
          *k6 = k5 + n, *k7 = k6 + n, *ys = k7 + n, *r1 = ys + n, *rc2 = r1 + n, *rc3 = rc2 + n, *rc4 = rc3 + n,
          *rc5 = rc4 + n, *xm = rc5 + n, *xp = xm + n, *fm = xp + n, *fp = fm + n,
-         *g = fp + n, *gm = g + m, *window = gm + m, *guard = window + m, *jg = guard + m, *jt = jg + m,
+         *x2 = fp + n, *f2 = x2 + n, *g = f2 + n, *gm = g + m, *window = gm + m, *guard = window + m,
+         *jg = guard + m, *jt = jg + m,
          *gs = jt + m, *jx = gs + m, *mon = jx + m * n, *cw = mon + 2 * n_mon;
-  dz_ctx ctx = {n, n_ev, p, arg, res, iw, cw, 0, 0, 0, -1, delta, xm, xp, fm, fp, jg, jx, jt, gs};
+  dz_ctx ctx = {n, n_ev, p, arg, res, iw, cw, 0, 0, 0, -1, delta, xm, xp, fm, fp, x2, f2, jg, jx, jt, gs};
 
 /* (after dz_slides at T on surface I, which left the two sides in xm, xp) */
 #define DZ_ENTER_SLIDING(T, I) do {                                                              \
@@ -428,7 +443,7 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
         for (i = 0; i < n; i++) y1[i] = y[i] + (tr - t) * k1[i];
         h_saved = h;
         tph = tr; h = tr - t;
-        hopped = 1; to_event = 0;
+        hopped = 1; to_event = 0; hop_event = first; hop_mode = mode[first];
         for (i = 0; i < n; i++) { r1[i] = y[i]; rc2[i] = y1[i] - y[i]; rc3[i] = rc4[i] = rc5[i] = 0.0; }
       }
     }
@@ -455,6 +470,20 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
     if (hopped) { /* at tr: restart on the new side */
       hopped = 0;
       DZ_REFRESH_MODES(t, y);
+      if (mode[hop_event] == hop_mode && !coupled[hop_event]) {
+        /* The hop did not cross: the step's stages leave the surface while the field at the state keeps
+         * it on its side (pressed onto the surface, or grazing it). Slide on it if both sides push onto
+         * it; otherwise count the hop as a crossing for the chattering guard, which stops locating the
+         * surface for min_dwell (the steps go across it under error control), rather than hopping
+         * event_tol at a time without end (theorem 2 at the LuGre observer's |.| term near qdot = 0:
+         * 300,000 hops of 2e-10 s). */
+        stats[16] += 1;
+        if (sliding && ctx.slide < 0 && dz_slides(&ctx, t, y, hop_event)) DZ_ENTER_SLIDING(t, hop_event);
+        else if (t - window[hop_event] > min_dwell) { window[hop_event] = t; count[hop_event] = 1; }
+        else if (++count[hop_event] > chatter_count) {
+          guard[hop_event] = t + min_dwell; count[hop_event] = 0; window[hop_event] = -INFINITY; stats[7] += 1;
+        }
+      }
       dz_f(&ctx, t, y, k1);
       reject = 0;
       h = fmin(fmax(h_saved, 4.0 * event_tol), h_max);
@@ -507,6 +536,7 @@ CASADI_SYMBOL_EXPORT long dz_adaptive_run(
   stats[6] = (double)j;
   stats[8] = (double)ctx.event_calls;
   stats[14] = (double)n_log;
+  stats[15] = (double)ctx.slide;
   if (code == DZ_OK && ctx.failed) code = DZ_EVAL_FAILED;
   free(work); free(mode); free(coupled); free(count); free(arg); free(res); free(iw);
   return code;

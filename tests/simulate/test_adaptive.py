@@ -15,10 +15,12 @@ import sympy as sp
 from dzsym.codegen import adaptive, build
 from dzsym.codegen.adaptive import switching_surfaces
 from dzsym.derive.closed_loop import ClosedLoop
-from dzsym.errors import ModelError, SimulationError
+from dzsym.errors import IntegratorStalled, ModelError, SimulationError
 from dzsym.load import load_case, load_cases
 from dzsym.simulate.integrate import simulate
-from dzsym.testing.properties import check_case
+from dzsym.testing import properties
+from dzsym.testing.properties import HOLDS, check_case, check_draw, step_budget
+from dzsym.testing.running import watch_for
 
 pytestmark = [pytest.mark.simulation, pytest.mark.compiled]
 
@@ -102,6 +104,23 @@ def test_a_surface_pressed_from_both_sides_is_slid_on():
     np.testing.assert_allclose(run["x"][after], 0.3, atol=1e-8)
     np.testing.assert_allclose(run["x"][~after], run.t[~after], atol=1e-12)
     assert stats["accepted_steps"] < 100
+
+
+def test_a_rate_continuous_across_the_sliding_surface_is_its_value_on_the_surface():
+    # x slides on x = c from t = c; theta' = |x - c| is continuous across the surface and 0 on it, as an
+    # estimate's rate |s_eps| is on theorem 2's layer edge s = epsilon. The sides are read at g = +-delta:
+    # their convex combination alone gives theta' = delta there (theta rose by 1.6e-8 over t = 0.4..2,
+    # whatever the tolerance, before the sides were extrapolated to the surface); extrapolated, theta' is
+    # zero to second order in delta (1e-16) plus rounding, so theta stays at its value at the crossing,
+    # int_0^c (c - x) = c^2/2, to the run's error there.
+    loop = toy_loop("toy_sliding_rate", {X: sp.Piecewise((1, X < C), (-1, True)), THETA: sp.Abs(X - C)},
+                    (0.0, 0.0), {C: 0.3})
+    run = simulate(loop, t_final=2.0, dt=0.1, method="adaptive", rtol=1e-8, atol=1e-10)
+    assert run.metadata["adaptive"]["sliding_phases"] == 1
+    sliding = run.t >= 0.4
+    drift = float(np.ptp(run["theta"][sliding]))
+    assert drift <= 1e-14, f"theta drifts by {drift:.3g} while sliding"
+    assert abs(run["theta"][-1] - 0.045) <= 1e-10
 
 
 @pytest.mark.parametrize("name", ["sato2005", "jasim_t1"])
@@ -191,3 +210,63 @@ def test_without_a_compiler_it_falls_back_with_a_warning(monkeypatch):
         run = simulate(loop, t_final=1.0, dt=0.1, method="adaptive")
     assert run.metadata["adaptive"]["fallback"] == "scipy RK45"
     assert abs(run["theta"][-1] - 0.7) < 1e-2
+
+
+# Two theorem 2 draws of the property tests' strategy (case_samples(jasim_t2, 200, seed=0), draws 103 and
+# 127) on which the adaptive check once stalled; the values are written out so that a change of the
+# strategy does not take the draws away.
+_DEAD_ZONE_SETS = {"Psimax_1": 15.529411764705882, "Psimax_2": 2.1981176470588233, "Psimax_3": 0.19764705882352943}
+HOPPING = ({**_DEAD_ZONE_SETS, "b_r": 0.5811804634288359, "b_l": -0.327496389712467, "m_r": 0.85, "m_l": 0.85},
+           {"q": -1.1624478157296335e-117, "qdot": 0.39718214142573127, "z_1": -5.97251773695289e-247,
+            "Zhat_1": 1.5283291900287897e-60, "Zhat_2": -0.013092980872252413, "z_2": -5.97251773695289e-247,
+            "Phihat": 1.0315077422529706, "Psihat_1": 15.529411764705882, "Psihat_2": 1.2863407666378601,
+            "Psihat_3": 0.09303248860561805, "betahat": 3.0556297415485696e-179})
+STICKING = ({**_DEAD_ZONE_SETS, "b_r": 0.5658351702572002, "b_l": -0.7, "m_r": 0.85, "m_l": 0.85},
+            {"q": 0.3060455843912763, "qdot": -0.07713903446868053, "z_1": 0.016244826755907004,
+             "Zhat_1": -1.1754943508222875e-38, "Zhat_2": -1.1754943508222875e-38, "z_2": 0.016244826755907004,
+             "Phihat": 0.1, "Psihat_1": 2.00001, "Psihat_2": 0.3060455843912763,
+             "Psihat_3": 0.11385316782542926, "betahat": 1.819443088152521})
+
+
+def test_a_hop_that_does_not_cross_its_surface_counts_for_the_chattering_guard():
+    """On this draw a step's stages left the LuGre observer's |.| surface while the field at the state kept
+    it on its side: each hop of event_tol left the mode unchanged, and the run hopped 2e-10 s at a time
+    (300,000 steps to t = 0.038 s). Counted as crossings, the hops start the guard after chatter_count of
+    them, and the run ends in a few hundred steps (the fine run of the property check, the claims watched)."""
+    case = load_case("jasim_t2")
+    parameters, initial = HOPPING
+    run = simulate(case.loop, t_final=3.0, dt=3e-3, parameters=parameters, initial_state=initial,
+                   method="adaptive", rtol=1e-9, atol=1e-11, watch=watch_for(case, case.properties))
+    stats = run.metadata["adaptive"]
+    assert stats["hops_not_crossing"] > 0 and stats["guards_started"] >= 1
+    assert stats["accepted_steps"] < 5_000  # 300,000 (unfinished) before
+
+
+def test_a_run_that_sticks_at_qdot_0_slides_in_a_few_hundred_steps():
+    """Here the link sticks at qdot = 0, where two of the loop's surfaces switch together (the observer's
+    |340 Zhat_2 |qdot|/(...) - qdot| and |qdot|). With the one-sided fields taken at g = +-delta, the
+    sliding field was off by O(delta) and the steps fell to 1.6e-6 s (100,000 steps to t = 2.66 s, the CI
+    draw's 5.4 million); with their limits on the surface (extrapolated from +-delta and +-2 delta) it
+    slides on the sat surface and ends in a few hundred steps."""
+    case = load_case("jasim_t2")
+    parameters, initial = STICKING
+    run = simulate(case.loop, t_final=3.0, dt=3e-3, parameters=parameters, initial_state=initial, method="adaptive",
+                   rtol=1e-8, atol=1e-10, watch=watch_for(case, case.properties))
+    assert run.metadata["adaptive"]["accepted_steps"] < 5_000
+    found = check_draw(case, parameters=parameters, initial_state=initial, t_final=3.0)
+    assert found.method == "adaptive" and found.outcome == HOLDS, [str(r) for r in found.results.values()]
+
+
+def test_a_check_run_past_its_step_budget_is_decided_by_the_rk4_pair(monkeypatch):
+    """Past the step budget (2 attempts per RK4 step of the law, where the RK4 pair is the cheaper way to
+    decide) the adaptive run stops as stalled and the RK4 pair decides the draw: here with a budget of 20
+    attempts, which no run of theorem 2 makes it through."""
+    case = load_case("jasim_t2")
+    assert step_budget(case, 3.0) == 60_000  # 2 x 3 s / 1e-4
+    parameters, initial = STICKING
+    with pytest.raises(IntegratorStalled, match="too many steps"):
+        simulate(case.loop, t_final=3.0, dt=3e-3, parameters=parameters, initial_state=initial, method="adaptive",
+                 rtol=1e-8, atol=1e-10, adaptive_options={"max_steps": 20})
+    monkeypatch.setattr(properties, "step_budget", lambda case, t_final: 20)
+    found = check_draw(case, parameters=parameters, initial_state=initial, t_final=1.0)
+    assert found.method == "rk4" and found.outcome == HOLDS, [str(r) for r in found.results.values()]
