@@ -4,16 +4,19 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+import tempfile
 from dataclasses import replace
 
+from dzsym.benchmarks.commands import COMMANDS, QUICK_COMMANDS, per_draw_ratio, run_commands
 from dzsym.benchmarks.reference import reference_source
-from dzsym.benchmarks.runner import FULL, QUICK, run_benchmarks
+from dzsym.benchmarks.runner import FULL, QUICK, machine_info, run_benchmarks
 from dzsym.benchmarks.sweep_scaling import FULL_SCALING, QUICK_SCALING, format_scaling, sweep_scaling
 from dzsym.load import load_cases
 from dzsym.status import EXIT_OK
 
-__all__ = ["format_report", "register"]
+__all__ = ["format_commands", "format_report", "register"]
 
 
 def register(commands) -> None:
@@ -43,12 +46,18 @@ def register(commands) -> None:
     parser.add_argument("--sweep-scaling", action="store_true",
                         help="instead: sweep draws/s in this process and on 1 and 2 local Dask workers, Dask's "
                         "overhead per task, and the peak memory of a 100,000-draw sweep with --store (first law)")
+    parser.add_argument("--commands", action="store_true",
+                        help="instead: the commands users run (simulate, sweep, check, mutate, verify), each a fresh "
+                        "process, wall time and peak memory against their targets, and a sweep's cost per draw "
+                        "against one run of the integrator (with --quick: simulate, sweep and verify only)")
     parser.set_defaults(handler=run)
 
 
 def run(args) -> int:
     if args.sweep_scaling:
         return _sweep_scaling(args)
+    if args.commands:
+        return _commands(args)
     config = QUICK if args.quick else FULL
     if args.no_prove:
         config = replace(config, prove=False)
@@ -82,6 +91,43 @@ def _sweep_scaling(args) -> int:
                             progress=lambda message: print(message, file=sys.stderr, flush=True))
     print(json.dumps(results, indent=2) if args.json else format_scaling(results))
     return EXIT_OK
+
+
+def _commands(args) -> int:
+    def progress(message):
+        print(message, file=sys.stderr, flush=True)
+
+    target = args.targets[0] if args.targets else "sato2005"
+    with tempfile.TemporaryDirectory(prefix="dzsym-bench-") as directory:
+        rows = run_commands(QUICK_COMMANDS if args.quick else COMMANDS, directory=directory, progress=progress)
+    progress(f"[commands] {target}: a sweep's seconds per draw against one watched adaptive run")
+    draw = per_draw_ratio(load_cases(target)[0])
+    results = {"benchmark": "dzsym bench --commands", "machine": machine_info(), "commands": rows, "per_draw": draw}
+    if hasattr(os, "getloadavg"):
+        results["machine"]["load_average_at_end"] = list(os.getloadavg())
+    print(json.dumps(results, indent=2) if args.json else format_commands(results))
+    return EXIT_OK
+
+
+def format_commands(results: dict) -> str:
+    """The table of ``dzsym bench --commands``: per command its wall and CPU seconds, peak memory and target."""
+    machine = results["machine"]
+    lines = [f"dzsym bench --commands ({machine['cpu_count']} cores; load average at start "
+             f"{', '.join(f'{x:.1f}' for x in machine.get('load_average_at_start') or [])}, at end "
+             f"{', '.join(f'{x:.1f}' for x in machine.get('load_average_at_end') or [])})", "",
+             f"  {'command':<44}{'wall s':>8}{'cpu s':>8}{'peak MiB':>10}{'target':>16}{'ratio':>7}  met"]
+    for row in results["commands"]:
+        goal = f"{row['target_seconds']:g} s" + (f", {row['target_peak_mib']:g} MiB" if row["target_peak_mib"] else "")
+        met = "met" if row["met"] else ("MISSED" if row["ran"] else f"FAILED (exit {row['exit_code']})")
+        lines.append(f"  {row['label']:<44}{row['wall_seconds']:>8.2f}{row['cpu_seconds']:>8.2f}"
+                     f"{row['peak_rss_mib']:>10.0f}{goal:>16}{row['ratio']:>7.2f}  {met}")
+    draw = results["per_draw"]
+    lines.append("")
+    lines.append(f"  sweep of {draw['law']} over {draw['t_final']:g} s: {1e3 * draw['seconds_per_draw']:.2f} ms per draw, "
+                 f"one watched adaptive run {1e3 * draw['seconds_per_run']:.2f} ms: ratio {draw['ratio']:.2f} "
+                 f"(target <= {draw['target']:g}: {'met' if draw['met'] else 'MISSED'})")
+    lines.append("  ratios are wall time over the target; wall time on a loaded machine reads beside cpu s")
+    return "\n".join(lines)
 
 
 def _number(value, digits=3, suffix="", *, void=True):

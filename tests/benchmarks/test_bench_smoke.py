@@ -113,3 +113,23 @@ def test_the_adaptive_peers_report_their_accuracy(results):
     names = {row["target"] for row in results["targets"]}
     assert any("dzsym_adaptive >=" in name for name in names)
     assert any("casadi_cvodes_vm" in name for name in names)
+
+
+def test_the_commands_benchmark_reads_a_childs_own_wall_time_memory_and_exit_code():
+    """``dzsym bench --commands`` times each command as a fresh child (os.wait4: its own peak RSS); the
+    figures are checked for what they are, never against a time."""
+    from dzsym.benchmarks.commands import COMMANDS, time_command
+    from dzsym.cli.bench import format_commands
+
+    measured = time_command(("list", "wang2004"))
+    assert measured["exit_code"] == 0 and measured["wall_seconds"] > 0 and measured["peak_rss_mib"] > 10
+    assert measured["cpu_seconds"] <= measured["wall_seconds"] * 4  # one child, a few threads at most
+    refused = time_command(("simulate", "wang2004", "--t-final", "-1"))
+    assert refused["exit_code"] == 64 and "--t-final" in refused["stderr_tail"]
+    target = COMMANDS[0]
+    row = {"label": target.label, **measured, "target_seconds": target.seconds, "target_peak_mib": target.peak_mib,
+           "ratio": measured["wall_seconds"] / target.seconds, "memory_ratio": None, "met": False, "ran": True}
+    text = format_commands({"machine": {"cpu_count": 2}, "commands": [row],
+                            "per_draw": {"law": "sato2005", "t_final": 1.0, "seconds_per_draw": 2e-3,
+                                         "seconds_per_run": 1e-3, "ratio": 2.0, "target": 3.0, "met": True}})
+    assert target.label in text and "MISSED" in text and "ratio 2.00" in text
