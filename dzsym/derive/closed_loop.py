@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import sympy as sp
 
@@ -138,6 +139,16 @@ class ClosedLoop:
                     "which are neither states, parameters nor time"
                 )
 
+    @cached_property
+    def state_names(self) -> tuple:
+        """The states' names, in ``states`` order (read per draw: sympy's printer takes ~20 us a name)."""
+        return tuple(str(s) for s in self.states)
+
+    @cached_property
+    def parameter_names(self) -> tuple:
+        """The parameters' names, in ``parameters`` order."""
+        return tuple(str(p) for p in self.parameters)
+
     def parameter_vector(self, overrides: dict | None = None) -> list:
         """Parameter values in ``parameters`` order; ``overrides`` maps names or symbols to values.
 
@@ -146,7 +157,7 @@ class ClosedLoop:
         positive slopes: a :class:`~dzsym.errors.ModelError` names the first that does not.
         """
         values = dict(self.defaults)
-        by_name = {str(p): p for p in self.parameters}
+        by_name = dict(zip(self.parameter_names, self.parameters))
         for key, value in (overrides or {}).items():
             symbol = by_name.get(key, key) if isinstance(key, str) else key
             if symbol not in values:
@@ -181,8 +192,8 @@ class ClosedLoop:
                     raise ModelError(f"dead-zone parameter {symbol}={values[symbol]!r} must be {what}")
 
     def state_index(self, name: str) -> int:
-        for index, state in enumerate(self.states):
-            if str(state) == name:
+        for index, state in enumerate(self.state_names):
+            if state == name:
                 return index
         raise ModelError(f"closed loop {self.name!r} has no state {name!r}")
 

@@ -216,7 +216,7 @@ def _as_float(field_name, value):
 
 
 def _initial_state(loop, initial_state) -> np.ndarray:
-    names = [str(s) for s in loop.states]
+    names = list(loop.state_names)
     if initial_state is None:
         x0 = np.array(loop.initial_state, dtype=float)
     elif isinstance(initial_state, Mapping):
@@ -477,7 +477,7 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
     if functions is None:  # the adaptive run is one call into its own library: its outputs, at the kept
         # samples only, are read by CasADi's virtual machine rather than a second compiled library
         functions = functions_for(loop, compiled=compiled and method == "rk4")
-    state_names = tuple(str(s) for s in loop.states)
+    state_names = loop.state_names
     output_names = tuple(functions.output_names)
     names = state_names + output_names
     table = _limits(names, limits, default_limit)
@@ -501,7 +501,7 @@ def simulate(loop, *, t_final: float, dt: float, parameters: Mapping | None = No
     signals.update({name: X[x0.size + i] for i, name in enumerate(extra.pop("quadrature_names", ()))})
     return Trajectory(
         name=loop.name, t=times, signals=signals,
-        parameters={str(s): v for s, v in zip(loop.parameters, p)},
+        parameters=dict(zip(loop.parameter_names, p)),
         dt=dt, method=method, state_names=state_names, output_names=output_names,
         metadata={"projection": {state_names[i]: b for i, b in bounds.items()}, "decimation": decimation,
                   "compiled": bool(compiled and method == "rk4") or bool(extra.get("compiled")), **extra},

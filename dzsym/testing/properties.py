@@ -238,8 +238,8 @@ def _term_values(loop, run) -> dict:
         functions = [(t.label, sp.lambdify(symbols, t.expression, modules=_NUMERIC)) for t in terms]
         hit = (loop, functions)
         _TERM_CACHE[key] = hit
-    arguments = [run.t, *(np.asarray(run[str(s)]) for s in loop.states),
-                 *(np.full_like(run.t, run.parameters[str(p)]) for p in loop.parameters)]
+    arguments = [run.t, *(np.asarray(run[s]) for s in loop.state_names),
+                 *(np.full_like(run.t, run.parameters[p]) for p in loop.parameter_names)]
     values = {}
     for label, function in hit[1]:
         value = np.broadcast_to(np.asarray(function(*arguments), dtype=float), run.t.shape)
@@ -259,7 +259,7 @@ def _coefficients(loop) -> list:
 
 def _level_bounds(loop, run, level) -> list:
     """``["|s_eps| <= 23.9", ...]``: the bound ``|base| <= sqrt(level / c)`` each term ``c base^2`` of V implies."""
-    values = [run.parameters[str(p)] for p in loop.parameters]
+    values = [run.parameters[p] for p in loop.parameter_names]
     out = []
     for term, coefficient_of in zip(lyapunov_terms(loop), _coefficients(loop)):
         coefficient = float(coefficient_of(*values))

@@ -105,7 +105,7 @@ def rate_function(loop) -> tuple:
 
 def rate_along_run(loop, run) -> RateAlongRun:
     """``V'(t_k, x_k)`` at every sample ``k`` of ``run`` (a run of ``loop``) and its rounding bound ``n u M``."""
-    names = [str(s) for s in loop.states]
+    names = list(loop.state_names)
     missing = [n for n in names if n not in run.names]
     if missing:
         raise ModelError(f"the run has no samples of the states {missing} of closed loop {loop.name!r}")
