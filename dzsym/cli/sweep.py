@@ -39,7 +39,8 @@ def register(commands) -> None:
         "  dzsym sweep sato2005 --samples 30 --search targeted\n  dzsym sweep my_law.py --samples 50\n"
         "  dzsym sweep wang2004 --samples 2000 --t-final 0.5 --workers 2 --store w.sweep\n"
         "  dzsym sweep wang2004 --samples 2000 --t-final 0.5 --workers 2 --store w.sweep --resume\n"
-        "  dzsym sweep my_law.py --samples 10 --sample-period 0.01 --delay\n\n"
+        "  dzsym sweep my_law.py --samples 10 --sample-period 0.01 --delay\n"
+        "  dzsym sweep my_law.py --samples 10 --sample-period 1e-4 --precision single\n\n"
         + EPILOG + "\n\n"
         "exit codes: 0 every property held on every draw, 1 a draw violated one or blew up, 2 a failure\n"
         "within the numerical error (inconclusive) and nothing violated, 64 bad input, 130 interrupted\n"
@@ -63,6 +64,9 @@ def register(commands) -> None:
                         "`dzsym simulate --sample-period` does (random draws, in this process; horizon: the law's "
                         "check horizon unless --t-final)")
     parser.add_argument("--delay", action="store_true", help="with --sample-period: apply each command one sample late")
+    parser.add_argument("--precision", choices=("double", "single"), default=None,
+                        help="with --sample-period: single runs each draw's controller in float32 C (the plant in "
+                        "double) and reports the largest command error against float64 over the draws")
     add_options(parser)
     parser.set_defaults(handler=run)
 
@@ -89,9 +93,9 @@ def run(args) -> int:
             case = replace(case, design_ranges={**case.design_ranges, **ranges(args.vary, case)})
         except DerivationError as error:
             raise ModelError(f"--vary: {error}") from None
-    if args.sample_period is not None or args.delay:
-        if args.delay and args.sample_period is None:
-            raise ModelError("--delay needs --sample-period T (the delay is one sample)")
+    if args.sample_period is not None or args.delay or args.precision is not None:
+        if (args.delay or args.precision is not None) and args.sample_period is None:
+            raise ModelError(f"{'--delay' if args.delay else '--precision'} needs --sample-period T")
         if chunked or args.search != "random":
             raise ModelError("--sample-period runs random draws in this process: it cannot be combined with "
                              "--search targeted, --chunk, --workers, --scheduler, --store or --resume")
@@ -169,13 +173,16 @@ def _run_sampled(args, case) -> int:
             print(f"  draw {index}: {outcome}", file=stream)
 
     result = sweep_sampled(case, samples=args.samples, seed=args.seed, period=period, delay=args.delay,
-                           t_final=t_final, preset=args.preset, progress=progress)
+                           precision=args.precision or "double", t_final=t_final, preset=args.preset,
+                           progress=progress)
     extra = result.replay_options() + run_options_text(args)
     if args.json:
         print(json.dumps({
             "name": case.name, "samples": result.samples, "seed": result.seed, "t_final": result.t_final,
             "period": result.period, "delay": result.delay, "outcome": result.outcome,
-            "blow_ups": len(result.blow_ups), "not_read": list(result.skipped),
+            "blow_ups": len(result.blow_ups), "not_read": list(result.skipped), "precision": result.precision,
+            **({"command": {**result.command[0].as_dict(), "draw": result.command[1].index}}
+               if result.command is not None else {}),
             "worst": {k: {**{f: _json_number(v) for f, v in w.result.as_dict().items()}, "draw": w.draw.index,
                           "parameters": w.draw.parameters, "initial_state": w.draw.initial_state,
                           "replay": w.draw.replay(args.target, result.t_final) + extra}
@@ -183,8 +190,14 @@ def _run_sampled(args, case) -> int:
         }, indent=2))
     else:
         hold = "zero-order hold" + (", one sample of delay" if args.delay else "")
+        where = ", controller in float32 C" if result.precision == "single" else ""
         print(f"{case.name}: {result.samples} draws (random, seed {result.seed}), t_final={result.t_final:g} s, "
-              f"sampled at T={period:g} s ({hold}), {len(result.blow_ups)} blow-ups; worst case of each property:")
+              f"sampled at T={period:g} s ({hold}{where}), {len(result.blow_ups)} blow-ups; worst case of each "
+              "property:")
+        if result.command is not None:
+            difference, draw = result.command
+            print(f"  worst float32 {difference}\n      draw {draw.index}; replay: "
+                  f"{draw.replay(args.target, result.t_final)}{extra}")
         for worst in result.worst.values():
             print(f"  {worst.result}\n      draw {worst.draw.index}; replay: "
                   f"{worst.draw.replay(args.target, result.t_final)}{extra}")

@@ -36,6 +36,7 @@ class SampledSweep:
     worst: dict = field(default_factory=dict)
     blow_ups: tuple = ()
     skipped: tuple = ()
+    command: tuple | None = None  # (CommandDifference, Draw) of the largest float32 command error, single only
 
     @property
     def outcome(self) -> str:
@@ -65,7 +66,7 @@ def sweep_sampled(case, *, samples: int, seed: int = 0, period: float, delay: bo
     t_final = t_final if t_final is not None else (horizons.check or horizons.t_final)
     space = DrawSpace(case, preset=preset)
     rng = np.random.default_rng(seed)
-    worst, blow_ups, skipped = {}, [], ()
+    worst, blow_ups, skipped, command = {}, [], (), None
     for index in range(samples):
         draw = space.to_draw(space.random(rng), index)
         try:
@@ -77,9 +78,12 @@ def sweep_sampled(case, *, samples: int, seed: int = 0, period: float, delay: bo
                 progress(index, draw, error)
             continue
         skipped = check.skipped
+        if check.command is not None and (command is None or check.command.at_same_state > command[0].at_same_state):
+            command = (check.command, draw)
         for name, result in check.results.items():
             if name not in worst or relative_margin(result) < relative_margin(worst[name].result):
                 worst[name] = Worst(result.margin, result, draw)
         if progress is not None:
             progress(index, draw, check.results)
-    return SampledSweep(case.name, samples, seed, t_final, period, delay, precision, worst, tuple(blow_ups), skipped)
+    return SampledSweep(case.name, samples, seed, t_final, period, delay, precision, worst, tuple(blow_ups), skipped,
+                        command)

@@ -114,3 +114,18 @@ def test_simulate_precision_single_prints_the_command_difference(tmp_path, c_com
     assert "controller in float32 C, plant in double" in done.stdout
     assert "command float32 - float64:" in done.stdout
     assert "float64 controller at the same period: bounded holds" in done.stdout
+
+
+@pytest.mark.compiled
+@pytest.mark.simulation
+def test_sweep_precision_single_keeps_its_worst_command_error_with_a_replay(tmp_path, c_compiler_available):
+    done = _dzsym("sweep", str(TOUR_LAW), "--samples", "2", "--sample-period", "1e-4", "--precision", "single",
+                  "--t-final", "0.1", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    at = next(i for i, line in enumerate(lines) if line.strip().startswith("worst float32 command"))
+    error = lines[at].split("command float32 - float64: ", 1)[1].split(" at the same state")[0]
+    replay = lines[at + 1].split("replay: ", 1)[1]
+    assert replay.endswith("--sample-period 0.0001 --precision single")
+    again = _dzsym(*replay.split()[1:], cwd=tmp_path)
+    assert again.returncode == 0 and f"command float32 - float64: {error} at the same state" in again.stdout
