@@ -55,6 +55,9 @@ VENV_BIN = Path(sys.executable).parent
 
 #: Lines not run, each with the reason (matched on the line as written, or on ``file: line as written``).
 NOT_RUN = {
+    "dzsym bench --commands":
+        "times mutate jasim_t1 and dzsym check of every law, each a fresh process (tens of minutes on 2 cores); "
+        "its --quick form runs, and tests/benchmarks/test_bench_smoke.py tests its machinery",
     "docs/TOUR.md: dzsym verify my_law.py":
         "the tour's my_law.py there is a declaration without its source, not shown whole; its one-line "
         "refusal is shown below it and asserted by tests/unit/test_declare.py (the README's my_law.py, "
@@ -77,6 +80,12 @@ SLOW_LINES = {
     "among them",
     "dzsym verify docs/examples/raw_coordinates.py --jobs 1": "theorem 1 in raw coordinates for n = 3 and 4, "
     "one process",
+    # The same command at longer horizons: `--t-final 20` runs by default on the same path (the adaptive
+    # pair, the claims watched in C, memory independent of the horizon).
+    "dzsym simulate jasim_t2 --t-final 40": "theorem 2 over 40 s; --t-final 20 runs by default",
+    "dzsym simulate jasim_t2 --t-final 200": "theorem 2 over 200 s; --t-final 20 runs by default",
+    "dzsym simulate jasim_t2 --t-final 200 --json": "theorem 2 over 200 s; --t-final 20 runs by default",
+    "dzsym simulate jasim_t2 --t-final 1000": "theorem 2 over 1,000 s; --t-final 20 runs by default",
 }
 
 _COMMAND = re.compile(r"^(?:\.venv/bin/)?dzsym\s|^(?:\.venv/bin/)?dask\s|^/usr/bin/time\s.*\bdzsym\s|"
