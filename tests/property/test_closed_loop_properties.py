@@ -41,10 +41,14 @@ from dzsym.testing.strategies import LoopDraw, case_draws, edge_draws
 pytestmark = [pytest.mark.property, pytest.mark.simulation]
 
 NAMES = ("wang2004", "sato2005", "jasim_t1", "jasim_t2")
-#: Generated draws per law beyond the pinned corners: 30 in the derandomized default and ci profiles
-#: (3 when each draw ran RK4 at dt and dt/2: the adaptive pair is that much cheaper), 300 random ones in
-#: the thorough profile (hypothesis then explores, guided by target()).
+#: Generated draws per law beyond the pinned corners, in the derandomized default and ci profiles (3
+#: when each draw ran RK4 at dt and dt/2): 300 for law S and theorem 2, whose adaptive pair and checks
+#: cost 20-35 ms a draw (100 draws in 2.1 s and 3.4 s, measured at load 9), 30 for law W and theorem 1
+#: (about 0.5 s a draw, 37 examples in 19.7 s and 15.6 s: law W's sat switching and theorem 1's
+#: observer take many more steps); in the thorough profile, random ones (hypothesis then explores,
+#: guided by target()): 1000 and 300.
 DRAWS = 30 if settings.default.derandomize else 300
+CHEAP_DRAWS = 300 if settings.default.derandomize else 1000
 
 
 @functools.cache
@@ -108,7 +112,7 @@ def test_law_w_claims(draw):
     assert_all_hold("wang2004", check("wang2004", draw), draw)
 
 
-@settings(max_examples=DRAWS)
+@settings(max_examples=CHEAP_DRAWS)
 @with_corners("sato2005")
 @given(draw=case_draws(case("sato2005")))
 def test_law_s_claims(draw):
@@ -122,7 +126,7 @@ def test_theorem_1_claims(draw):
     assert_all_hold("jasim_t1", check("jasim_t1", draw), draw)
 
 
-@settings(max_examples=DRAWS)
+@settings(max_examples=CHEAP_DRAWS)
 @with_corners("jasim_t2")
 @given(draw=case_draws(case("jasim_t2")))
 def test_theorem_2_claims(draw):
