@@ -26,6 +26,7 @@ from __future__ import annotations
 import functools
 import time
 from collections import deque
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from fractions import Fraction
 
@@ -358,26 +359,27 @@ def decide(relation, box: dict, *, partial: bool = False):
     return ArbPrinter(box, partial=partial)(sp.sympify(relation))
 
 
-def point_enclosure(expr, point: dict, *, bits: int = 128) -> arb:
-    """``expr`` enclosed at an exact rational point, computed with ``bits`` bits of precision."""
+@contextmanager
+def _point_box(point: dict, bits: int):
+    """The box of arb balls at an exact rational point, under ``bits`` bits of precision while it is used."""
     saved = ctx.prec
     ctx.prec = bits
     try:
-        box = {s: arb(_rational(Fraction(str(v)) if isinstance(v, sp.Rational) else v)) for s, v in point.items()}
-        return enclose(expr, box)
+        yield {s: arb(_rational(Fraction(str(v)) if isinstance(v, sp.Rational) else v)) for s, v in point.items()}
     finally:
         ctx.prec = saved
+
+
+def point_enclosure(expr, point: dict, *, bits: int = 128) -> arb:
+    """``expr`` enclosed at an exact rational point, computed with ``bits`` bits of precision."""
+    with _point_box(point, bits) as box:
+        return enclose(expr, box)
 
 
 def point_decides(relation, point: dict, *, bits: int = 128):
     """:func:`decide` at an exact rational point, with ``bits`` bits of precision."""
-    saved = ctx.prec
-    ctx.prec = bits
-    try:
-        box = {s: arb(_rational(Fraction(str(v)) if isinstance(v, sp.Rational) else v)) for s, v in point.items()}
+    with _point_box(point, bits) as box:
         return decide(relation, box)
-    finally:
-        ctx.prec = saved
 
 
 def polycarpou_ioannou_supremum() -> arb:
