@@ -15,7 +15,7 @@ import sympy as sp
 
 from dzsym.errors import ModelError
 
-__all__ = ["ControllerInterface", "controller_interface"]
+__all__ = ["ControllerInterface", "controller_interface", "held_command_swap"]
 
 
 @dataclass(frozen=True)
@@ -68,3 +68,15 @@ def controller_interface(loop) -> ControllerInterface:
     measured = tuple(i for i in plant if loop.states[i] in read)
     parameters = tuple(i for i, p in enumerate(loop.parameters) if p in read)
     return ControllerInterface(plant, controller, measured, parameters)
+
+
+def held_command_swap(loop, held) -> dict:
+    """``{D(v(x)): D(held), v(x): held}``: the loop's expressions with the command a symbol of its own.
+
+    On a target the command is what the controller computed at the last sample and holds; an
+    expression of the loop (a plant rate, an output such as ``d/m``) reads it through the law's
+    command ``v(t, x, p)`` and the dead zone applied to it, both replaced by ``held``.
+    """
+    command = loop.laws["controller"]["v"]
+    return {loop.dead_zone.xreplace({loop.command: command}): loop.dead_zone.xreplace({loop.command: held}),
+            command: held}

@@ -239,6 +239,11 @@ class Case:
         (``epsilon``, a gain), each within its range; both ends must keep every hypothesis of the
         claims that the design values keep (:meth:`design_check`), so a draw tests the claims, not a
         broken design.
+    parameter_ranges : dict
+        ``{true plant parameter name: (low, high)}``: what a controller on its target may assume of
+        the plant's unknown parameters (the dead zone's are ``bounds``). The runtime monitor
+        (:mod:`dzsym.codegen.monitor`) bounds ``V`` over them; each range holds the parameter's true
+        value.
     properties : tuple of str
         The claimed properties to test along runs (:data:`PROPERTY_NAMES`).
     property_values : dict
@@ -291,6 +296,7 @@ class Case:
     estimate_box: tuple = (0.35, 0.85)
     state_spreads: tuple = STATE_SPREADS
     design_ranges: dict = field(default_factory=dict)
+    parameter_ranges: dict = field(default_factory=dict)
     properties: tuple = ()
     property_values: dict = field(default_factory=dict)
     dissipation: Dissipation | tuple | None = None
@@ -314,7 +320,7 @@ class Case:
             if value is None or isinstance(value, (str, bytes, dict)) or not hasattr(value, "__iter__"):
                 raise DerivationError(f"case {self.name!r}: {role}={value!r} must be a tuple (or list)")
             object.__setattr__(self, role, tuple(value))
-        for role in ("state_box", "tied_states", "design_ranges", "presets", "property_values", "hypothesis_values"):
+        for role in ("state_box", "tied_states", "design_ranges", "parameter_ranges", "presets", "property_values", "hypothesis_values"):
             if not isinstance(getattr(self, role), dict):
                 raise DerivationError(f"case {self.name!r}: {role}={getattr(self, role)!r} must be a dict")
         for label, box in [*((f"state_box[{k!r}]", v) for k, v in self.state_box.items()),
@@ -367,6 +373,7 @@ class Case:
                 raise DerivationError(f"case {self.name!r}: preset {label!r} names {bad}, which are neither "
                                       "parameters nor states of the loop")
         self._check_design_ranges(parameters)
+        self._check_parameter_ranges(parameters)
         if self.properties and (self.bounds is None or self.horizons is None):
             raise DerivationError(f"case {self.name!r} claims properties but has no dead-zone bounds or horizons")
         needs = sorted(set(self.properties) - {"in_sets"})
@@ -427,6 +434,23 @@ class Case:
                 return law
         raise ModelError(f"case {self.name!r} has no dissipation inequality {which!r}; it has "
                          f"{[law.id for law in laws]}")
+
+    def _check_parameter_ranges(self, parameters) -> None:
+        dead_zone = {str(p) for p in self.loop.dead_zone_parameters}
+        for name, bounds in self.parameter_ranges.items():
+            label = f"case {self.name!r}: parameter_ranges[{name!r}]"
+            if name not in parameters or name in dead_zone:
+                raise DerivationError(f"{label}: {name!r} is not a true plant parameter of the loop (the dead "
+                                      "zone's ranges are bounds=DeadZoneBounds(...))")
+            try:
+                low, high = (float(b) for b in bounds)
+            except (TypeError, ValueError):
+                raise DerivationError(f"{label}={bounds!r} must be (low, high) numbers") from None
+            if not (math.isfinite(low) and math.isfinite(high) and low < high):
+                raise DerivationError(f"{label}=({low!r}, {high!r}) must be finite with low < high")
+            true = float(self.loop.parameter_vector()[[str(p) for p in self.loop.parameters].index(name)])
+            if not low <= true <= high:
+                raise DerivationError(f"{label}=({low!r}, {high!r}) does not hold the parameter's true value {true!r}")
 
     def _check_design_ranges(self, parameters) -> None:
         # A case is rebuilt with dataclasses.replace often (presets, mutants' rebuilds) around one loop:

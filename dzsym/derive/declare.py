@@ -106,6 +106,7 @@ def declare(
     hypothesis_values=None,
     design_conditions=None,
     design_ranges=None,
+    parameter_ranges=None,
     presets=None,
     preset=None,
     studies=None,
@@ -163,7 +164,7 @@ def declare(
     findings : tuple of Derivation or Variant, optional
         Further derivations (findings, expected refutations) beside the one derived.
     state_box, tied_states, horizons, properties, dissipation, property_values, hypothesis_values, \
-design_conditions, design_ranges, presets, preset, studies, state_spreads, estimate_box, benchmark, \
+design_conditions, design_ranges, parameter_ranges, presets, preset, studies, state_spreads, estimate_box, benchmark, \
 projection_source
         The :class:`~dzsym.derive.case.Case` fields, each derived when left out (see the module
         notes). ``studies`` may be a callable ``studies(derivation) -> tuple of Study``, called with

@@ -430,8 +430,12 @@ class Builder:
                                        "the plant's linear part and each robust-gain hypothesis k >= rho/m_min")
         studies = values.get("studies", ())
         studies = tuple(studies(derivation) if callable(studies) else studies)
-        options = {key: values[key] for key in ("tied_states", "design_ranges", "preset", "state_spreads",
+        options = {key: values[key] for key in ("tied_states", "design_ranges", "parameter_ranges", "preset", "state_spreads",
                                                 "estimate_box", "benchmark", "projection_source") if key in values}
+        if "parameter_ranges" not in options and example.parameter_ranges:
+            options["parameter_ranges"] = {str(k): v for k, v in example.parameter_ranges.items()}
+        elif "parameter_ranges" in options:
+            options["parameter_ranges"] = {str(k): v for k, v in options["parameter_ranges"].items()}
         if "tied_states" not in options and example.tied_states:
             options["tied_states"] = dict(example.tied_states)
         declaration = Declaration(given=tuple(values), derived=dict(self.derived), where=self.fields.where,

@@ -78,6 +78,9 @@ class Example:
     tied_states: dict = field(default_factory=dict)
     horizons: Horizons | None = None
     choices: dict = field(default_factory=dict)
+    #: ``{true parameter: (low, high)}``: what a controller on its target may assume of the plant
+    #: (the runtime monitor's box; the dead zone's is ``bounds``).
+    parameter_ranges: dict = field(default_factory=dict)
 
     @property
     def time(self) -> sp.Symbol:
@@ -118,6 +121,8 @@ def wang2004_example() -> Example:
         # dt: the first 0.1 s from x(0) drives x_2 to ~40 and the regressor (x_2^2 + 2 x_1) sin x_2 makes
         # the loop stiff; at dt = 1e-4 RK4's error at the dead-zone kinks shows as a rise of V of ~1e-5.
         horizons=Horizons(dt=2.5e-5, t_final=2.0, check=1.5),
+        # ours, not paper 001's: each true value known to within 50%
+        parameter_ranges={a1: (0.5, 1.5), a2: (0.5, 1.5), a3: (0.5, 1.5), b: (0.5, 1.5)},
         choices={
             "gamma_inf, h": "not stated by paper 001; law S's gamma_inf = 0.1, h = 1 satisfy its HJI "
             "condition (13) with k_d = 10, delta = 0.01 (derivations/sato2005.py)",
@@ -194,6 +199,8 @@ def lugre_link_example() -> Example:
                    "Zhat_2": (-0.02, 0.02)},
         tied_states={"z_2": "z_1"},
         horizons=Horizons(dt=1e-4, t_final=12.0, check=3.0),
+        # ours, not paper 000's: each friction parameter known to within 25%
+        parameter_ranges={s: (0.75 * float(r[str(s)]), 1.25 * float(r[str(s)])) for s in (s1, s2, s3)},
         choices={
             "symbols": "the eight values read in the text's order, inertia first (LUGRE_READING)",
             "x(0)": "q(0) = 0.5 (the text's 'initial values 0.5 and 1.1 for [lost] and Phi'), q'(0) = 0, z(0) = 0",

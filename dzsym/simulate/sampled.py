@@ -27,7 +27,7 @@ import sympy as sp
 
 from dzsym.codegen.evaluate import evaluate
 from dzsym.codegen.functions import loop_functions
-from dzsym.codegen.interface import controller_interface
+from dzsym.codegen.interface import controller_interface, held_command_swap
 from dzsym.codegen.single import single_precision_functions
 from dzsym.codegen.to_casadi import CasadiTranslator
 from dzsym.errors import ModelError, SimulationError
@@ -88,10 +88,8 @@ def sampled_loop(loop) -> SampledLoop:
     names = [str(s) for s in loop.states]
     interface = controller_interface(loop)
     plant, controller = interface.plant, interface.controller
-    command = loop.laws["controller"]["v"]
     held = sp.Symbol(f"{loop.command}_held", real=True)
-    swap = {loop.dead_zone.xreplace({loop.command: command}): loop.dead_zone.xreplace({loop.command: held}),
-            command: held}
+    swap = held_command_swap(loop, held)
     controller_symbols = {loop.states[i] for i in controller}
     plant_rows = []
     for i in plant:

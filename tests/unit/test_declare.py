@@ -38,6 +38,8 @@ def assert_same_case(old, new, *, class_b=False):
     for item in dataclasses.fields(old):
         if item.name in ("rebuild", "declaration", "origin"):
             continue
+        if item.name == "parameter_ranges":  # newer than the long forms (the monitor's box, from the example)
+            continue
         a, b = getattr(old, item.name), getattr(new, item.name)
         if item.name == "design_conditions":
             a, b = [str(r) for r in a()], [str(r) for r in b()]
