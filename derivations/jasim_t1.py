@@ -170,27 +170,38 @@ def variants(claim: Claim, name: str) -> tuple:
                  for label, option in (("dense-G", "dense_G"), ("full-B", "full_B")))
 
 
-CASE = declare(
-    "jasim_t1",
-    title="Theorem 1 (Jasim): observer-based robust adaptive law, dead-zone bounds known",
-    source="paper 000 eqs. (10)-(13), reconstructed (THEORY.md)",
-    example=EXAMPLE,
-    command=lambda signals: -k_d * signals.s - (robust_term(signals) + k_star) * sat(signals.s / eps),
-    estimates=estimates,
-    observer=observer,
-    design_values=DESIGN_VALUES,
-    set_values=PAPER_SETS,
-    claim_values=Q_VALUES,
-    hypotheses=lambda signals: common_hypotheses(signals) + (
-        Assumption("disturbance bound", sp.Abs(signals.d) <= rho, "|d(v)| <= rho"),
-        Assumption("robust gain", k_star >= rho / m_min, "k* >= rho/m_min"),
-    ),
-    claims=(T1,),
-    findings=variants(T1, "jasim_t1"),
-    dissipation=claimed_dissipation("T1"),
-    property_values=observer_rates,
-    presets=PRESETS,
-    preset="consistent",
-    projection_source="paper 000 eqs. 12-13",
-    design_conditions=design_conditions,
-)
+def _declared():
+    return declare(
+        "jasim_t1",
+        title="Theorem 1 (Jasim): observer-based robust adaptive law, dead-zone bounds known",
+        source="paper 000 eqs. (10)-(13), reconstructed (THEORY.md)",
+        example=EXAMPLE,
+        command=lambda signals: -k_d * signals.s - (robust_term(signals) + k_star) * sat(signals.s / eps),
+        estimates=estimates,
+        observer=observer,
+        design_values=DESIGN_VALUES,
+        set_values=PAPER_SETS,
+        claim_values=Q_VALUES,
+        hypotheses=lambda signals: common_hypotheses(signals) + (
+            Assumption("disturbance bound", sp.Abs(signals.d) <= rho, "|d(v)| <= rho"),
+            Assumption("robust gain", k_star >= rho / m_min, "k* >= rho/m_min"),
+        ),
+        claims=(T1,),
+        findings=variants(T1, "jasim_t1"),
+        dissipation=claimed_dissipation("T1"),
+        property_values=observer_rates,
+        presets=PRESETS,
+        preset="consistent",
+        projection_source="paper 000 eqs. 12-13",
+        design_conditions=design_conditions,
+    )
+
+
+def __getattr__(name):
+    # CASE is declared on first use (a module's __getattr__, PEP 562): theorem 2's law imports this module
+    # for its plant, update laws and claim, and loading it should not derive theorem 1's loop as well
+    # (0.6 s of sympy at every `dzsym simulate jasim_t2`). Declared once, then an ordinary attribute.
+    if name == "CASE":
+        globals()["CASE"] = case = _declared()
+        return case
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

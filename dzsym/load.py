@@ -28,7 +28,7 @@ from dzsym.derive.derivation import Derivation
 from dzsym.errors import DerivationError
 
 __all__ = ["Experiment", "bundled_names", "bundled_cases", "bundled_experiments", "bundled_generated_root",
-           "load_cases", "load_case",
+           "law_name", "load_cases", "load_case",
            "is_law_file"]
 
 
@@ -224,6 +224,13 @@ def load_cases(target: str | None = None) -> tuple:
     if is_law_file(target):
         return tuple(_load_file(Path(target)))
     raise DerivationError(f"{target!r} is neither a bundled law ({', '.join(names)}) nor a law file (.py)")
+
+
+def law_name(case) -> str:
+    """How a certificate names a case's law: its bundled name, or its law file's absolute path."""
+    if case.name in bundled_names() and case.origin.startswith("derivations/"):
+        return case.name
+    return str(Path(case.origin).resolve())
 
 
 def load_case(target: str) -> Case:

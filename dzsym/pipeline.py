@@ -43,7 +43,7 @@ from dzsym.codegen.functions import loop_functions
 from dzsym.derive.formulas import formula_latex, formula_mathml
 from dzsym.errors import CodegenError, ModelError, SimulationError
 from dzsym.experiments.common import figure
-from dzsym.load import bundled_names
+from dzsym.load import law_name
 from dzsym.mutate import run_mutants
 from dzsym.prove.certificates import certify
 from dzsym.prove.record import grouped_residual, verdict_dict
@@ -147,13 +147,6 @@ def _agreement_entry(agreement) -> dict:
     return {"derivation": agreement.derivation, "status": "pass" if agreement.holds else "FAIL",
             "worst": agreement.worst, "state": agreement.state, "points": agreement.points,
             "tolerance": agreement.tolerance, "text": str(agreement)}
-
-
-def law_name(case) -> str:
-    """How a certificate names a case's law: its bundled name, or its law file's absolute path."""
-    if case.name in bundled_names() and case.origin.startswith("derivations/"):
-        return case.name
-    return str(Path(case.origin).resolve())
 
 
 def check_verify(cases, *, settings=None, progress=None, jobs: int = 1, certificates=None) -> dict:

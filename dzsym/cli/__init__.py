@@ -8,6 +8,7 @@ law takes ``NAME|FILE``: a bundled law's name or a law file (:mod:`dzsym.load`).
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import select
 import sys
@@ -20,10 +21,7 @@ from dzsym import interrupts
 # library's garbage-collector callback, which would otherwise drop it (dzsym.interrupts).
 interrupts.install()
 
-from hypothesis.configuration import set_hypothesis_home_dir
-
 import dzsym
-from dzsym.cli import bench, certificate, check, experiment, generate, listing, mutate, simulate, sweep, verify
 from dzsym.codegen.config import default_cache_directory
 from dzsym.errors import DzsymError, SimulationError
 from dzsym.status import (
@@ -47,8 +45,24 @@ __all__ = [
     "main",
 ]
 
-#: The modules that register a command, in the order ``dzsym --help`` lists them.
-COMMAND_MODULES = (listing, verify, certificate, generate, simulate, sweep, check, mutate, experiment, bench)
+#: The module that registers each command, in the order ``dzsym --help`` lists them. A command's module
+#: is imported only when that command runs (all of them for ``dzsym --help`` or an unknown command):
+#: each pulls in its own stack (z3 and cvc5 for verify, Dask and pyarrow for sweep, the peers of
+#: bench, python-control for check), and ``dzsym simulate`` should not wait seconds for the others'.
+#: These are ordinary edges of the house (tests/unit/test_structure.py reads this table as imports).
+COMMAND_MODULES = {
+    "list": "dzsym.cli.listing",
+    "verify": "dzsym.cli.verify",
+    "certificate": "dzsym.cli.certificate",
+    "generate": "dzsym.cli.generate",
+    "simulate": "dzsym.cli.simulate",
+    "sweep": "dzsym.cli.sweep",
+    "check": "dzsym.cli.check",
+    "report": "dzsym.cli.check",
+    "mutate": "dzsym.cli.mutate",
+    "experiment": "dzsym.cli.experiment",
+    "bench": "dzsym.cli.bench",
+}
 
 EXIT_CODES_HELP = """exit codes (every command):
   0    everything passes
@@ -62,7 +76,8 @@ EXIT_CODES_HELP = """exit codes (every command):
        program that SIGPIPE stopped: no result is claimed"""
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser of every command, or of ``command`` alone (a known command's name: its module only)."""
     parser = argparse.ArgumentParser(
         prog="dzsym",
         description="Check, compile and test adaptive control laws for plants with an unknown dead zone.\n"
@@ -73,30 +88,53 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"dzsym {dzsym.__version__}")
     parser.add_argument("--debug", action="store_true", help="show the full traceback of an error")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for module in COMMAND_MODULES:
-        module.register(commands)
+    names = [command] if command in COMMAND_MODULES else list(COMMAND_MODULES)
+    for module in dict.fromkeys(COMMAND_MODULES[name] for name in names):  # check.py registers two commands
+        importlib.import_module(module).register(commands)
     return parser
 
 
+def _command_named(argv) -> str | None:
+    """The command ``argv`` runs: its first word that is not an option (dzsym's own options take no value)."""
+    for token in argv:
+        if token == "--":
+            return None
+        if not token.startswith("-"):
+            return token
+    return None
+
+
 def main(argv=None) -> int:
-    # dzsym's own use of hypothesis (the falsifier, the property draws) keeps its files in dzsym's
-    # cache folder, not in a .hypothesis/ of the user's working directory; the default comes back after.
-    set_hypothesis_home_dir(str(default_cache_directory().parent / "hypothesis"))
     interrupts.install()
     try:
         with warnings.catch_warnings():  # a warning is one line on stderr, as an error is
             warnings.showwarning = _warning_line
-            return _main(argv)
+            return _main(sys.argv[1:] if argv is None else list(argv))
     finally:
-        set_hypothesis_home_dir(None)
+        if "hypothesis.configuration" in sys.modules:
+            sys.modules["hypothesis.configuration"].set_hypothesis_home_dir(None)
 
 
 def _warning_line(message, category, filename, lineno, file=None, line=None) -> None:
     print(f"dzsym: {category.__name__}: {message}", file=sys.stderr if file is None else file)
 
 
+def _keep_hypothesis_files_in_the_cache() -> None:
+    """dzsym's own use of hypothesis (the falsifier, the property draws) keeps its files in dzsym's cache
+    folder, not in a .hypothesis/ of the user's working directory; the default comes back after the command.
+
+    Only where the command's modules imported hypothesis (dzsym imports it at module level, never inside a
+    function): importing it costs a third of a second that ``dzsym simulate`` does not need.
+    """
+    if "hypothesis" in sys.modules:
+        from hypothesis.configuration import set_hypothesis_home_dir
+
+        set_hypothesis_home_dir(str(default_cache_directory().parent / "hypothesis"))
+
+
 def _main(argv) -> int:
-    parser = build_parser()
+    parser = build_parser(_command_named(argv))
+    _keep_hypothesis_files_in_the_cache()
     try:
         args = parser.parse_args(argv)
     except SystemExit as exit_:

@@ -10,7 +10,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from dzsym.errors import ModelError
-from dzsym.simulate.integrate import MAX_STEPS
+from dzsym.model.examples import MAX_STEPS
 
 __all__ = ["MAX_SEED", "add_preset", "add_run_options", "count", "default_jobs", "jobs", "output_folder", "pairs",
            "positive", "run_options_text", "seed", "with_run_options", "writable"]
@@ -62,7 +62,7 @@ def jobs(option: str, value) -> int:
 
 
 def steps(option: str, t_final: float, dt: float) -> float:
-    """``t_final`` if ``t_final / dt`` is a step count a run can take (:data:`~dzsym.simulate.integrate.MAX_STEPS`)."""
+    """``t_final`` if ``t_final / dt`` is a step count a run can take (:data:`~dzsym.model.examples.MAX_STEPS`)."""
     if t_final / dt > MAX_STEPS:
         raise ModelError(f"{option} {t_final!r} at dt {dt!r} is {t_final / dt:.3g} steps; at most {MAX_STEPS:.3g} "
                          "(2**53: beyond it a step's index is not exact in double precision)")

@@ -10,8 +10,7 @@ from pathlib import Path
 
 from dzsym.cli.options import TIMEOUT_WHY, default_jobs, jobs, positive
 from dzsym.errors import DerivationError
-from dzsym.load import bundled_names, is_law_file, load_cases
-from dzsym.pipeline import law_name
+from dzsym.load import bundled_names, is_law_file, law_name, load_cases
 from dzsym.prove.certificates import certify, summary_line
 from dzsym.prove.check import MAX_QUERY_TIMEOUT, ProverSettings
 from dzsym.prove.record import latex_escape, record_latex, record_markdown, record_text, verdict_dict

@@ -100,31 +100,33 @@ def switching_surfaces(loop: ClosedLoop, extra=()) -> tuple:
     found, seen = [], set()
 
     def add(label, g):
+        # ``label`` is a function: a surface's name is printed once, when it is new (a loop's right-hand
+        # side meets the same sign or sat node many times, and sympy's printer is slow).
         g = sp.sympify(g)
         if g.is_number or g in seen or -g in seen:
             return
         seen.add(g)
-        found.append((label, g))
+        found.append((label(), g))
 
     for expr in (*loop.rhs, *extra):
         for node in sp.preorder_traversal(expr):
             if isinstance(node, sp.Piecewise):
                 for _, condition in node.args:
                     for g in _relations(condition):
-                        add(f"Piecewise condition {sp.sstr(g)} = 0", g)
+                        add(lambda g=g: f"Piecewise condition {sp.sstr(g)} = 0", g)
             elif isinstance(node, sat):
                 a = node.args[0]
-                add(f"sat: {sp.sstr(a)} = 1", a - 1)
-                add(f"sat: {sp.sstr(a)} = -1", a + 1)
+                add(lambda: f"sat: {sp.sstr(a)} = 1", a - 1)
+                add(lambda: f"sat: {sp.sstr(a)} = -1", a + 1)
             elif isinstance(node, sp.sign | sp.Abs | sp.Heaviside):
-                add(f"{type(node).__name__}: {sp.sstr(node.args[0])} = 0", node.args[0])
+                add(lambda: f"{type(node).__name__}: {sp.sstr(node.args[0])} = 0", node.args[0])
             elif isinstance(node, sp.Min | sp.Max):
                 first, *rest = node.args
                 for other in rest:
-                    add(f"{type(node).__name__}: {sp.sstr(first - other)} = 0", first - other)
+                    add(lambda: f"{type(node).__name__}: {sp.sstr(first - other)} = 0", first - other)
     for estimate, (lower, upper) in loop.projection.items():
-        add(f"projection: {estimate} = {lower}", estimate - lower)
-        add(f"projection: {estimate} = {upper}", upper - estimate)
+        add(lambda: f"projection: {estimate} = {lower}", estimate - lower)
+        add(lambda: f"projection: {estimate} = {upper}", upper - estimate)
     return tuple(found)
 
 

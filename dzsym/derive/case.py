@@ -16,6 +16,7 @@ random points and compares it with the derivation's rate there. The class A and 
 
 from __future__ import annotations
 
+import functools
 import math
 import random
 from dataclasses import dataclass, field
@@ -529,7 +530,7 @@ class Case:
                 seen.add(hypothesis.name)
                 relation = sp.sympify(hypothesis.relation).xreplace(loop.realization)
                 numbers = {s: by_name[str(s)] for s in relation.free_symbols if str(s) in by_name}
-                decided = relation.xreplace({s: sp.nsimplify(v, rational=True) for s, v in numbers.items()})
+                decided = relation.xreplace({s: _rational(v) for s, v in numbers.items()})
                 if decided.free_symbols or decided not in (sp.true, sp.false):
                     continue
                 rows.append(DesignCheck(hypothesis.name, derivation.name, str(hypothesis.relation),
@@ -564,7 +565,7 @@ class Case:
                     symbol = next((s for s in relation.free_symbols if str(s) == name), None)
                     if symbol is None:
                         continue
-                    others = {s: sp.nsimplify(by_name[str(s)], rational=True) for s in relation.free_symbols
+                    others = {s: _rational(by_name[str(s)]) for s in relation.free_symbols
                               if s is not symbol and str(s) in by_name}
                     alone = relation.xreplace(others)
                     if alone.free_symbols != {symbol}:
@@ -601,6 +602,13 @@ class Case:
             raise ModelError(f"case {self.name!r} has no preset {name!r}; it has {sorted(self.presets) or 'none'}")
         return self.presets[name]
 
+
+
+@functools.lru_cache(maxsize=4096, typed=True)
+def _rational(value):
+    """``sp.nsimplify(value, rational=True)``, remembered: every hypothesis and every design check reads the
+    same few design values, and the search behind nsimplify (mpmath's identify) is slow."""
+    return sp.nsimplify(value, rational=True)
 
 @dataclass(frozen=True)
 class DesignCheck:

@@ -17,7 +17,13 @@ from dzsym.errors import ModelError
 from dzsym.model.deadzone import DeadZone, DeadZoneBounds
 from dzsym.model.plants import PlantA, PlantB
 
-__all__ = ["Example", "Horizons", "wang2004_example", "lugre_link_example", "bundled_examples", "LUGRE_READING"]
+__all__ = ["MAX_STEPS", "Example", "Horizons", "wang2004_example", "lugre_link_example", "bundled_examples", "LUGRE_READING"]
+
+#: The most steps of one run, ``t_final / dt`` (2**53: the largest count a double holds exactly). Here,
+#: beside the horizons, rather than in :mod:`dzsym.simulate.integrate`, so that the command line checks
+#: ``--t-final`` without importing the integrator (CasADi and the compiled code: half a second of
+#: ``dzsym verify``).
+MAX_STEPS = float(2**53)
 
 
 @dataclass(frozen=True)

@@ -38,6 +38,7 @@ from dzsym.codegen.config import CodegenConfig
 from dzsym.codegen.evaluate import evaluate
 from dzsym.codegen.functions import compiled_loop_functions, loop_functions
 from dzsym.errors import IntegratorStalled, ModelError, SimulationError
+from dzsym.model.examples import MAX_STEPS
 from dzsym.simulate.plots import run_png
 
 __all__ = ["DEFAULT_LIMIT", "FEW_RUNS_FLAGS", "MAX_STEPS", "MEMORY_LIMIT", "METHODS", "RTOL_RANGE", "Trajectory", "adaptive_for", "at_states", "compile_for_few_runs",
@@ -46,8 +47,6 @@ __all__ = ["DEFAULT_LIMIT", "FEW_RUNS_FLAGS", "MAX_STEPS", "MEMORY_LIMIT", "METH
 
 #: The magnitude above which any state or output counts as a blow-up, unless ``limits`` says otherwise.
 DEFAULT_LIMIT = 1e6
-#: The most steps of one run, ``t_final / dt`` (2**53: the largest count a double holds exactly).
-MAX_STEPS = float(2**53)
 #: The relative tolerances the adaptive method takes: double precision cannot deliver less than 1e-14,
 #: and a relative error of 1 or more is no accuracy at all.
 RTOL_RANGE = (1e-14, 1.0)
@@ -315,7 +314,7 @@ def at_states(loop, t, states, *, parameters: Mapping | None = None) -> Trajecto
 
     ``t`` has shape ``(N,)`` and ``states`` shape ``(n_states, N)`` in ``loop.states`` order; every
     output (``s``, ``s_eps``, ``V`` ...) is evaluated at each ``(t_k, x_k)``. What a pointwise claim is
-    read on between the states a run visits (:func:`dzsym.testing.strategies.state_points`).
+    read on between the states a run visits (:func:`dzsym.testing.draws.state_points`).
     """
     t = np.asarray(t, dtype=float).ravel()
     X = np.asarray(states, dtype=float)

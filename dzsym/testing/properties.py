@@ -75,9 +75,9 @@ from dzsym.derive.case import property_parts
 from dzsym.errors import IntegratorStalled, ModelError, SimulationError
 from dzsym.model.filtered_error import omega_eps_bounds
 from dzsym.simulate.integrate import MEMORY_LIMIT, adaptive_for, at_states, simulate
+from dzsym.testing.draws import state_points
 from dzsym.testing.rate import UNIT_ROUNDOFF, rate_along_run
 from dzsym.testing.running import has_integrals, integrals, monitor_extremes, offset, property_of, watch_for
-from dzsym.testing.strategies import state_points
 from dzsym.testing.terms import LyapunovTerm, lyapunov_terms
 
 __all__ = [
@@ -223,7 +223,11 @@ def combine_outcomes(outcomes) -> str:
     return worst
 
 
-_NUMERIC = [{"sat": lambda c: np.clip(c, -1.0, 1.0), "Heaviside": lambda c, h0=0.5: np.heaviside(c, h0)}, "numpy"]
+#: lambdify's namespaces: dzsym's own functions, then numpy. The module itself rather than the name
+#: "numpy": for the name, sympy runs ``from numpy import *``, which imports numpy.f2py, numpy.testing and
+#: unittest (a quarter of a second of every `dzsym simulate`); with the module, the same NumPyPrinter
+#: prints the same code and lambdify imports each function it names from numpy.
+_NUMERIC = [{"sat": lambda c: np.clip(c, -1.0, 1.0), "Heaviside": lambda c, h0=0.5: np.heaviside(c, h0)}, np]
 _TERM_CACHE: dict = {}
 _VALUE_CACHE: dict = {}
 
@@ -650,7 +654,7 @@ def check_rate_at_states(case, draw, *, loop=None, count: int = STATE_COUNT, spr
     (``s_eps = 0``), where every term a mistyped update law or observer correction adds to ``V'``
     vanishes. Here ``V'`` is read, exactly as along a run (the chain rule through the loop's own
     right-hand side, :mod:`dzsym.testing.rate`), at points drawn by
-    :func:`~dzsym.testing.strategies.state_points`: the states in their boxes widened by each of
+    :func:`~dzsym.testing.draws.state_points`: the states in their boxes widened by each of
     ``spreads`` (the case's :attr:`~dzsym.derive.case.Case.state_spreads` by default), estimates in
     their sets, any time in the check horizon, at ``draw``'s parameters.
     ``loop`` is the loop to read (a mutant's) when it is not the case's own; the claim is the case's.

@@ -44,10 +44,17 @@ MODULES = _modules()
 
 
 def _imports(path: Path):
-    """``(imported module, line, inside a function)`` for every import statement of a file."""
+    """``(imported module, line, inside a function)`` for every import statement of a file, and for every
+    module a module-level ``COMMAND_MODULES`` table names (the command line imports a command's module when
+    that command runs: an edge of the house like any other, checked like any other)."""
     tree = ast.parse(path.read_text(encoding="utf-8"))
     functions = [n for n in ast.walk(tree) if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))]
     inside = {id(n) for f in functions for n in ast.walk(f)}
+    for node in tree.body:
+        if (isinstance(node, ast.Assign) and any(isinstance(t, ast.Name) and t.id == "COMMAND_MODULES"
+                                                 for t in node.targets) and isinstance(node.value, ast.Dict)):
+            for value in node.value.values:
+                yield value.value, node.lineno, False
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             for alias in node.names:
@@ -141,3 +148,22 @@ def test_every_module_declares_all_or_is_a_package_docstring(name):
                 if isinstance(t, ast.Name)}
     has_code = any(isinstance(node, (ast.FunctionDef, ast.ClassDef)) for node in tree.body)
     assert "__all__" in assigned or not has_code, f"{name} defines functions or classes but no __all__"
+
+
+def test_the_command_table_names_every_command_module():
+    """Every command module is in the command line's table (so its imports are read as edges above), and
+    every table entry is a module that registers the command it is listed under."""
+    import argparse
+    import importlib
+
+    from dzsym.cli import COMMAND_MODULES
+
+    commands = {m for m in MODULES if m.startswith("dzsym.cli.")
+                and any(isinstance(n, ast.FunctionDef) and n.name == "register"
+                        for n in ast.parse(MODULES[m].read_text(encoding="utf-8")).body)}
+    assert commands == set(COMMAND_MODULES.values())
+    for name, module in COMMAND_MODULES.items():
+        sub = argparse.ArgumentParser().add_subparsers()
+        importlib.import_module(module).register(sub)
+        assert name in sub.choices, (name, module)
+
