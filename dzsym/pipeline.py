@@ -52,6 +52,8 @@ from dzsym.prove.weakest import run_weakest_studies
 from dzsym.status import STATUSES, combine_status
 from dzsym.status import exit_code as status_exit_code
 from dzsym.testing.properties import HOLDS, INCONCLUSIVE, check_draw, check_rate_at_states, combine_outcomes
+from dzsym.sweep.sampled import monitor_sweep
+from dzsym.sweep.search import DrawSpace
 from dzsym.testing.sampled import check_sampled, largest_period
 from dzsym.testing.strategies import case_samples
 
@@ -60,6 +62,7 @@ __all__ = [
     "SECTIONS",
     "STATUSES",
     "check_deploy",
+    "deploy_monitor_text",
     "check_experiments",
     "check_generated",
     "check_mutation",
@@ -84,6 +87,11 @@ OPT_IN = ("mutation", "deploy")
 DEPLOY_HORIZON = 0.5
 #: How often the deploy section halves a law's step that already breaks a property (docs/DEPLOY.md).
 DEPLOY_HALVINGS = 2
+#: The draws the deploy section's bisection of the sample period decides over: the law's own, then the
+#: first random draws of ``dzsym sweep`` (seed 0); a period is kept when every draw keeps every property.
+DEPLOY_PERIOD_DRAWS = 3
+#: The random draws (seed 0) the runtime monitor watches in the deploy section, at the law's step.
+DEPLOY_MONITOR_DRAWS = 4
 #: How each opt-in section is asked for.
 _ASK = {"mutation": "dzsym check --mutate: minutes, every mutant of every law",
         "deploy": "dzsym check --deploy: a float32 run and two bisections of the sample period per law"}
@@ -376,15 +384,34 @@ def check_mutation(cases, *, jobs: int = 1, progress=None) -> dict:
                     "checks, the proof, the property checks, a short sweep and, for survivors, a harsher run")
 
 
+def deploy_monitor_text(law) -> str:
+    """The deploy row's runtime monitor: its false alarms, and which out-of-model runs it detected."""
+    monitor = law.get("monitor")
+    if not monitor:
+        return ""
+    if "error" in monitor:
+        return f"not built: {monitor['error']}"
+    outside = monitor["out_of_model"]
+    detected = [k for k, v in outside.items() if v.get("fired")]
+    broken = [k for k, v in outside.items() if v.get("broken") or "blow_up" in v]
+    return (f"{len(monitor['false_alarms'])} false alarms on {monitor['samples']} draws; out of the model "
+            f"({', '.join(outside)}): detected {', '.join(detected) if detected else 'none'}"
+            f"; a sampled property broken on {', '.join(broken) if broken else 'none'}")
+
+
 def check_deploy(cases, *, progress=None) -> dict:
     """Per law: the float32 controller's command error and verdicts, and the largest sample period (docs/DEPLOY.md).
 
     Each law with a loop and horizons, over ``min(horizons.check,`` :data:`DEPLOY_HORIZON` ``)``: the float32
     controller sampled at the law's step against the float64 one (:func:`dzsym.testing.sampled.check_sampled`),
-    and the largest period keeping every property with a zero-order hold and with one sample of delay
-    (:func:`dzsym.testing.sampled.largest_period`). ``pass`` when float32 keeps every property float64
-    keeps and a period keeps them all; ``unknown`` otherwise (a finding about the target, not the proof);
-    ``skipped`` without a C compiler (float32 C has no in-memory stand-in).
+    the largest period keeping every property with a zero-order hold and with one sample of delay, by
+    bisection over :data:`DEPLOY_PERIOD_DRAWS` draws (:func:`dzsym.testing.sampled.largest_period`), and
+    the runtime monitor on :data:`DEPLOY_MONITOR_DRAWS` random draws and on the runs the declaration
+    excludes (:func:`dzsym.sweep.sampled.monitor_sweep`). ``pass`` when float32 keeps every property
+    float64 keeps, a period keeps them all and the monitor raised no false alarm; ``unknown`` otherwise
+    (a finding about the target, not the proof); ``skipped`` without a C compiler (float32 C has no
+    in-memory stand-in). A law whose monitor cannot be built (a true parameter without a declared
+    range) has the reason in its row.
     """
     deployed = [case for case in cases if case.loop is not None and case.horizons is not None and case.properties]
     if not deployed:
@@ -401,8 +428,17 @@ def check_deploy(cases, *, progress=None) -> dict:
         except SimulationError as error:
             laws.append({"name": case.name, "t_final": horizon, "status": "FAIL", "error": str(error)})
             continue
-        periods = {delay: largest_period(case, delay=delay, t_final=horizon, below=DEPLOY_HALVINGS)
+        space = DrawSpace(case)
+        rng = np.random.default_rng(0)
+        draws = [(None, None), *((d.parameters, d.initial_state) for d in
+                                 (space.to_draw(space.random(rng), i) for i in range(DEPLOY_PERIOD_DRAWS - 1)))]
+        periods = {delay: largest_period(case, delay=delay, t_final=horizon, below=DEPLOY_HALVINGS, draws=draws)
                    for delay in (False, True)}
+        try:
+            watched = monitor_sweep(case, samples=DEPLOY_MONITOR_DRAWS, period=case.horizons.dt, t_final=horizon)
+            monitor = {**watched.as_dict(), "text": str(watched)}
+        except (ModelError, CodegenError) as error:  # a law whose monitor cannot be built says why
+            monitor = {"error": str(error)}
         float32 = {k: r.outcome for k, r in single.results.items()}
         float64 = {k: r.outcome for k, r in single.reference.items()}
         lost = sorted(k for k in float32 if float32[k] != HOLDS and float64.get(k) == HOLDS)
@@ -412,13 +448,16 @@ def check_deploy(cases, *, progress=None) -> dict:
                      "float32": float32, "float64": float64, "lost_to_float32": lost,
                      "largest_period": periods[False].as_dict(), "largest_period_text": str(periods[False]),
                      "largest_period_delay": periods[True].as_dict(),
-                     "largest_period_delay_text": str(periods[True]),
-                     "status": "pass" if not lost and kept else "unknown"})
+                     "largest_period_delay_text": str(periods[True]), "monitor": monitor,
+                     "status": "pass" if not lost and kept and not monitor.get("false_alarms") else "unknown"})
     _tick(progress, "deploy", len(deployed), len(deployed), "done")
     return _section(combine_status(law["status"] for law in laws), started, laws=laws,
                     note=f"each law over min(its check horizon, {DEPLOY_HORIZON:g} s): the float32 controller sampled "
-                    "at the law's step against float64 at the same period, and the largest sample period keeping "
-                    "every property (zero-order hold; with one sample of delay), by bisection on the law's draw")
+                    "at the law's step against float64 at the same period; the largest sample period keeping "
+                    "every property (zero-order hold; with one sample of delay), by bisection over "
+                    f"{DEPLOY_PERIOD_DRAWS} draws (the law's own and the first random ones of dzsym sweep); the "
+                    f"runtime monitor at the law's step on {DEPLOY_MONITOR_DRAWS} random draws (its false alarms: "
+                    "alarms on draws that keep every property) and on three runs the declaration excludes")
 
 
 def section_summary(name: str, section: dict) -> str:
@@ -441,8 +480,12 @@ def section_summary(name: str, section: dict) -> str:
         return ", ".join(f"{law['case']} {100 * law['score']['any']:.0f}% killed, properties alone "
                          f"{100 * law['properties_of_runnable']:.0f}%" for law in section["laws"])
     if name == "deploy":
-        return ", ".join(f"{law['name']} T <= {law['largest_period']['kept']:.3g} s" if law.get("largest_period", {})
-                         .get("kept") is not None else f"{law['name']} {law['status']}" for law in section["laws"])
+        def alarms(law):
+            monitor = law.get("monitor") or {}
+            return f", {len(monitor['false_alarms'])} false alarms" if "false_alarms" in monitor else ""
+        return ", ".join(f"{law['name']} T <= {law['largest_period']['kept']:.3g} s{alarms(law)}"
+                         if law.get("largest_period", {}).get("kept") is not None else f"{law['name']} {law['status']}"
+                         for law in section["laws"])
     draws = [d for law in section["laws"] for d in law["draws"]]
     return f"{sum(d['status'] == 'pass' for d in draws)} / {len(draws)} draws hold"
 

@@ -30,6 +30,7 @@ CASE = dzsym.declare(
     plant=PLANT, true_values={a: 1.5, b: 2.0}, reference=sp.sin(t), initial_state=(0.5,),
     dead_zone=DeadZone(b_r=0.4, b_l=-0.3, m_r=1.1),
     bounds=DeadZoneBounds(b_r=(0.1, 0.5), b_l=(-0.5, -0.1), m=(0.8, 1.2)),
+    parameter_ranges={a: (1.0, 2.0), b: (1.5, 2.5)},  # what a target may assume of the true a, b
     command=-k_d * s + phihat * u_fd + thetahat * Y - k_star * sat(s / eps),
     estimates={thetahat: Estimate(-gamma * Y * s_eps, gain=gamma, start=0.0),
                phihat: Estimate(-eta * u_fd * s_eps, gain=eta, start=0.5)},

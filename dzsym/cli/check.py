@@ -92,8 +92,8 @@ def register(commands) -> None:
     check.add_argument("--mutate", action="store_true",
                        help="also run the mutation section (as `dzsym mutate` for each law; minutes)")
     check.add_argument("--deploy", action="store_true",
-                       help="also run the deploy section: float32 and the largest sample period of each law "
-                       "(docs/DEPLOY.md; a minute or more per law)")
+                       help="also run the deploy section: float32, the largest sample period and the runtime "
+                       "monitor of each law (docs/DEPLOY.md; a minute or more per law)")
     check.add_argument("--draws", type=int, default=2, metavar="N",
                        help="random draws per law for the property checks (default: %(default)s)")
     check.add_argument("--seed", type=int, default=0, help="hypothesis seed of the draws (default: %(default)s)")

@@ -20,7 +20,7 @@ from dzsym.errors import DerivationError, ModelError
 from dzsym.load import load_case
 from dzsym.status import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_UNKNOWN
 from dzsym.sweep.local import run_sweep
-from dzsym.sweep.sampled import sweep_sampled
+from dzsym.sweep.sampled import monitor_sweep, sweep_sampled
 from dzsym.sweep.search import SEARCHES
 from dzsym.testing.properties import HOLDS, INCONCLUSIVE
 
@@ -40,7 +40,8 @@ def register(commands) -> None:
         "  dzsym sweep wang2004 --samples 2000 --t-final 0.5 --workers 2 --store w.sweep\n"
         "  dzsym sweep wang2004 --samples 2000 --t-final 0.5 --workers 2 --store w.sweep --resume\n"
         "  dzsym sweep my_law.py --samples 10 --sample-period 0.01 --delay\n"
-        "  dzsym sweep my_law.py --samples 10 --sample-period 1e-4 --precision single\n\n"
+        "  dzsym sweep my_law.py --samples 10 --sample-period 1e-4 --precision single\n"
+        "  dzsym sweep my_law.py --samples 10 --sample-period 0.01 --monitor\n\n"
         + EPILOG + "\n\n"
         "exit codes: 0 every property held on every draw, 1 a draw violated one or blew up, 2 a failure\n"
         "within the numerical error (inconclusive) and nothing violated, 64 bad input, 130 interrupted\n"
@@ -67,6 +68,11 @@ def register(commands) -> None:
     parser.add_argument("--precision", choices=("double", "single"), default=None,
                         help="with --sample-period: single runs each draw's controller in float32 C (the plant in "
                         "double) and reports the largest command error against float64 over the draws")
+    parser.add_argument("--monitor", action="store_true",
+                        help="with --sample-period: run the law's runtime monitor on each draw (its false alarms: "
+                        "alarms on draws that keep every property) and on three runs the declaration excludes "
+                        "(a dead-zone slope below its bounds, break points beyond them, an input disturbance of "
+                        "3 rho); docs/DEPLOY.md")
     add_options(parser)
     parser.set_defaults(handler=run)
 
@@ -93,9 +99,13 @@ def run(args) -> int:
             case = replace(case, design_ranges={**case.design_ranges, **ranges(args.vary, case)})
         except DerivationError as error:
             raise ModelError(f"--vary: {error}") from None
-    if args.sample_period is not None or args.delay or args.precision is not None:
-        if (args.delay or args.precision is not None) and args.sample_period is None:
-            raise ModelError(f"{'--delay' if args.delay else '--precision'} needs --sample-period T")
+    if args.sample_period is not None or args.delay or args.precision is not None or args.monitor:
+        if (args.delay or args.precision is not None or args.monitor) and args.sample_period is None:
+            needs = "--delay" if args.delay else "--precision" if args.precision is not None else "--monitor"
+            raise ModelError(f"{needs} needs --sample-period T")
+        if args.monitor and (args.delay or args.precision is not None):
+            raise ModelError("--monitor watches the float64 controller with a zero-order hold: drop "
+                             f"{'--delay' if args.delay else '--precision'}")
         if chunked or args.search != "random":
             raise ModelError("--sample-period runs random draws in this process: it cannot be combined with "
                              "--search targeted, --chunk, --workers, --scheduler, --store or --resume")
@@ -167,6 +177,8 @@ def _run_sampled(args, case) -> int:
     if abs(round(t_final / period) * period - t_final) > 1e-9 * max(1.0, t_final) or round(t_final / period) < 1:
         raise ModelError(f"--t-final {t_final!r} must be a whole number of sample periods {period!r}")
     stream = sys.stderr if args.json else sys.stdout
+    if args.monitor:
+        return _run_monitor(args, case, period, t_final)
 
     def progress(index, draw, outcome):
         if isinstance(outcome, Exception):
@@ -209,3 +221,24 @@ def _run_sampled(args, case) -> int:
     if result.outcome == HOLDS:
         return EXIT_OK
     return EXIT_UNKNOWN if result.outcome == INCONCLUSIVE else EXIT_FAILED
+
+
+def _run_monitor(args, case, period, t_final) -> int:
+    """``--sample-period T --monitor``: :func:`dzsym.sweep.sampled.monitor_sweep`; exit 1 on a false alarm."""
+    found = monitor_sweep(case, samples=args.samples, seed=args.seed, period=period, t_final=t_final)
+    if args.json:
+        print(json.dumps({"name": case.name, **found.as_dict()}, indent=2, default=_json_number))
+    else:
+        print(f"{case.name}: runtime monitor ({len(found.conditions)} conditions: {', '.join(found.conditions)}), "
+              f"t_final={t_final:g} s, sampled at T={period:g} s: {found}")
+        for index in found.false_alarms:
+            print(f"  false alarm on draw {index} (every sampled property holds there)")
+        for label, (run, broken) in found.out_of_model.items():
+            if run is None:
+                print(f"  out of the model, {label}: the run blew up ({broken[0]})")
+                continue
+            print(f"  out of the model, {label}: {run}; sampled properties broken: "
+                  f"{', '.join(broken) if broken else 'none'}")
+    if found.false_alarms:
+        return EXIT_FAILED
+    return EXIT_OK if found.outcome == HOLDS else (EXIT_UNKNOWN if found.outcome == INCONCLUSIVE else EXIT_FAILED)

@@ -3,11 +3,13 @@
 ``<root>/<case>/`` holds, for each case (the bundled ones in the checkout's ``generated/``):
 
 * ``<case>.c`` and ``<case>.h``: the C of the Functions of :data:`FUNCTION_KINDS`
-  (``<case>_controller`` ... ``<case>_rk4_step``), each file opening with a
-  "generated from ... do not edit" header;
+  (``<case>_controller`` ... ``<case>_rk4_step``) and, where the declaration bounds every unknown it
+  reads, the runtime monitor's (``<case>_monitor_start``, ``<case>_monitor``:
+  :mod:`dzsym.codegen.monitor`), each file opening with a "generated from ... do not edit" header;
 * ``<case>.casadi``: the same Functions serialized (``casadi.FileSerializer``), in that order;
 * ``manifest.json``: the hash of the closed loop's expressions, dzsym's and CasADi's versions, the
-  CodeGenerator options, each Function's inputs and outputs, and the hash of every file.
+  CodeGenerator options, each Function's inputs and outputs, the monitor's conditions and box (or why
+  it is not built), and the hash of every file.
 
 Generation is deterministic: nothing run-dependent (time, absolute path, host) is written, so
 running it twice gives byte-identical files, and :func:`check` can diff a fresh generation
@@ -30,6 +32,8 @@ from dzsym import __version__
 from dzsym.codegen.build import write_c
 from dzsym.codegen.config import CODEGEN_OPTIONS, DEFAULT_CONFIG, CodegenConfig, c_basename, case_folder
 from dzsym.codegen.functions import FUNCTION_KINDS, LoopFunctions, loop_functions
+from dzsym.codegen.monitor import monitor_functions
+from dzsym.errors import ModelError
 from dzsym.files import exclusive_lock, inside, install_files
 
 __all__ = [
@@ -81,8 +85,8 @@ def _do_not_edit_header(origin: str, digest: str) -> str:
 
 
 def emit_c(functions: LoopFunctions, directory, *, origin: str | None = None,
-           config: CodegenConfig = DEFAULT_CONFIG) -> tuple[Path, Path]:
-    """Write ``<name>.c`` and ``<name>.h`` for the Functions of :data:`FUNCTION_KINDS`.
+           config: CodegenConfig = DEFAULT_CONFIG, extra=()) -> tuple[Path, Path]:
+    """Write ``<name>.c`` and ``<name>.h`` for the Functions of :data:`FUNCTION_KINDS` (and ``extra`` ones).
 
     Parameters
     ----------
@@ -92,6 +96,8 @@ def emit_c(functions: LoopFunctions, directory, *, origin: str | None = None,
     origin : str, optional, keyword-only
         What the header says the code was generated from; ``closed loop '<name>'`` by default.
     config : CodegenConfig, keyword-only
+    extra : sequence of casadi.Function, keyword-only
+        Further Functions in the same C (the runtime monitor's).
 
     Returns
     -------
@@ -103,7 +109,7 @@ def emit_c(functions: LoopFunctions, directory, *, origin: str | None = None,
     loop = functions.loop
     basename = c_basename(loop.name)
     with tempfile.TemporaryDirectory(dir=directory, prefix=".casadi-") as scratch:
-        sources = write_c(functions.functions().values(), basename, scratch, config=config)
+        sources = write_c([*functions.functions().values(), *extra], basename, scratch, config=config)
         header = _do_not_edit_header(origin or f"closed loop {loop.name!r}", source_hash(loop))
         written = []
         for source in sources:
@@ -111,6 +117,12 @@ def emit_c(functions: LoopFunctions, directory, *, origin: str | None = None,
             target.write_text(header + source.read_text())
             written.append(target)
     return written[0], written[1]
+
+
+def _signature(f) -> dict:
+    return {"name": f.name(), "inputs": f.name_in(), "outputs": f.name_out(),
+            "input_sizes": [f.numel_in(i) for i in range(f.n_in())],
+            "output_sizes": [f.numel_out(i) for i in range(f.n_out())]}
 
 
 def _file_sha256(path: Path) -> str:
@@ -137,7 +149,15 @@ def write_case(case, root, *, config: CodegenConfig = DEFAULT_CONFIG) -> list[Pa
     directory = Path(root) / case_folder(case.name, config)
     directory.mkdir(parents=True, exist_ok=True)
     origin = f"{case.origin} (case {case.name!r})" if case.origin else f"case {case.name!r}"
-    c_file, h_file = emit_c(functions, directory, origin=origin, config=config)
+    try:  # the runtime monitor, where the declaration bounds every unknown it reads (dzsym.codegen.monitor)
+        monitor = monitor_functions(case, precision=config.precision)
+        watched, monitor_entry = (monitor.start, monitor.step), {
+            "functions": {kind: _signature(f) for kind, f in (("start", monitor.start), ("step", monitor.step))},
+            "conditions": list(monitor.conditions), "unknowns": {k: list(v) for k, v in monitor.unknowns.items()},
+            "not_read": list(monitor.unobserved)}
+    except ModelError as error:
+        watched, monitor_entry = (), {"not_built": str(error)}
+    c_file, h_file = emit_c(functions, directory, origin=origin, config=config, extra=watched)
     serialized = directory / f"{c_basename(loop.name)}.casadi"
     serializer = casadi.FileSerializer(str(serialized))
     serializer.pack(list(functions.functions().values()))
@@ -153,12 +173,8 @@ def write_case(case, root, *, config: CodegenConfig = DEFAULT_CONFIG) -> list[Pa
         "casadi_version": casadi.__version__,
         "codegen_options": config.options,
         "serialized_order": [kind for kind in FUNCTION_KINDS if kind in functions.functions()],
-        "functions": {
-            kind: {"name": f.name(), "inputs": f.name_in(), "outputs": f.name_out(),
-                   "input_sizes": [f.numel_in(i) for i in range(f.n_in())],
-                   "output_sizes": [f.numel_out(i) for i in range(f.n_out())]}
-            for kind, f in functions.functions().items()
-        },
+        "functions": {kind: _signature(f) for kind, f in functions.functions().items()},
+        "monitor": monitor_entry,
         "states": [str(s) for s in loop.states],
         "parameters": [str(p) for p in loop.parameters],
         "output_names": list(functions.output_names),

@@ -6,7 +6,11 @@ direct function of the inputs, its own states and the time, the reference being 
 time), and ``fmi2DoStep(t_k, h)`` advances its own states (the observer's and the estimates', also
 outputs) by forward Euler over ``h``, each projected estimate clipped onto its set. Its parameters are
 the design values the laws read (fixed: set before initialisation), with the case's values as
-starts, and the start of each of its states (``<state>_start``).
+starts, and the start of each of its states (``<state>_start``). Where the law's runtime monitor can
+be built (:mod:`dzsym.codegen.monitor`), it runs at each communication point on the sample the
+controller reads, before the step: the outputs ``monitor_failed`` (the condition that failed at this
+sample, numbered from 1 in the order the variable's description lists; 0 when none did) and
+``monitor_alarm`` (the first condition that ever failed, latched; 0 while none has).
 
 Its parts:
 
@@ -45,8 +49,9 @@ from dzsym.codegen.build import (
 from dzsym.codegen.config import DEFAULT_CONFIG, CodegenConfig, function_name
 from dzsym.codegen.functions import loop_functions
 from dzsym.codegen.interface import controller_interface
+from dzsym.codegen.monitor import monitor_functions
 from dzsym.codegen.to_casadi import CasadiTranslator
-from dzsym.errors import CodegenError
+from dzsym.errors import CodegenError, ModelError
 
 __all__ = ["FmuVariable", "fmi_headers", "fmu_platform", "write_fmu"]
 
@@ -127,7 +132,7 @@ def _controller_functions(loop, interface):
     return identifier, command, update
 
 
-def _variables(loop, interface) -> list:
+def _variables(loop, interface, monitor=None) -> list:
     names = interface.names(loop)
     values = loop.parameter_vector()
     starts = dict(zip(map(str, loop.states), loop.initial_state))
@@ -147,6 +152,12 @@ def _variables(loop, interface) -> list:
     add("v", "output", "continuous", None, "the command (the dead zone's input)")
     for name in names["controller"]:
         add(name, "output", "discrete", None, "the controller's state (observer or estimate)")
+    if monitor is not None:
+        listed = ", ".join(f"{k} {c}" for k, c in enumerate(monitor.conditions, start=1))
+        add("monitor_failed", "output", "discrete", None,
+            f"the runtime monitor at this sample: the first failed condition (0: none); {listed}")
+        add("monitor_alarm", "output", "discrete", None,
+            "the runtime monitor's first alarm, latched: the condition that failed first (0: none yet)")
     return rows
 
 
@@ -212,7 +223,11 @@ def write_fmu(case, directory, *, config: CodegenConfig = DEFAULT_CONFIG, step: 
     loop = case.require_loop("exported")
     interface = controller_interface(loop)
     identifier, command, update = _controller_functions(loop, interface)
-    variables = _variables(loop, interface)
+    try:
+        monitor = monitor_functions(case)
+    except ModelError:  # no monitor for this law (a true parameter without a range): the FMU without one
+        monitor = None
+    variables = _variables(loop, interface, monitor)
     headers = fmi_headers()
     compiler = find_c_compiler()
     if compiler is None:
@@ -222,14 +237,21 @@ def write_fmu(case, directory, *, config: CodegenConfig = DEFAULT_CONFIG, step: 
     directory.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=directory, prefix=f".{identifier}-") as scratch:
         scratch = Path(scratch)
-        c_file, h_file = write_c([command, update], identifier, scratch / "sources", config=config)
+        watched = (monitor.start, monitor.step) if monitor is not None else ()
+        c_file, h_file = write_c([command, update, *watched], identifier, scratch / "sources", config=config)
         guid = "{" + _guid(c_file.read_bytes()) + "}"
         counts = {"N_Y": len(interface.measured), "N_Q": len(interface.parameters),
-                  "N_X": len(interface.controller), "N_VARS": len(variables)}
+                  "N_X": len(interface.controller), "N_VARS": len(variables),
+                  "HAS_MONITOR": int(monitor is not None),
+                  "N_MEM": max(1, monitor.step.numel_in(0)) if monitor is not None else 1,
+                  "N_COND": len(monitor.conditions) if monitor is not None else 1}
+        parts = (("COMMAND", command), ("UPDATE", update), *((("MSTART", monitor.start), ("MSTEP", monitor.step))
+                                                            if monitor is not None else ()))
         sizes = {f"{kind}_{name}": max(1, int(getattr(f, f"sz_{name}")()))
-                 for kind, f in (("COMMAND", command), ("UPDATE", update)) for name in ("arg", "res", "iw", "w")}
+                 for kind, f in parts for name in ("arg", "res", "iw", "w")}
         wrapper = scratch / "sources" / "fmu.c"
-        wrapper.write_text(_wrapper_text(identifier, guid, counts, sizes, variables))
+        wrapper.write_text(_wrapper_text(identifier, guid, counts, sizes, variables,
+                                         monitor.step.name() if monitor is not None else "none"))
         binary = scratch / "binaries" / fmu_platform() / f"{identifier}{_library_suffix()}"
         built = compile_shared_library(wrapper, scratch / "build" / binary.name, compiler=compiler,
                                        flags=(*COMPILER_FLAGS, f"-I{headers}", f"-I{c_file.parent}"))
@@ -257,16 +279,17 @@ def _guid(data: bytes) -> str:
     return f"{digest[:8]}-{digest[8:12]}-{digest[12:16]}-{digest[16:20]}-{digest[20:32]}"
 
 
-def _wrapper_text(identifier: str, guid: str, counts: dict, sizes: dict, variables) -> str:
+def _wrapper_text(identifier: str, guid: str, counts: dict, sizes: dict, variables, monitor: str) -> str:
     defines = "\n".join(f"#define {k} {v}" for k, v in {**counts, **sizes}.items())
     # the start values of the description, which the FMU itself must take on instantiation (outputs: 0)
     starts = ", ".join(repr(float(v.start)) if v.start is not None else "0.0" for v in variables)
     return (WRAPPER.replace("@DEFINES@", defines).replace("@ID@", identifier).replace("@GUID@", guid)
-            .replace("@STARTS@", starts))
+            .replace("@STARTS@", starts).replace("@MONITOR@", monitor))
 
 
 #: The FMI 2.0 co-simulation wrapper around ``@ID@_command`` and ``@ID@_update`` (filled in by
-#: :func:`write_fmu`). Value references: inputs, design values, state starts, ``v``, the states.
+#: :func:`write_fmu`). Value references: inputs, design values, state starts, ``v``, the states, the
+#: monitor's two outputs (where there is a monitor: ``@MONITOR@`` and ``@MONITOR@_start`` in the C).
 WRAPPER = r"""/* FMI 2.0 co-simulation wrapper of @ID@, written by dzsym (dzsym.codegen.fmu). DO NOT EDIT. */
 #include <stdlib.h>
 #include <string.h>
@@ -279,6 +302,7 @@ WRAPPER = r"""/* FMI 2.0 co-simulation wrapper of @ID@, written by dzsym (dzsym.
 #define VR_X0 (VR_Q + N_Q)
 #define VR_V (VR_X0 + N_X)
 #define VR_X (VR_V + 1)
+#define VR_M (VR_X + N_X)
 #define GUID "@GUID@"
 
 static const double START[N_VARS] = {@STARTS@};
@@ -290,6 +314,8 @@ typedef struct {
   double time;
   double values[N_VARS];
   int initialized;
+  int watching;
+  double memory[N_MEM];
 } Instance;
 
 static void say(Instance* c, fmi2Status status, const char* message) {
@@ -322,6 +348,39 @@ static fmi2Status update(Instance* c, double h) {
   memcpy(c->values + VR_X, next, sizeof(double) * N_X);
   return fmi2OK;
 }
+
+#if HAS_MONITOR
+/* The runtime monitor on the sample at c->time (inputs, states and the command there): its memory starts at
+   the first sample; each later one gives the first failed condition (0: none), latched in monitor_alarm. */
+static fmi2Status watch(Instance* c) {
+  double v, t = c->time, failed = 0;
+  if (command(c, &v) != fmi2OK) return fmi2Error;
+  if (!c->watching) {
+    const casadi_real* arg[MSTART_arg];
+    casadi_real* res[MSTART_res];
+    casadi_int iw[MSTART_iw];
+    casadi_real w[MSTART_w];
+    arg[0] = &t; arg[1] = c->values + VR_Y; arg[2] = c->values + VR_X; arg[3] = c->values + VR_Q; arg[4] = &v;
+    res[0] = c->memory;
+    if (@MONITOR@_start(arg, res, iw, w, 0) != 0) { say(c, fmi2Error, "the monitor failed"); return fmi2Error; }
+    c->watching = 1;
+  } else {
+    const casadi_real* arg[MSTEP_arg];
+    casadi_real* res[MSTEP_res];
+    casadi_int iw[MSTEP_iw];
+    casadi_real w[MSTEP_w];
+    double next[N_MEM], margin[N_COND];
+    arg[0] = c->memory; arg[1] = &t; arg[2] = c->values + VR_Y; arg[3] = c->values + VR_X;
+    arg[4] = c->values + VR_Q; arg[5] = &v;
+    res[0] = next; res[1] = margin; res[2] = &failed;
+    if (@MONITOR@(arg, res, iw, w, 0) != 0) { say(c, fmi2Error, "the monitor failed"); return fmi2Error; }
+    memcpy(c->memory, next, sizeof(double) * N_MEM);
+  }
+  c->values[VR_M] = failed;
+  if (failed > 0 && c->values[VR_M + 1] == 0) c->values[VR_M + 1] = failed;
+  return fmi2OK;
+}
+#endif
 
 const char* fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char* fmi2GetVersion(void) { return fmi2Version; }
@@ -368,7 +427,7 @@ fmi2Status fmi2Terminate(fmi2Component c) { (void) c; return fmi2OK; }
 
 fmi2Status fmi2Reset(fmi2Component c) {
   Instance* i = (Instance*) c;
-  i->time = 0; i->initialized = 0;
+  i->time = 0; i->initialized = 0; i->watching = 0;
   memcpy(i->values, START, sizeof(START));
   return fmi2OK;
 }
@@ -406,6 +465,9 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_pr
   (void) no_prior;
   if (h < 0) { say(i, fmi2Error, "a negative step"); return fmi2Error; }
   i->time = t;
+#if HAS_MONITOR
+  if (watch(i) != fmi2OK) return fmi2Error;
+#endif
   if (update(i, h) != fmi2OK) return fmi2Error;
   i->time = t + h;
   return fmi2OK;

@@ -31,8 +31,9 @@ from the proof (the hold's error at a period too long: :func:`dzsym.testing.samp
 finds where), which it reports: that is the proof's conclusion failing on the target.
 
 The tolerance of each comparison is the rounding of the monitor's own sums, :data:`ROUNDING_ULPS`
-units in the last place of the compared magnitudes per sample summed (as for the property checks),
-and for ``in_sets`` the rounding of a float32 target's clip (4 float32 ulps of the set's edge).
+units in the last place (of the arithmetic its C runs in) of the compared magnitudes per sample
+summed (as for the property checks), and for ``in_sets`` the rounding of a float32 target's clip
+(:data:`CLIP_ULPS` float32 ulps of the set's edge).
 
 Two CasADi Functions, generated to C with the law's other Functions:
 
@@ -158,8 +159,11 @@ def _label(term, loop, controller_states, measured_states) -> str:
     return str(term)
 
 
-def monitor_functions(case) -> Monitor:
+def monitor_functions(case, *, precision: str = "double") -> Monitor:
     """The :class:`Monitor` of ``case`` (cached per case's loop), built as the module describes.
+
+    ``precision`` is the arithmetic its C will run in (``"single"``: ``casadi_real`` = ``float``): the
+    rounding tolerance of its sums is that arithmetic's.
 
     Raises
     ------
@@ -169,7 +173,11 @@ def monitor_functions(case) -> Monitor:
         unknown the monitor reads without a declared range (one line naming it and the field to add).
     """
     loop = case.require_loop("monitored")
-    key = (id(loop), id(case.bounds), tuple(sorted(case.parameter_ranges.items())), tuple(case.state_box.items()))
+    if precision not in ("double", "single"):
+        raise ModelError(f"precision={precision!r} must be 'double' or 'single'")
+    unit = _FLOAT32_EPS if precision == "single" else _DOUBLE_EPS
+    key = (id(loop), id(case.bounds), tuple(sorted(case.parameter_ranges.items())), tuple(case.state_box.items()),
+           precision)
     hit = _CACHE.get(key)
     if hit is not None and hit[0] is loop:
         return hit[1]
@@ -216,7 +224,8 @@ def monitor_functions(case) -> Monitor:
         stray = sorted(str(s) for s in sp.sympify(expr).free_symbols - allowed)
         if stray:
             raise ModelError(f"case {case.name!r}: the monitor's {what} reads {stray}, unknown to the controller and "
-                             f"without a declared range; declare parameter_ranges={{{stray[0]!r}: (low, high), ...}}")
+                             "without a declared range; declare parameter_ranges={"
+                             + ", ".join(f"{name!r}: (low, high)" for name in stray) + "}")
 
     V = outputs["V"]
     readable(V, "V")
@@ -307,7 +316,7 @@ def monitor_functions(case) -> Monitor:
         supplied += period * casadi.fmax(a_gain, b_gain) * size * size
         offset += 2
     S_next, D_next, count_next = S + supplied, D + dissipated, count + 1
-    tolerance = ROUNDING_ULPS * _DOUBLE_EPS * (count_next + 16) * casadi.fmax(1.0, casadi.fmax(
+    tolerance = ROUNDING_ULPS * unit * (count_next + 16) * casadi.fmax(1.0, casadi.fmax(
         scale, casadi.fabs(D_next) + casadi.fabs(S_next)))
     margins, conditions = [], []
     for name, estimate, lo, hi in projected:

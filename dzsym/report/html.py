@@ -10,7 +10,7 @@ from __future__ import annotations
 from html import escape
 
 from dzsym.mutate import STAGES, percent
-from dzsym.pipeline import section_summary
+from dzsym.pipeline import deploy_monitor_text, section_summary
 from dzsym.prove.certificates import summary_line as certificate_line
 
 __all__ = ["STYLE", "render_html"]
@@ -312,16 +312,17 @@ def _deploy(section) -> str:
     rows = []
     for law in section["laws"]:
         if "error" in law:
-            rows.append([_td(law["name"]), _td(law["error"]), _td(""), _td(""), _td(""), _td(_pill(law["status"]), raw=True)])
+            rows.append([_td(law["name"]), _td(law["error"]), _td(""), _td(""), _td(""), _td(""),
+                         _td(_pill(law["status"]), raw=True)])
             continue
         command = law["command"]
         verdicts = "; ".join(f"{k}: {v}" + ("" if law["float64"].get(k) == v else f" (float64: {law['float64'].get(k)})")
                              for k, v in law["float32"].items())
         rows.append([_td(law["name"]), _td(f"{command['at_same_state']:.3g} ({command['digits_lost']:.1f} digits lost)"),
                      _td(verdicts), _td(law["largest_period_text"]), _td(law["largest_period_delay_text"]),
-                     _td(_pill(law["status"]), raw=True)])
+                     _td(deploy_monitor_text(law)), _td(_pill(law["status"]), raw=True)])
     parts.append(_table(["law", "float32 command error", "properties in float32", "largest sample period",
-                         "with one sample of delay", "status"], rows))
+                         "with one sample of delay", "runtime monitor", "status"], rows))
     return "".join(parts)
 
 

@@ -7,6 +7,7 @@ are referenced as ``<figures>/<key>.png`` (written by :func:`dzsym.report.build.
 from __future__ import annotations
 
 from dzsym.mutate import STAGES, percent
+from dzsym.pipeline import deploy_monitor_text
 from dzsym.prove.certificates import summary_line as certificate_line
 
 __all__ = ["figure_files", "render_markdown"]
@@ -136,15 +137,16 @@ def _deploy(section, lines):
     rows = []
     for law in section["laws"]:
         if "error" in law:
-            rows.append([law["name"], law["error"], "", "", "", law["status"]])
+            rows.append([law["name"], law["error"], "", "", "", "", law["status"]])
             continue
         command = law["command"]
         verdicts = "; ".join(f"{k}: {v}" + ("" if law["float64"].get(k) == v else f" (float64: {law['float64'].get(k)})")
                              for k, v in law["float32"].items())
         rows.append([law["name"], f"{command['at_same_state']:.3g} ({command['digits_lost']:.1f} digits lost)", verdicts,
-                     law["largest_period_text"], law["largest_period_delay_text"], f"**{law['status']}**"])
+                     law["largest_period_text"], law["largest_period_delay_text"], deploy_monitor_text(law),
+                     f"**{law['status']}**"])
     lines += _table(["law", "float32 command error", "properties in float32", "largest sample period",
-                     "with one sample of delay", "status"], rows)
+                     "with one sample of delay", "runtime monitor", "status"], rows)
     lines.append("")
 
 

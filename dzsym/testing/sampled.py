@@ -219,6 +219,7 @@ class LargestPeriod:
     delay: bool
     t_final: float
     checks: int
+    draws: int = 1
 
     def __str__(self):
         hold = "zero-order hold" + (" and one sample of delay" if self.delay else "")
@@ -227,16 +228,18 @@ class LargestPeriod:
                     f"; {hold}, t_final = {self.t_final:g} s)")
         if self.broken is None:
             return f"every property holds up to T = {self.kept:g} s, the whole horizon ({hold})"
+        over = f" over {self.draws} draws" if self.draws > 1 else ""
         return (f"largest sample period keeping every property: T = {self.kept:g} s; T = {self.broken:g} s breaks "
-                f"{', '.join(self.broken_by)} ({hold}, t_final = {self.t_final:g} s, {self.checks} checks by bisection)")
+                f"{', '.join(self.broken_by)} ({hold}, t_final = {self.t_final:g} s, {self.checks} checks by bisection"
+                f"{over})")
 
     def as_dict(self) -> dict:
         return {"kept": self.kept, "broken": self.broken, "broken_by": list(self.broken_by), "delay": self.delay,
-                "t_final": self.t_final, "checks": self.checks}
+                "t_final": self.t_final, "checks": self.checks, "draws": self.draws}
 
 
 def largest_period(case, *, delay: bool = False, parameters=None, initial_state=None, t_final: float | None = None,
-                   resolution: float = 0.05, below: int = 4) -> LargestPeriod:
+                   resolution: float = 0.05, below: int = 4, draws=None) -> LargestPeriod:
     """The largest sample period ``T = t_final / n`` at which every property holds on one draw, by bisection.
 
     The bisection runs on the number of periods ``n`` of the horizon, between the law's step
@@ -245,7 +248,9 @@ def largest_period(case, *, delay: bool = False, parameters=None, initial_state=
     the law's step already breaks one, its halves are tried first, ``below`` times at most. It
     assumes one crossing (a property kept below some period and broken above it); an ``inconclusive``
     check counts as broken. Other draws can break a property at a smaller period: a sweep
-    (``dzsym sweep --sample-period``) checks them.
+    (``dzsym sweep --sample-period``) checks them, and ``draws`` (a sequence of
+    ``(parameters, initial_state)``, instead of ``parameters`` and ``initial_state``) bisects over
+    several at once: a period keeps the properties when it keeps them on every draw.
     """
     horizons = case.horizons
     if horizons is None:
@@ -253,14 +258,22 @@ def largest_period(case, *, delay: bool = False, parameters=None, initial_state=
     t_final = t_final if t_final is not None else (horizons.check or horizons.t_final)
     checks = {"count": 0}
 
+    chosen = tuple(draws) if draws is not None else ((parameters, initial_state),)
+    if not chosen:
+        raise ModelError("largest_period: draws is empty")
+
     def failing(n):
         checks["count"] += 1
-        try:
-            check = check_sampled(case, period=t_final / n, delay=delay, parameters=parameters,
-                                  initial_state=initial_state, t_final=t_final)
-        except SimulationError:
-            return ("a blow-up",)  # a run that leaves its limits keeps no property
-        return tuple(k for k, r in check.results.items() if not r.holds)
+        for drawn, initial in chosen:  # the first draw that breaks a property decides
+            try:
+                check = check_sampled(case, period=t_final / n, delay=delay, parameters=drawn, initial_state=initial,
+                                      t_final=t_final)
+            except SimulationError:
+                return ("a blow-up",)  # a run that leaves its limits keeps no property
+            broken = tuple(k for k, r in check.results.items() if not r.holds)
+            if broken:
+                return broken
+        return ()
 
     finest = max(1, round(t_final / horizons.dt))
     broken_by = failing(finest)
@@ -273,11 +286,11 @@ def largest_period(case, *, delay: bool = False, parameters=None, initial_state=
         broken_by = found
     else:
         if broken_by:
-            return LargestPeriod(None, t_final / finest, broken_by, delay, t_final, checks["count"])
+            return LargestPeriod(None, t_final / finest, broken_by, delay, t_final, checks["count"], len(chosen))
     if breaks_at is None:
         broken_by = failing(1)
         if not broken_by:
-            return LargestPeriod(t_final, None, (), delay, t_final, checks["count"])
+            return LargestPeriod(t_final, None, (), delay, t_final, checks["count"], len(chosen))
         breaks_at = 1
     holds_at = finest  # counts of periods: more periods, smaller T
     while holds_at - breaks_at > 1 and holds_at / breaks_at > 1 + resolution:
@@ -287,4 +300,5 @@ def largest_period(case, *, delay: bool = False, parameters=None, initial_state=
             breaks_at, broken_by = middle, found
         else:
             holds_at = middle
-    return LargestPeriod(t_final / holds_at, t_final / breaks_at, broken_by, delay, t_final, checks["count"])
+    return LargestPeriod(t_final / holds_at, t_final / breaks_at, broken_by, delay, t_final, checks["count"],
+                         len(chosen))

@@ -146,6 +146,42 @@ int jasim_t1_rk4_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
 #define jasim_t1_rk4_step_SZ_RES 1
 #define jasim_t1_rk4_step_SZ_IW 0
 #define jasim_t1_rk4_step_SZ_W 0
+int jasim_t1_monitor_start(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int jasim_t1_monitor_start_checkout(void);
+void jasim_t1_monitor_start_release(int mem);
+void jasim_t1_monitor_start_incref(void);
+void jasim_t1_monitor_start_decref(void);
+casadi_int jasim_t1_monitor_start_n_in(void);
+casadi_int jasim_t1_monitor_start_n_out(void);
+casadi_real jasim_t1_monitor_start_default_in(casadi_int i);
+const char* jasim_t1_monitor_start_name_in(casadi_int i);
+const char* jasim_t1_monitor_start_name_out(casadi_int i);
+const casadi_int* jasim_t1_monitor_start_sparsity_in(casadi_int i);
+const casadi_int* jasim_t1_monitor_start_sparsity_out(casadi_int i);
+int jasim_t1_monitor_start_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int jasim_t1_monitor_start_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define jasim_t1_monitor_start_SZ_ARG 5
+#define jasim_t1_monitor_start_SZ_RES 1
+#define jasim_t1_monitor_start_SZ_IW 0
+#define jasim_t1_monitor_start_SZ_W 0
+int jasim_t1_monitor(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int jasim_t1_monitor_checkout(void);
+void jasim_t1_monitor_release(int mem);
+void jasim_t1_monitor_incref(void);
+void jasim_t1_monitor_decref(void);
+casadi_int jasim_t1_monitor_n_in(void);
+casadi_int jasim_t1_monitor_n_out(void);
+casadi_real jasim_t1_monitor_default_in(casadi_int i);
+const char* jasim_t1_monitor_name_in(casadi_int i);
+const char* jasim_t1_monitor_name_out(casadi_int i);
+const casadi_int* jasim_t1_monitor_sparsity_in(casadi_int i);
+const casadi_int* jasim_t1_monitor_sparsity_out(casadi_int i);
+int jasim_t1_monitor_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int jasim_t1_monitor_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define jasim_t1_monitor_SZ_ARG 6
+#define jasim_t1_monitor_SZ_RES 3
+#define jasim_t1_monitor_SZ_IW 0
+#define jasim_t1_monitor_SZ_W 0
 void jasim_t1_casadi_version(int* major, int* minor, int* patch);
 int jasim_t1_casadi_int_size(void);
 int jasim_t1_casadi_real_size(void);

@@ -38,11 +38,19 @@ extern "C" {
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
 #define casadi_f5 CASADI_PREFIX(f5)
+#define casadi_f6 CASADI_PREFIX(f6)
+#define casadi_f7 CASADI_PREFIX(f7)
+#define casadi_fabs CASADI_PREFIX(fabs)
+#define casadi_fmax CASADI_PREFIX(fmax)
+#define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
+#define casadi_s5 CASADI_PREFIX(s5)
+#define casadi_s6 CASADI_PREFIX(s6)
+#define casadi_s7 CASADI_PREFIX(s7)
 #define casadi_sq CASADI_PREFIX(sq)
 
 /* Symbol visibility in DLLs */
@@ -62,6 +70,37 @@ extern "C" {
 
 casadi_real casadi_sq(casadi_real x) { return x*x;}
 
+casadi_real casadi_fmax(casadi_real x, casadi_real y) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x>y ? x : y;
+#else
+  return fmax(x, y);
+#endif
+}
+
+casadi_real casadi_fmin(casadi_real x, casadi_real y) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x<y ? x : y;
+#else
+  return fmin(x, y);
+#endif
+}
+
+#ifndef casadi_inf
+  #define casadi_inf INFINITY
+#endif
+
+casadi_real casadi_fabs(casadi_real x) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x>0 ? x : -x;
+#else
+  return fabs(x);
+#endif
+}
+
 /* Configuration this file was compiled with */
 CASADI_SYMBOL_EXPORT void sato2005_casadi_version(int* major, int* minor, int* patch) {
   *major = 3;
@@ -76,6 +115,9 @@ static const casadi_int casadi_s1[3] = {6, 1, 1};
 static const casadi_int casadi_s2[3] = {13, 1, 1};
 static const casadi_int casadi_s3[3] = {4, 1, 1};
 static const casadi_int casadi_s4[3] = {9, 1, 1};
+static const casadi_int casadi_s5[3] = {2, 1, 1};
+static const casadi_int casadi_s6[3] = {5, 1, 1};
+static const casadi_int casadi_s7[3] = {20, 1, 1};
 
 /* sato2005_controller:(t,x[6],p[13])->(v) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -1295,6 +1337,1262 @@ CASADI_SYMBOL_EXPORT int sato2005_rk4_step_work(casadi_int *sz_arg, casadi_int* 
 CASADI_SYMBOL_EXPORT int sato2005_rk4_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* sato2005_monitor_start:(t,y[2],xi[4],q[5],v)->(mem[20]) */
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  a01=arg[0]? arg[0][0] : 0;
+  if (res[0]!=0) res[0][3]=a01;
+  a02=arg[4]? arg[4][0] : 0;
+  if (res[0]!=0) res[0][4]=a02;
+  if (res[0]!=0) res[0][5]=a01;
+  a03=arg[1]? arg[1][0] : 0;
+  if (res[0]!=0) res[0][6]=a03;
+  a04=arg[1]? arg[1][1] : 0;
+  if (res[0]!=0) res[0][7]=a04;
+  a05=arg[2]? arg[2][0] : 0;
+  if (res[0]!=0) res[0][8]=a05;
+  a05=arg[2]? arg[2][1] : 0;
+  if (res[0]!=0) res[0][9]=a05;
+  a05=arg[2]? arg[2][2] : 0;
+  if (res[0]!=0) res[0][10]=a05;
+  a05=arg[2]? arg[2][3] : 0;
+  if (res[0]!=0) res[0][11]=a05;
+  a05=1.;
+  a06=-2.4999999999999996e+01;
+  a07=arg[3]? arg[3][0] : 0;
+  a06=(a06+a07);
+  a07=2.5000000000000000e-01;
+  a08=arg[3]? arg[3][3] : 0;
+  a07=(a07/a08);
+  a06=(a06+a07);
+  a06=casadi_fmax(a05,a06);
+  if (res[0]!=0) res[0][12]=a06;
+  a06=-2.5000000000000000e+00;
+  a07=cos(a01);
+  a07=(a06*a07);
+  a04=(a04+a07);
+  a07=arg[3]? arg[3][4] : 0;
+  a01=sin(a01);
+  a06=(a06*a01);
+  a03=(a03+a06);
+  a07=(a07*a03);
+  a04=(a04+a07);
+  if (res[0]!=0) res[0][13]=a04;
+  if (res[0]!=0) res[0][14]=a04;
+  if (res[0]!=0) res[0][15]=a08;
+  a07=-5.0000000000000000e-01;
+  a07=(a07/a08);
+  a07=(a07*a04);
+  if (res[0]!=0) res[0][16]=a07;
+  if (res[0]!=0) res[0][17]=a07;
+  a07=1.0000000000000002e-02;
+  if (res[0]!=0) res[0][18]=a07;
+  a07=8.0000000000000004e-01;
+  a04=-1.2500000000000000e+00;
+  a04=(a04*a02);
+  a08=-8.4999999999999998e-01;
+  a08=(a08*a02);
+  a03=casadi_fmin(a04,a08);
+  a03=casadi_fmin(a03,a08);
+  a06=1.0000000000000001e-01;
+  a01=(a06<=a02);
+  a01=(a01&&a05);
+  a09=8.4999999999999998e-01;
+  a10=-5.9999999999999998e-01;
+  a10=(a02+a10);
+  a11=(a09*a10);
+  a12=-1.0000000000000001e-01;
+  a13=(a02+a12);
+  a14=(a09*a13);
+  a15=casadi_fmin(a11,a14);
+  a16=1.2500000000000000e+00;
+  a10=(a16*a10);
+  a15=casadi_fmin(a15,a10);
+  a13=(a16*a13);
+  a15=casadi_fmin(a15,a13);
+  a15=(a01?a15:0);
+  a17=(!a01);
+  a18=casadi_inf;
+  a19=(a17?a18:0);
+  a15=(a15+a19);
+  a12=(a02<=a12);
+  a19=5.9999999999999998e-01;
+  a19=(a19<=a02);
+  a00=(a00||a19);
+  a19=(!a00);
+  a12=(a12&&a19);
+  a06=(a02+a06);
+  a19=(a09*a06);
+  a20=6.9999999999999996e-01;
+  a20=(a02+a20);
+  a09=(a09*a20);
+  a21=casadi_fmin(a19,a09);
+  a06=(a16*a06);
+  a21=casadi_fmin(a21,a06);
+  a16=(a16*a20);
+  a21=casadi_fmin(a21,a16);
+  a21=(a12?a21:0);
+  a20=(!a12);
+  a22=(a20?a18:0);
+  a21=(a21+a22);
+  a15=casadi_fmin(a15,a21);
+  a21=-6.9999999999999996e-01;
+  a02=(a02<=a21);
+  a00=(a00||a02);
+  a00=(!a00);
+  a05=(a05&&a00);
+  a05=(!a05);
+  a18=(a05?a18:0);
+  a15=casadi_fmin(a15,a18);
+  a03=(a03+a15);
+  a15=(a07*a03);
+  a04=casadi_fmax(a04,a08);
+  a04=casadi_fmax(a04,a08);
+  a11=casadi_fmax(a11,a14);
+  a11=casadi_fmax(a11,a10);
+  a11=casadi_fmax(a11,a13);
+  a01=(a01?a11:0);
+  a11=-casadi_inf;
+  a17=(a17?a11:0);
+  a01=(a01+a17);
+  a19=casadi_fmax(a19,a09);
+  a19=casadi_fmax(a19,a06);
+  a19=casadi_fmax(a19,a16);
+  a12=(a12?a19:0);
+  a20=(a20?a11:0);
+  a12=(a12+a20);
+  a01=casadi_fmax(a01,a12);
+  a05=(a05?a11:0);
+  a01=casadi_fmax(a01,a05);
+  a04=(a04+a01);
+  a07=(a07*a04);
+  a01=casadi_fmin(a15,a07);
+  a05=1.1764705882352942e+00;
+  a03=(a05*a03);
+  a01=casadi_fmin(a01,a03);
+  a05=(a05*a04);
+  a01=casadi_fmin(a01,a05);
+  a01=(-a01);
+  a15=casadi_fmax(a15,a07);
+  a15=casadi_fmax(a15,a03);
+  a15=casadi_fmax(a15,a05);
+  a01=casadi_fmax(a01,a15);
+  if (res[0]!=0) res[0][19]=a01;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int sato2005_monitor_start(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f6(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int sato2005_monitor_start_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void sato2005_monitor_start_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void sato2005_monitor_start_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void sato2005_monitor_start_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int sato2005_monitor_start_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int sato2005_monitor_start_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real sato2005_monitor_start_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* sato2005_monitor_start_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "y";
+    case 2: return "xi";
+    case 3: return "q";
+    case 4: return "v";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* sato2005_monitor_start_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "mem";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* sato2005_monitor_start_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s5;
+    case 2: return casadi_s3;
+    case 3: return casadi_s6;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* sato2005_monitor_start_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int sato2005_monitor_start_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int sato2005_monitor_start_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* sato2005_monitor:(mem[20],t,y[2],xi[4],q[5],v)->(mem_next[20],margin[4],failed) */
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
+  casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
+  casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
+  casadi_real a036, a037, a038, a039, a040, a041, a042, a043, a044, a045, a046, a047;
+  casadi_real a048, a049, a050, a051, a052, a053, a054, a055, a056, a057, a058, a059;
+  casadi_real a060, a061, a062, a063, a064, a065, a066, a067, a068, a069, a070, a071;
+  casadi_real a072, a073, a074, a075, a076, a077, a078, a079, a080, a081, a082, a083;
+  casadi_real a084, a085, a086, a087, a088, a089, a090, a091, a092, a093, a094, a095;
+  casadi_real a096, a097, a098, a099, a100, a101, a102, a103, a104, a105;
+  a000=arg[0]? arg[0][0] : 0;
+  a001=0.;
+  a002=arg[0]? arg[0][12] : 0;
+  a003=1.;
+  a004=-2.4999999999999996e+01;
+  a005=arg[4]? arg[4][0] : 0;
+  a004=(a004+a005);
+  a005=2.5000000000000000e-01;
+  a006=arg[4]? arg[4][3] : 0;
+  a005=(a005/a006);
+  a004=(a004+a005);
+  a004=casadi_fmax(a003,a004);
+  a002=casadi_fmin(a002,a004);
+  a005=(a001<=a002);
+  a007=arg[1]? arg[1][0] : 0;
+  a008=arg[0]? arg[0][3] : 0;
+  a008=(a007-a008);
+  a002=(a008*a002);
+  a009=arg[0]? arg[0][13] : 0;
+  a010=(a001<a009);
+  a011=arg[2]? arg[2][1] : 0;
+  a012=-2.5000000000000000e+00;
+  a013=cos(a007);
+  a014=(a012*a013);
+  a014=(a011+a014);
+  a015=arg[4]? arg[4][4] : 0;
+  a016=arg[2]? arg[2][0] : 0;
+  a017=sin(a007);
+  a018=(a012*a017);
+  a018=(a016+a018);
+  a018=(a015*a018);
+  a014=(a014+a018);
+  a018=(a001<a014);
+  a010=(a010&&a018);
+  a009=casadi_fmin(a009,a014);
+  a009=(a010?a009:0);
+  a010=(!a010);
+  a018=arg[0]? arg[0][14] : 0;
+  a019=(a018<a001);
+  a020=(a014<a001);
+  a019=(a019&&a020);
+  a018=(-a018);
+  a020=(-a014);
+  a018=casadi_fmin(a018,a020);
+  a019=(a019?a018:0);
+  a010=(a010?a019:0);
+  a009=(a009+a010);
+  a002=(a002*a009);
+  a002=(a002*a009);
+  a002=(a005?a002:0);
+  a005=(!a005);
+  a009=-casadi_inf;
+  a005=(a005?a009:0);
+  a002=(a002+a005);
+  a005=arg[0]? arg[0][15] : 0;
+  a005=casadi_fmin(a005,a006);
+  a010=(a001<=a005);
+  a005=(a008*a005);
+  a019=arg[0]? arg[0][16] : 0;
+  a018=(a001<a019);
+  a020=-5.0000000000000000e-01;
+  a021=(a020/a006);
+  a021=(a021*a014);
+  a022=(a001<a021);
+  a018=(a018&&a022);
+  a019=casadi_fmin(a019,a021);
+  a019=(a018?a019:0);
+  a018=(!a018);
+  a022=arg[0]? arg[0][17] : 0;
+  a023=(a022<a001);
+  a024=(a021<a001);
+  a023=(a023&&a024);
+  a022=(-a022);
+  a024=(-a021);
+  a022=casadi_fmin(a022,a024);
+  a023=(a023?a022:0);
+  a018=(a018?a023:0);
+  a019=(a019+a018);
+  a005=(a005*a019);
+  a005=(a005*a019);
+  a005=(a010?a005:0);
+  a010=(!a010);
+  a010=(a010?a009:0);
+  a005=(a005+a010);
+  a002=(a002+a005);
+  a000=(a000+a002);
+  if (res[0]!=0) res[0][0]=a000;
+  a002=arg[0]? arg[0][1] : 0;
+  a005=arg[0]? arg[0][18] : 0;
+  a010=1.0000000000000002e-02;
+  a005=casadi_fmax(a005,a010);
+  a008=(a008*a005);
+  a005=arg[0]? arg[0][19] : 0;
+  a019=8.0000000000000004e-01;
+  a018=-1.2500000000000000e+00;
+  a023=arg[0]? arg[0][4] : 0;
+  a022=(a018*a023);
+  a024=-8.4999999999999998e-01;
+  a025=(a024*a023);
+  a026=casadi_fmin(a022,a025);
+  a027=casadi_fmin(a026,a025);
+  a028=1.0000000000000001e-01;
+  a029=(a028<=a023);
+  a029=(a029&&a003);
+  a030=8.4999999999999998e-01;
+  a031=-5.9999999999999998e-01;
+  a032=(a023+a031);
+  a033=(a030*a032);
+  a034=-1.0000000000000001e-01;
+  a035=(a023+a034);
+  a036=(a030*a035);
+  a037=casadi_fmin(a033,a036);
+  a038=1.2500000000000000e+00;
+  a032=(a038*a032);
+  a037=casadi_fmin(a037,a032);
+  a035=(a038*a035);
+  a037=casadi_fmin(a037,a035);
+  a037=(a029?a037:0);
+  a039=(!a029);
+  a040=casadi_inf;
+  a041=(a039?a040:0);
+  a037=(a037+a041);
+  a041=(a023<=a034);
+  a042=5.9999999999999998e-01;
+  a043=(a042<=a023);
+  a043=(a001||a043);
+  a044=(!a043);
+  a041=(a041&&a044);
+  a044=(a023+a028);
+  a045=(a030*a044);
+  a046=6.9999999999999996e-01;
+  a047=(a023+a046);
+  a048=(a030*a047);
+  a049=casadi_fmin(a045,a048);
+  a044=(a038*a044);
+  a049=casadi_fmin(a049,a044);
+  a047=(a038*a047);
+  a049=casadi_fmin(a049,a047);
+  a049=(a041?a049:0);
+  a050=(!a041);
+  a051=(a050?a040:0);
+  a049=(a049+a051);
+  a037=casadi_fmin(a037,a049);
+  a049=-6.9999999999999996e-01;
+  a051=(a023<=a049);
+  a043=(a043||a051);
+  a043=(!a043);
+  a043=(a003&&a043);
+  a051=(!a043);
+  a052=(a051?a040:0);
+  a037=casadi_fmin(a037,a052);
+  a027=(a027+a037);
+  a052=(a019*a027);
+  a022=casadi_fmax(a022,a025);
+  a053=casadi_fmax(a022,a025);
+  a033=casadi_fmax(a033,a036);
+  a033=casadi_fmax(a033,a032);
+  a033=casadi_fmax(a033,a035);
+  a033=(a029?a033:0);
+  a035=(a039?a009:0);
+  a035=(a033+a035);
+  a045=casadi_fmax(a045,a048);
+  a045=casadi_fmax(a045,a044);
+  a045=casadi_fmax(a045,a047);
+  a045=(a041?a045:0);
+  a047=(a050?a009:0);
+  a047=(a045+a047);
+  a035=casadi_fmax(a035,a047);
+  a047=(a051?a009:0);
+  a035=casadi_fmax(a035,a047);
+  a053=(a053+a035);
+  a035=(a019*a053);
+  a047=casadi_fmin(a052,a035);
+  a044=1.1764705882352942e+00;
+  a027=(a044*a027);
+  a047=casadi_fmin(a047,a027);
+  a053=(a044*a053);
+  a047=casadi_fmin(a047,a053);
+  a047=(-a047);
+  a052=casadi_fmax(a052,a035);
+  a052=casadi_fmax(a052,a027);
+  a052=casadi_fmax(a052,a053);
+  a047=casadi_fmax(a047,a052);
+  a047=casadi_fmax(a005,a047);
+  a052=(a008*a047);
+  a052=(a052*a047);
+  a052=(a002+a052);
+  if (res[0]!=0) res[0][1]=a052;
+  a052=arg[0]? arg[0][2] : 0;
+  a052=(a052+a003);
+  if (res[0]!=0) res[0][2]=a052;
+  if (res[0]!=0) res[0][3]=a007;
+  a007=arg[5]? arg[5][0] : 0;
+  if (res[0]!=0) res[0][4]=a007;
+  a047=arg[0]? arg[0][5] : 0;
+  if (res[0]!=0) res[0][5]=a047;
+  a053=arg[0]? arg[0][6] : 0;
+  if (res[0]!=0) res[0][6]=a053;
+  a027=arg[0]? arg[0][7] : 0;
+  if (res[0]!=0) res[0][7]=a027;
+  a035=arg[0]? arg[0][8] : 0;
+  if (res[0]!=0) res[0][8]=a035;
+  a048=arg[0]? arg[0][9] : 0;
+  if (res[0]!=0) res[0][9]=a048;
+  a032=arg[0]? arg[0][10] : 0;
+  if (res[0]!=0) res[0][10]=a032;
+  a036=arg[0]? arg[0][11] : 0;
+  if (res[0]!=0) res[0][11]=a036;
+  if (res[0]!=0) res[0][12]=a004;
+  if (res[0]!=0) res[0][13]=a014;
+  if (res[0]!=0) res[0][14]=a014;
+  if (res[0]!=0) res[0][15]=a006;
+  if (res[0]!=0) res[0][16]=a021;
+  if (res[0]!=0) res[0][17]=a021;
+  if (res[0]!=0) res[0][18]=a010;
+  a018=(a018*a007);
+  a010=(a024*a007);
+  a021=casadi_fmin(a018,a010);
+  a021=casadi_fmin(a021,a010);
+  a006=(a028<=a007);
+  a006=(a006&&a003);
+  a031=(a007+a031);
+  a014=(a030*a031);
+  a004=(a007+a034);
+  a054=(a030*a004);
+  a055=casadi_fmin(a014,a054);
+  a031=(a038*a031);
+  a055=casadi_fmin(a055,a031);
+  a004=(a038*a004);
+  a055=casadi_fmin(a055,a004);
+  a055=(a006?a055:0);
+  a056=(!a006);
+  a057=(a056?a040:0);
+  a055=(a055+a057);
+  a034=(a007<=a034);
+  a042=(a042<=a007);
+  a042=(a001||a042);
+  a057=(!a042);
+  a034=(a034&&a057);
+  a028=(a007+a028);
+  a057=(a030*a028);
+  a046=(a007+a046);
+  a030=(a030*a046);
+  a058=casadi_fmin(a057,a030);
+  a028=(a038*a028);
+  a058=casadi_fmin(a058,a028);
+  a038=(a038*a046);
+  a058=casadi_fmin(a058,a038);
+  a058=(a034?a058:0);
+  a046=(!a034);
+  a059=(a046?a040:0);
+  a058=(a058+a059);
+  a055=casadi_fmin(a055,a058);
+  a007=(a007<=a049);
+  a042=(a042||a007);
+  a042=(!a042);
+  a042=(a003&&a042);
+  a042=(!a042);
+  a040=(a042?a040:0);
+  a055=casadi_fmin(a055,a040);
+  a021=(a021+a055);
+  a055=(a019*a021);
+  a018=casadi_fmax(a018,a010);
+  a018=casadi_fmax(a018,a010);
+  a014=casadi_fmax(a014,a054);
+  a014=casadi_fmax(a014,a031);
+  a014=casadi_fmax(a014,a004);
+  a006=(a006?a014:0);
+  a056=(a056?a009:0);
+  a006=(a006+a056);
+  a057=casadi_fmax(a057,a030);
+  a057=casadi_fmax(a057,a028);
+  a057=casadi_fmax(a057,a038);
+  a034=(a034?a057:0);
+  a046=(a046?a009:0);
+  a034=(a034+a046);
+  a006=casadi_fmax(a006,a034);
+  a042=(a042?a009:0);
+  a006=casadi_fmax(a006,a042);
+  a018=(a018+a006);
+  a006=(a019*a018);
+  a042=casadi_fmin(a055,a006);
+  a021=(a044*a021);
+  a042=casadi_fmin(a042,a021);
+  a018=(a044*a018);
+  a042=casadi_fmin(a042,a018);
+  a042=(-a042);
+  a055=casadi_fmax(a055,a006);
+  a055=casadi_fmax(a055,a021);
+  a055=casadi_fmax(a055,a018);
+  a042=casadi_fmax(a042,a055);
+  if (res[0]!=0) res[0][19]=a042;
+  a042=casadi_fmin(a026,a025);
+  a042=(a042+a037);
+  a055=(a019*a042);
+  a025=casadi_fmax(a022,a025);
+  a039=(a039?a009:0);
+  a039=(a033+a039);
+  a050=(a050?a009:0);
+  a050=(a045+a050);
+  a039=casadi_fmax(a039,a050);
+  a051=(a051?a009:0);
+  a039=casadi_fmax(a039,a051);
+  a025=(a025+a039);
+  a039=(a019*a025);
+  a051=casadi_fmin(a055,a039);
+  a042=(a044*a042);
+  a051=casadi_fmin(a051,a042);
+  a025=(a044*a025);
+  a051=casadi_fmin(a051,a025);
+  a051=(-a051);
+  a055=casadi_fmax(a055,a039);
+  a055=casadi_fmax(a055,a042);
+  a055=casadi_fmax(a055,a025);
+  a051=casadi_fmax(a051,a055);
+  a051=casadi_fmax(a005,a051);
+  a055=(a008*a051);
+  a055=(a055*a051);
+  a055=(a002+a055);
+  a051=1.4210854715202004e-14;
+  a025=16.;
+  a052=(a052+a025);
+  a051=(a051*a052);
+  a052=5.0000000000000000e-01;
+  a025=arg[4]? arg[4][2] : 0;
+  a042=(a052/a025);
+  a039=-2.3529411764705883e+00;
+  a039=(a036+a039);
+  a050=(a001<=a039);
+  a039=casadi_sq(a039);
+  a018=(a050?a039:0);
+  a050=(!a050);
+  a021=-5.3333333333333333e-01;
+  a021=(a036+a021);
+  a006=(a021<=a001);
+  a021=casadi_sq(a021);
+  a006=(a006?a021:0);
+  a050=(a050?a006:0);
+  a018=(a018+a050);
+  a050=(a042*a018);
+  a039=casadi_fmax(a039,a021);
+  a021=(a042*a039);
+  a006=casadi_fmax(a050,a021);
+  a050=casadi_fmax(a006,a050);
+  a050=casadi_fmax(a050,a021);
+  a050=casadi_fabs(a050);
+  a021=arg[4]? arg[4][1] : 0;
+  a034=(a052/a021);
+  a046=-3.5294117647058822e+00;
+  a057=(a035+a046);
+  a038=(a001<=a057);
+  a057=casadi_sq(a057);
+  a028=(a038?a057:0);
+  a038=(!a038);
+  a030=-2.6666666666666666e-01;
+  a056=(a035+a030);
+  a014=(a056<=a001);
+  a056=casadi_sq(a056);
+  a014=(a014?a056:0);
+  a038=(a038?a014:0);
+  a028=(a028+a038);
+  a038=(a048+a046);
+  a014=(a001<=a038);
+  a038=casadi_sq(a038);
+  a004=(a014?a038:0);
+  a014=(!a014);
+  a031=(a048+a030);
+  a054=(a031<=a001);
+  a031=casadi_sq(a031);
+  a054=(a054?a031:0);
+  a014=(a014?a054:0);
+  a004=(a004+a014);
+  a028=(a028+a004);
+  a046=(a032+a046);
+  a004=(a001<=a046);
+  a046=casadi_sq(a046);
+  a014=(a004?a046:0);
+  a004=(!a004);
+  a030=(a032+a030);
+  a054=(a030<=a001);
+  a030=casadi_sq(a030);
+  a054=(a054?a030:0);
+  a004=(a004?a054:0);
+  a014=(a014+a004);
+  a028=(a028+a014);
+  a014=(a034*a028);
+  a057=casadi_fmax(a057,a056);
+  a038=casadi_fmax(a038,a031);
+  a057=(a057+a038);
+  a046=casadi_fmax(a046,a030);
+  a057=(a057+a046);
+  a046=(a034*a057);
+  a030=casadi_fmax(a014,a046);
+  a014=casadi_fmax(a030,a014);
+  a014=casadi_fmax(a014,a046);
+  a014=casadi_fabs(a014);
+  a050=(a050+a014);
+  a014=2.6666666666666666e-01;
+  a046=cos(a047);
+  a038=(a012*a046);
+  a038=(a027+a038);
+  a047=sin(a047);
+  a031=(a012*a047);
+  a031=(a053+a031);
+  a031=(a015*a031);
+  a038=(a038+a031);
+  a038=casadi_sq(a038);
+  a031=(a014*a038);
+  a056=(a044*a038);
+  a031=casadi_fmax(a031,a056);
+  a056=casadi_fmax(a031,a056);
+  a056=casadi_fabs(a056);
+  a050=(a050+a056);
+  a056=casadi_fabs(a000);
+  a004=casadi_fabs(a055);
+  a004=(a056+a004);
+  a050=casadi_fmax(a050,a004);
+  a050=casadi_fmax(a003,a050);
+  a050=(a051*a050);
+  a055=(a055+a050);
+  a050=arg[3]? arg[3][3] : 0;
+  a004=casadi_sq(a050);
+  a004=(a052*a004);
+  a004=(a004/a025);
+  a054=arg[3]? arg[3][0] : 0;
+  a010=casadi_sq(a054);
+  a010=(a052*a010);
+  a010=(a010/a021);
+  a040=(a004+a010);
+  a007=arg[3]? arg[3][1] : 0;
+  a049=casadi_sq(a007);
+  a049=(a052*a049);
+  a049=(a049/a021);
+  a040=(a040+a049);
+  a058=arg[3]? arg[3][2] : 0;
+  a059=casadi_sq(a058);
+  a059=(a052*a059);
+  a059=(a059/a021);
+  a040=(a040+a059);
+  a060=casadi_sq(a036);
+  a060=(a020*a060);
+  a060=(a060/a025);
+  a040=(a040+a060);
+  a061=casadi_sq(a035);
+  a061=(a020*a061);
+  a061=(a061/a021);
+  a040=(a040+a061);
+  a062=casadi_sq(a048);
+  a062=(a020*a062);
+  a062=(a062/a021);
+  a040=(a040+a062);
+  a063=casadi_sq(a032);
+  a063=(a020*a063);
+  a063=(a063/a021);
+  a040=(a040+a063);
+  a064=5.3333333333333333e-01;
+  a065=casadi_sq(a011);
+  a065=(a052*a065);
+  a066=-3.1250000000000000e+00;
+  a067=casadi_sq(a046);
+  a067=(a066*a067);
+  a068=(a065+a067);
+  a069=casadi_sq(a027);
+  a069=(a020*a069);
+  a068=(a068+a069);
+  a070=3.1250000000000000e+00;
+  a071=casadi_sq(a013);
+  a071=(a070*a071);
+  a068=(a068+a071);
+  a036=(a036/a025);
+  a068=(a068+a036);
+  a072=casadi_sq(a016);
+  a052=(a052*a072);
+  a072=casadi_sq(a015);
+  a052=(a052*a072);
+  a068=(a068+a052);
+  a050=(a050/a025);
+  a073=(a068-a050);
+  a066=(a066*a072);
+  a074=casadi_sq(a047);
+  a066=(a066*a074);
+  a073=(a073+a066);
+  a074=(a012*a011);
+  a075=(a074*a013);
+  a073=(a073+a075);
+  a076=casadi_sq(a053);
+  a076=(a020*a076);
+  a076=(a076*a072);
+  a073=(a073+a076);
+  a077=2.5000000000000000e+00;
+  a078=(a077*a027);
+  a079=(a078*a046);
+  a073=(a073+a079);
+  a070=(a070*a072);
+  a080=casadi_sq(a017);
+  a070=(a070*a080);
+  a073=(a073+a070);
+  a080=(a016*a011);
+  a080=(a080*a015);
+  a073=(a073+a080);
+  a081=(a053*a027);
+  a081=(a081*a015);
+  a073=(a073-a081);
+  a082=-6.2500000000000000e+00;
+  a082=(a082*a015);
+  a082=(a082*a046);
+  a082=(a082*a047);
+  a073=(a073+a082);
+  a083=(a012*a016);
+  a084=(a083*a015);
+  a084=(a084*a013);
+  a073=(a073+a084);
+  a083=(a083*a072);
+  a083=(a083*a017);
+  a085=(a073+a083);
+  a074=(a074*a015);
+  a074=(a074*a017);
+  a085=(a085+a074);
+  a086=(a077*a053);
+  a087=(a086*a015);
+  a087=(a087*a046);
+  a085=(a085+a087);
+  a086=(a086*a072);
+  a086=(a086*a047);
+  a085=(a085+a086);
+  a078=(a078*a015);
+  a078=(a078*a047);
+  a085=(a085+a078);
+  a046=6.2500000000000000e+00;
+  a046=(a046*a015);
+  a046=(a046*a013);
+  a046=(a046*a017);
+  a085=(a085+a046);
+  a013=(a064*a085);
+  a088=2.3529411764705883e+00;
+  a085=(a088*a085);
+  a013=casadi_fmin(a013,a085);
+  a013=casadi_fmin(a013,a085);
+  a013=(a040+a013);
+  a035=(a035/a021);
+  a054=(a054/a021);
+  a054=(a035-a054);
+  a085=(a014*a054);
+  a089=3.5294117647058822e+00;
+  a090=(a089*a054);
+  a085=casadi_fmin(a085,a090);
+  a090=casadi_fmin(a085,a090);
+  a013=(a013+a090);
+  a048=(a048/a021);
+  a007=(a007/a021);
+  a007=(a048-a007);
+  a091=(a014*a007);
+  a092=(a089*a007);
+  a091=casadi_fmin(a091,a092);
+  a092=casadi_fmin(a091,a092);
+  a013=(a013+a092);
+  a032=(a032/a021);
+  a058=(a058/a021);
+  a058=(a032-a058);
+  a093=(a014*a058);
+  a094=(a089*a058);
+  a093=casadi_fmin(a093,a094);
+  a094=casadi_fmin(a093,a094);
+  a013=(a013+a094);
+  a013=(a013+a000);
+  a013=(a055-a013);
+  if (res[1]!=0) res[1][0]=a013;
+  a004=(a004+a060);
+  a004=(a004+a061);
+  a004=(a004+a062);
+  a004=(a004+a063);
+  a013=(a067+a069);
+  a013=(a013+a036);
+  a050=(a013-a050);
+  a050=(a050+a066);
+  a050=(a050+a076);
+  a050=(a050+a079);
+  a050=(a050-a081);
+  a050=(a050+a082);
+  a050=(a050+a087);
+  a095=(a050+a086);
+  a095=(a095+a078);
+  a096=(a064*a095);
+  a095=(a088*a095);
+  a096=casadi_fmin(a096,a095);
+  a096=casadi_fmin(a096,a095);
+  a096=(a004+a096);
+  a095=7.1111111111111125e-02;
+  a021=(a020/a021);
+  a097=(a095*a021);
+  a098=1.2456747404844291e+01;
+  a099=(a098*a021);
+  a097=casadi_fmin(a097,a099);
+  a099=casadi_fmin(a097,a099);
+  a096=(a096+a099);
+  a096=(a096+a099);
+  a096=(a096+a099);
+  a100=(a014*a035);
+  a101=(a089*a035);
+  a100=casadi_fmin(a100,a101);
+  a101=casadi_fmin(a100,a101);
+  a096=(a096+a101);
+  a102=(a014*a048);
+  a103=(a089*a048);
+  a102=casadi_fmin(a102,a103);
+  a103=casadi_fmin(a102,a103);
+  a096=(a096+a103);
+  a104=(a014*a032);
+  a105=(a089*a032);
+  a104=casadi_fmin(a104,a105);
+  a105=casadi_fmin(a104,a105);
+  a096=(a096+a105);
+  a096=(a055-a096);
+  if (res[1]!=0) res[1][1]=a096;
+  a010=(a010+a049);
+  a010=(a010+a059);
+  a010=(a010+a060);
+  a010=(a010+a061);
+  a010=(a010+a062);
+  a010=(a010+a063);
+  a013=(a013+a066);
+  a013=(a013+a076);
+  a013=(a013+a079);
+  a013=(a013-a081);
+  a013=(a013+a082);
+  a013=(a013+a087);
+  a013=(a013+a086);
+  a013=(a013+a078);
+  a059=(a064*a013);
+  a013=(a088*a013);
+  a059=casadi_fmin(a059,a013);
+  a059=casadi_fmin(a059,a013);
+  a059=(a010+a059);
+  a013=2.8444444444444450e-01;
+  a020=(a020/a025);
+  a025=(a013*a020);
+  a049=5.5363321799307963e+00;
+  a096=(a049*a020);
+  a025=casadi_fmin(a025,a096);
+  a096=casadi_fmin(a025,a096);
+  a059=(a059+a096);
+  a059=(a059+a090);
+  a059=(a059+a092);
+  a059=(a059+a094);
+  a059=(a055-a059);
+  if (res[1]!=0) res[1][2]=a059;
+  a060=(a060+a061);
+  a060=(a060+a062);
+  a060=(a060+a063);
+  a068=(a068+a066);
+  a068=(a068+a075);
+  a068=(a068+a076);
+  a068=(a068+a079);
+  a068=(a068+a070);
+  a068=(a068+a080);
+  a068=(a068-a081);
+  a068=(a068+a082);
+  a068=(a068+a084);
+  a068=(a068+a083);
+  a068=(a068+a074);
+  a068=(a068+a087);
+  a068=(a068+a086);
+  a068=(a068+a078);
+  a068=(a068+a046);
+  a078=(a064*a068);
+  a068=(a088*a068);
+  a078=casadi_fmin(a078,a068);
+  a078=casadi_fmin(a078,a068);
+  a078=(a060+a078);
+  a078=(a078+a096);
+  a078=(a078+a099);
+  a078=(a078+a099);
+  a078=(a078+a099);
+  a078=(a078+a101);
+  a078=(a078+a103);
+  a078=(a078+a105);
+  a055=(a055-a078);
+  if (res[1]!=0) res[1][3]=a055;
+  a024=(a024*a023);
+  a026=casadi_fmin(a026,a024);
+  a026=(a026+a037);
+  a037=(a019*a026);
+  a022=casadi_fmax(a022,a024);
+  a029=(!a029);
+  a029=(a029?a009:0);
+  a033=(a033+a029);
+  a041=(!a041);
+  a041=(a041?a009:0);
+  a045=(a045+a041);
+  a033=casadi_fmax(a033,a045);
+  a043=(!a043);
+  a043=(a043?a009:0);
+  a033=casadi_fmax(a033,a043);
+  a022=(a022+a033);
+  a019=(a019*a022);
+  a033=casadi_fmin(a037,a019);
+  a026=(a044*a026);
+  a033=casadi_fmin(a033,a026);
+  a022=(a044*a022);
+  a033=casadi_fmin(a033,a022);
+  a033=(-a033);
+  a037=casadi_fmax(a037,a019);
+  a037=casadi_fmax(a037,a026);
+  a037=casadi_fmax(a037,a022);
+  a033=casadi_fmax(a033,a037);
+  a005=casadi_fmax(a005,a033);
+  a008=(a008*a005);
+  a008=(a008*a005);
+  a002=(a002+a008);
+  a018=(a042*a018);
+  a006=casadi_fmax(a006,a018);
+  a042=(a042*a039);
+  a006=casadi_fmax(a006,a042);
+  a006=casadi_fabs(a006);
+  a028=(a034*a028);
+  a030=casadi_fmax(a030,a028);
+  a034=(a034*a057);
+  a030=casadi_fmax(a030,a034);
+  a030=casadi_fabs(a030);
+  a006=(a006+a030);
+  a044=(a044*a038);
+  a031=casadi_fmax(a031,a044);
+  a031=casadi_fabs(a031);
+  a006=(a006+a031);
+  a031=casadi_fabs(a002);
+  a056=(a056+a031);
+  a006=casadi_fmax(a006,a056);
+  a006=casadi_fmax(a003,a006);
+  a051=(a051*a006);
+  a006=(a002+a051);
+  a016=(a012*a016);
+  a016=(a016*a072);
+  a016=(a016*a017);
+  a073=(a073+a016);
+  a012=(a012*a011);
+  a012=(a012*a015);
+  a012=(a012*a017);
+  a073=(a073+a012);
+  a073=(a073+a087);
+  a053=(a077*a053);
+  a053=(a053*a072);
+  a053=(a053*a047);
+  a073=(a073+a053);
+  a077=(a077*a027);
+  a077=(a077*a015);
+  a077=(a077*a047);
+  a073=(a073+a077);
+  a073=(a073+a046);
+  a047=(a064*a073);
+  a015=(a088*a073);
+  a047=casadi_fmin(a047,a015);
+  a073=(a088*a073);
+  a047=casadi_fmin(a047,a073);
+  a040=(a040+a047);
+  a047=(a089*a054);
+  a085=casadi_fmin(a085,a047);
+  a040=(a040+a085);
+  a085=(a089*a007);
+  a091=casadi_fmin(a091,a085);
+  a040=(a040+a091);
+  a091=(a089*a058);
+  a093=casadi_fmin(a093,a091);
+  a040=(a040+a093);
+  a040=(a040+a000);
+  a006=(a006-a040);
+  a006=(a006<a001);
+  a003=(a006?a003:0);
+  a006=(!a006);
+  a040=(a002+a051);
+  a050=(a050+a053);
+  a050=(a050+a077);
+  a000=(a064*a050);
+  a093=(a088*a050);
+  a000=casadi_fmin(a000,a093);
+  a050=(a088*a050);
+  a000=casadi_fmin(a000,a050);
+  a004=(a004+a000);
+  a000=(a098*a021);
+  a097=casadi_fmin(a097,a000);
+  a004=(a004+a097);
+  a097=(a095*a021);
+  a000=(a098*a021);
+  a097=casadi_fmin(a097,a000);
+  a000=(a098*a021);
+  a097=casadi_fmin(a097,a000);
+  a004=(a004+a097);
+  a097=(a095*a021);
+  a000=(a098*a021);
+  a097=casadi_fmin(a097,a000);
+  a000=(a098*a021);
+  a097=casadi_fmin(a097,a000);
+  a004=(a004+a097);
+  a097=(a089*a035);
+  a100=casadi_fmin(a100,a097);
+  a004=(a004+a100);
+  a100=(a089*a048);
+  a102=casadi_fmin(a102,a100);
+  a004=(a004+a102);
+  a102=(a089*a032);
+  a104=casadi_fmin(a104,a102);
+  a004=(a004+a104);
+  a040=(a040-a004);
+  a040=(a040<a001);
+  a004=2.;
+  a004=(a040?a004:0);
+  a040=(!a040);
+  a104=(a002+a051);
+  a102=(a067+a069);
+  a102=(a102+a036);
+  a102=(a102+a066);
+  a102=(a102+a076);
+  a102=(a102+a079);
+  a102=(a102-a081);
+  a102=(a102+a082);
+  a102=(a102+a087);
+  a102=(a102+a053);
+  a102=(a102+a077);
+  a100=(a064*a102);
+  a097=(a088*a102);
+  a100=casadi_fmin(a100,a097);
+  a102=(a088*a102);
+  a100=casadi_fmin(a100,a102);
+  a010=(a010+a100);
+  a100=(a049*a020);
+  a025=casadi_fmin(a025,a100);
+  a010=(a010+a025);
+  a025=(a014*a054);
+  a100=(a089*a054);
+  a025=casadi_fmin(a025,a100);
+  a054=(a089*a054);
+  a025=casadi_fmin(a025,a054);
+  a010=(a010+a025);
+  a025=(a014*a007);
+  a054=(a089*a007);
+  a025=casadi_fmin(a025,a054);
+  a007=(a089*a007);
+  a025=casadi_fmin(a025,a007);
+  a010=(a010+a025);
+  a025=(a014*a058);
+  a007=(a089*a058);
+  a025=casadi_fmin(a025,a007);
+  a058=(a089*a058);
+  a025=casadi_fmin(a025,a058);
+  a010=(a010+a025);
+  a104=(a104-a010);
+  a104=(a104<a001);
+  a010=3.;
+  a010=(a104?a010:0);
+  a104=(!a104);
+  a002=(a002+a051);
+  a065=(a065+a067);
+  a065=(a065+a069);
+  a065=(a065+a071);
+  a065=(a065+a036);
+  a065=(a065+a052);
+  a065=(a065+a066);
+  a065=(a065+a075);
+  a065=(a065+a076);
+  a065=(a065+a079);
+  a065=(a065+a070);
+  a065=(a065+a080);
+  a065=(a065-a081);
+  a065=(a065+a082);
+  a065=(a065+a084);
+  a065=(a065+a016);
+  a065=(a065+a012);
+  a065=(a065+a087);
+  a065=(a065+a053);
+  a065=(a065+a077);
+  a065=(a065+a046);
+  a064=(a064*a065);
+  a046=(a088*a065);
+  a064=casadi_fmin(a064,a046);
+  a088=(a088*a065);
+  a064=casadi_fmin(a064,a088);
+  a060=(a060+a064);
+  a013=(a013*a020);
+  a064=(a049*a020);
+  a013=casadi_fmin(a013,a064);
+  a049=(a049*a020);
+  a013=casadi_fmin(a013,a049);
+  a060=(a060+a013);
+  a013=(a095*a021);
+  a049=(a098*a021);
+  a013=casadi_fmin(a013,a049);
+  a049=(a098*a021);
+  a013=casadi_fmin(a013,a049);
+  a060=(a060+a013);
+  a013=(a095*a021);
+  a049=(a098*a021);
+  a013=casadi_fmin(a013,a049);
+  a049=(a098*a021);
+  a013=casadi_fmin(a013,a049);
+  a060=(a060+a013);
+  a095=(a095*a021);
+  a013=(a098*a021);
+  a095=casadi_fmin(a095,a013);
+  a098=(a098*a021);
+  a095=casadi_fmin(a095,a098);
+  a060=(a060+a095);
+  a095=(a014*a035);
+  a098=(a089*a035);
+  a095=casadi_fmin(a095,a098);
+  a035=(a089*a035);
+  a095=casadi_fmin(a095,a035);
+  a060=(a060+a095);
+  a095=(a014*a048);
+  a035=(a089*a048);
+  a095=casadi_fmin(a095,a035);
+  a048=(a089*a048);
+  a095=casadi_fmin(a095,a048);
+  a060=(a060+a095);
+  a014=(a014*a032);
+  a095=(a089*a032);
+  a014=casadi_fmin(a014,a095);
+  a089=(a089*a032);
+  a014=casadi_fmin(a014,a089);
+  a060=(a060+a014);
+  a002=(a002-a060);
+  a002=(a002<a001);
+  a001=4.;
+  a002=(a002?a001:0);
+  a104=(a104?a002:0);
+  a010=(a010+a104);
+  a040=(a040?a010:0);
+  a004=(a004+a040);
+  a006=(a006?a004:0);
+  a003=(a003+a006);
+  if (res[2]!=0) res[2][0]=a003;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int sato2005_monitor(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f7(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int sato2005_monitor_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void sato2005_monitor_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void sato2005_monitor_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void sato2005_monitor_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int sato2005_monitor_n_in(void) { return 6;}
+
+CASADI_SYMBOL_EXPORT casadi_int sato2005_monitor_n_out(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_real sato2005_monitor_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* sato2005_monitor_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "mem";
+    case 1: return "t";
+    case 2: return "y";
+    case 3: return "xi";
+    case 4: return "q";
+    case 5: return "v";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* sato2005_monitor_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "mem_next";
+    case 1: return "margin";
+    case 2: return "failed";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* sato2005_monitor_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    case 1: return casadi_s0;
+    case 2: return casadi_s5;
+    case 3: return casadi_s3;
+    case 4: return casadi_s6;
+    case 5: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* sato2005_monitor_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    case 1: return casadi_s3;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int sato2005_monitor_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 6;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int sato2005_monitor_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 6*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;

@@ -128,6 +128,42 @@ int sato2005_rk4_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
 #define sato2005_rk4_step_SZ_RES 1
 #define sato2005_rk4_step_SZ_IW 0
 #define sato2005_rk4_step_SZ_W 0
+int sato2005_monitor_start(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int sato2005_monitor_start_checkout(void);
+void sato2005_monitor_start_release(int mem);
+void sato2005_monitor_start_incref(void);
+void sato2005_monitor_start_decref(void);
+casadi_int sato2005_monitor_start_n_in(void);
+casadi_int sato2005_monitor_start_n_out(void);
+casadi_real sato2005_monitor_start_default_in(casadi_int i);
+const char* sato2005_monitor_start_name_in(casadi_int i);
+const char* sato2005_monitor_start_name_out(casadi_int i);
+const casadi_int* sato2005_monitor_start_sparsity_in(casadi_int i);
+const casadi_int* sato2005_monitor_start_sparsity_out(casadi_int i);
+int sato2005_monitor_start_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int sato2005_monitor_start_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define sato2005_monitor_start_SZ_ARG 5
+#define sato2005_monitor_start_SZ_RES 1
+#define sato2005_monitor_start_SZ_IW 0
+#define sato2005_monitor_start_SZ_W 0
+int sato2005_monitor(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int sato2005_monitor_checkout(void);
+void sato2005_monitor_release(int mem);
+void sato2005_monitor_incref(void);
+void sato2005_monitor_decref(void);
+casadi_int sato2005_monitor_n_in(void);
+casadi_int sato2005_monitor_n_out(void);
+casadi_real sato2005_monitor_default_in(casadi_int i);
+const char* sato2005_monitor_name_in(casadi_int i);
+const char* sato2005_monitor_name_out(casadi_int i);
+const casadi_int* sato2005_monitor_sparsity_in(casadi_int i);
+const casadi_int* sato2005_monitor_sparsity_out(casadi_int i);
+int sato2005_monitor_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int sato2005_monitor_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define sato2005_monitor_SZ_ARG 6
+#define sato2005_monitor_SZ_RES 3
+#define sato2005_monitor_SZ_IW 0
+#define sato2005_monitor_SZ_W 0
 void sato2005_casadi_version(int* major, int* minor, int* patch);
 int sato2005_casadi_int_size(void);
 int sato2005_casadi_real_size(void);

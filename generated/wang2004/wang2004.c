@@ -38,6 +38,9 @@ extern "C" {
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
 #define casadi_f5 CASADI_PREFIX(f5)
+#define casadi_f6 CASADI_PREFIX(f6)
+#define casadi_f7 CASADI_PREFIX(f7)
+#define casadi_fabs CASADI_PREFIX(fabs)
 #define casadi_fmax CASADI_PREFIX(fmax)
 #define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
@@ -45,6 +48,8 @@ extern "C" {
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
+#define casadi_s5 CASADI_PREFIX(s5)
+#define casadi_s6 CASADI_PREFIX(s6)
 #define casadi_sq CASADI_PREFIX(sq)
 
 /* Symbol visibility in DLLs */
@@ -82,6 +87,19 @@ casadi_real casadi_fmin(casadi_real x, casadi_real y) {
 
 casadi_real casadi_sq(casadi_real x) { return x*x;}
 
+#ifndef casadi_inf
+  #define casadi_inf INFINITY
+#endif
+
+casadi_real casadi_fabs(casadi_real x) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x>0 ? x : -x;
+#else
+  return fabs(x);
+#endif
+}
+
 /* Configuration this file was compiled with */
 CASADI_SYMBOL_EXPORT void wang2004_casadi_version(int* major, int* minor, int* patch) {
   *major = 3;
@@ -96,6 +114,8 @@ static const casadi_int casadi_s1[3] = {6, 1, 1};
 static const casadi_int casadi_s2[3] = {14, 1, 1};
 static const casadi_int casadi_s3[3] = {4, 1, 1};
 static const casadi_int casadi_s4[3] = {9, 1, 1};
+static const casadi_int casadi_s5[3] = {2, 1, 1};
+static const casadi_int casadi_s6[3] = {15, 1, 1};
 
 /* wang2004_controller:(t,x[6],p[14])->(v) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -1352,6 +1372,1042 @@ CASADI_SYMBOL_EXPORT int wang2004_rk4_step_work(casadi_int *sz_arg, casadi_int* 
 CASADI_SYMBOL_EXPORT int wang2004_rk4_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* wang2004_monitor_start:(t,y[2],xi[4],q[6],v)->(mem[15]) */
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5;
+  a0=0.;
+  if (res[0]!=0) res[0][0]=a0;
+  if (res[0]!=0) res[0][1]=a0;
+  if (res[0]!=0) res[0][2]=a0;
+  a0=arg[0]? arg[0][0] : 0;
+  if (res[0]!=0) res[0][3]=a0;
+  a1=arg[4]? arg[4][0] : 0;
+  if (res[0]!=0) res[0][4]=a1;
+  if (res[0]!=0) res[0][5]=a0;
+  a1=arg[1]? arg[1][0] : 0;
+  if (res[0]!=0) res[0][6]=a1;
+  a2=arg[1]? arg[1][1] : 0;
+  if (res[0]!=0) res[0][7]=a2;
+  a3=arg[2]? arg[2][0] : 0;
+  if (res[0]!=0) res[0][8]=a3;
+  a3=arg[2]? arg[2][1] : 0;
+  if (res[0]!=0) res[0][9]=a3;
+  a3=arg[2]? arg[2][2] : 0;
+  if (res[0]!=0) res[0][10]=a3;
+  a3=arg[2]? arg[2][3] : 0;
+  if (res[0]!=0) res[0][11]=a3;
+  a3=arg[3]? arg[3][0] : 0;
+  if (res[0]!=0) res[0][12]=a3;
+  a3=arg[3]? arg[3][3] : 0;
+  a4=-2.5000000000000000e+00;
+  a5=cos(a0);
+  a5=(a4*a5);
+  a2=(a2+a5);
+  a5=arg[3]? arg[3][5] : 0;
+  a0=sin(a0);
+  a4=(a4*a0);
+  a1=(a1+a4);
+  a5=(a5*a1);
+  a2=(a2+a5);
+  a2=(a2/a3);
+  a5=1.;
+  a1=-1.;
+  a1=casadi_fmax(a1,a2);
+  a5=casadi_fmin(a5,a1);
+  a2=(a2-a5);
+  a3=(a3*a2);
+  if (res[0]!=0) res[0][13]=a3;
+  if (res[0]!=0) res[0][14]=a3;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int wang2004_monitor_start(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f6(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int wang2004_monitor_start_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void wang2004_monitor_start_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void wang2004_monitor_start_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void wang2004_monitor_start_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int wang2004_monitor_start_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int wang2004_monitor_start_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real wang2004_monitor_start_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* wang2004_monitor_start_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "y";
+    case 2: return "xi";
+    case 3: return "q";
+    case 4: return "v";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* wang2004_monitor_start_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "mem";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* wang2004_monitor_start_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s5;
+    case 2: return casadi_s3;
+    case 3: return casadi_s1;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* wang2004_monitor_start_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int wang2004_monitor_start_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int wang2004_monitor_start_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* wang2004_monitor:(mem[15],t,y[2],xi[4],q[6],v)->(mem_next[15],margin[4],failed) */
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
+  casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
+  casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
+  casadi_real a036, a037, a038, a039, a040, a041, a042, a043, a044, a045, a046, a047;
+  casadi_real a048, a049, a050, a051, a052, a053, a054, a055, a056, a057, a058, a059;
+  casadi_real a060, a061, a062, a063, a064, a065, a066, a067, a068, a069, a070, a071;
+  casadi_real a072, a073, a074, a075, a076, a077, a078, a079, a080, a081, a082, a083;
+  casadi_real a084, a085, a086, a087, a088, a089, a090, a091, a092, a093, a094, a095;
+  casadi_real a096, a097, a098, a099, a100, a101, a102, a103, a104, a105, a106, a107;
+  casadi_real a108, a109, a110, a111;
+  a000=arg[0]? arg[0][0] : 0;
+  a001=0.;
+  a002=arg[0]? arg[0][12] : 0;
+  a003=arg[4]? arg[4][0] : 0;
+  a002=casadi_fmin(a002,a003);
+  a004=(a001<=a002);
+  a005=arg[1]? arg[1][0] : 0;
+  a006=arg[0]? arg[0][3] : 0;
+  a006=(a005-a006);
+  a006=(a006*a002);
+  a002=arg[0]? arg[0][13] : 0;
+  a007=(a001<a002);
+  a008=arg[4]? arg[4][3] : 0;
+  a009=arg[2]? arg[2][1] : 0;
+  a010=-2.5000000000000000e+00;
+  a011=cos(a005);
+  a012=(a010*a011);
+  a012=(a009+a012);
+  a013=arg[4]? arg[4][5] : 0;
+  a014=arg[2]? arg[2][0] : 0;
+  a015=sin(a005);
+  a016=(a010*a015);
+  a016=(a014+a016);
+  a016=(a013*a016);
+  a012=(a012+a016);
+  a012=(a012/a008);
+  a016=1.;
+  a017=-1.;
+  a018=casadi_fmax(a017,a012);
+  a018=casadi_fmin(a016,a018);
+  a012=(a012-a018);
+  a012=(a008*a012);
+  a018=(a001<a012);
+  a007=(a007&&a018);
+  a002=casadi_fmin(a002,a012);
+  a002=(a007?a002:0);
+  a007=(!a007);
+  a018=arg[0]? arg[0][14] : 0;
+  a019=(a018<a001);
+  a020=(a012<a001);
+  a019=(a019&&a020);
+  a018=(-a018);
+  a020=(-a012);
+  a018=casadi_fmin(a018,a020);
+  a019=(a019?a018:0);
+  a007=(a007?a019:0);
+  a002=(a002+a007);
+  a006=(a006*a002);
+  a006=(a006*a002);
+  a006=(a004?a006:0);
+  a004=(!a004);
+  a002=-casadi_inf;
+  a004=(a004?a002:0);
+  a006=(a006+a004);
+  a000=(a000+a006);
+  if (res[0]!=0) res[0][0]=a000;
+  a006=arg[0]? arg[0][1] : 0;
+  if (res[0]!=0) res[0][1]=a006;
+  a004=arg[0]? arg[0][2] : 0;
+  a004=(a004+a016);
+  if (res[0]!=0) res[0][2]=a004;
+  if (res[0]!=0) res[0][3]=a005;
+  a005=arg[5]? arg[5][0] : 0;
+  if (res[0]!=0) res[0][4]=a005;
+  a005=arg[0]? arg[0][5] : 0;
+  if (res[0]!=0) res[0][5]=a005;
+  a002=arg[0]? arg[0][6] : 0;
+  if (res[0]!=0) res[0][6]=a002;
+  a007=arg[0]? arg[0][7] : 0;
+  if (res[0]!=0) res[0][7]=a007;
+  a019=arg[0]? arg[0][8] : 0;
+  if (res[0]!=0) res[0][8]=a019;
+  a018=arg[0]? arg[0][9] : 0;
+  if (res[0]!=0) res[0][9]=a018;
+  a020=arg[0]? arg[0][10] : 0;
+  if (res[0]!=0) res[0][10]=a020;
+  a021=arg[0]? arg[0][11] : 0;
+  if (res[0]!=0) res[0][11]=a021;
+  if (res[0]!=0) res[0][12]=a003;
+  if (res[0]!=0) res[0][13]=a012;
+  if (res[0]!=0) res[0][14]=a012;
+  a012=1.4210854715202004e-14;
+  a003=16.;
+  a004=(a004+a003);
+  a012=(a012*a004);
+  a004=5.0000000000000000e-01;
+  a003=arg[4]? arg[4][2] : 0;
+  a022=(a004/a003);
+  a023=-2.3529411764705883e+00;
+  a023=(a021+a023);
+  a024=(a001<=a023);
+  a023=casadi_sq(a023);
+  a025=(a024?a023:0);
+  a024=(!a024);
+  a026=-5.3333333333333333e-01;
+  a026=(a021+a026);
+  a027=(a026<=a001);
+  a026=casadi_sq(a026);
+  a027=(a027?a026:0);
+  a024=(a024?a027:0);
+  a025=(a025+a024);
+  a024=(a022*a025);
+  a023=casadi_fmax(a023,a026);
+  a026=(a022*a023);
+  a027=casadi_fmax(a024,a026);
+  a024=casadi_fmax(a027,a024);
+  a024=casadi_fmax(a024,a026);
+  a024=casadi_fabs(a024);
+  a026=arg[4]? arg[4][1] : 0;
+  a028=(a004/a026);
+  a029=-3.5294117647058822e+00;
+  a030=(a019+a029);
+  a031=(a001<=a030);
+  a030=casadi_sq(a030);
+  a032=(a031?a030:0);
+  a031=(!a031);
+  a033=-2.6666666666666666e-01;
+  a034=(a019+a033);
+  a035=(a034<=a001);
+  a034=casadi_sq(a034);
+  a035=(a035?a034:0);
+  a031=(a031?a035:0);
+  a032=(a032+a031);
+  a031=(a018+a029);
+  a035=(a001<=a031);
+  a031=casadi_sq(a031);
+  a036=(a035?a031:0);
+  a035=(!a035);
+  a037=(a018+a033);
+  a038=(a037<=a001);
+  a037=casadi_sq(a037);
+  a038=(a038?a037:0);
+  a035=(a035?a038:0);
+  a036=(a036+a035);
+  a032=(a032+a036);
+  a029=(a020+a029);
+  a036=(a001<=a029);
+  a029=casadi_sq(a029);
+  a035=(a036?a029:0);
+  a036=(!a036);
+  a033=(a020+a033);
+  a038=(a033<=a001);
+  a033=casadi_sq(a033);
+  a038=(a038?a033:0);
+  a036=(a036?a038:0);
+  a035=(a035+a036);
+  a032=(a032+a035);
+  a035=(a028*a032);
+  a030=casadi_fmax(a030,a034);
+  a031=casadi_fmax(a031,a037);
+  a030=(a030+a031);
+  a029=casadi_fmax(a029,a033);
+  a030=(a030+a029);
+  a029=(a028*a030);
+  a033=casadi_fmax(a035,a029);
+  a035=casadi_fmax(a033,a035);
+  a035=casadi_fmax(a035,a029);
+  a035=casadi_fabs(a035);
+  a024=(a024+a035);
+  a035=2.6666666666666666e-01;
+  a029=cos(a005);
+  a031=(a010*a029);
+  a031=(a007+a031);
+  a005=sin(a005);
+  a037=(a010*a005);
+  a037=(a002+a037);
+  a037=(a013*a037);
+  a031=(a031+a037);
+  a031=(a031/a008);
+  a037=casadi_fmax(a017,a031);
+  a037=casadi_fmin(a016,a037);
+  a031=(a031-a037);
+  a031=(a008*a031);
+  a031=casadi_sq(a031);
+  a037=(a035*a031);
+  a034=1.1764705882352942e+00;
+  a036=(a034*a031);
+  a037=casadi_fmax(a037,a036);
+  a036=casadi_fmax(a037,a036);
+  a036=casadi_fabs(a036);
+  a024=(a024+a036);
+  a036=casadi_fabs(a000);
+  a038=casadi_fabs(a006);
+  a036=(a036+a038);
+  a024=casadi_fmax(a024,a036);
+  a024=casadi_fmax(a016,a024);
+  a024=(a012*a024);
+  a024=(a006+a024);
+  a038=arg[3]? arg[3][3] : 0;
+  a039=casadi_sq(a038);
+  a039=(a004*a039);
+  a039=(a039/a003);
+  a040=arg[3]? arg[3][0] : 0;
+  a041=casadi_sq(a040);
+  a041=(a004*a041);
+  a041=(a041/a026);
+  a042=(a039+a041);
+  a043=arg[3]? arg[3][1] : 0;
+  a044=casadi_sq(a043);
+  a044=(a004*a044);
+  a044=(a044/a026);
+  a042=(a042+a044);
+  a045=arg[3]? arg[3][2] : 0;
+  a046=casadi_sq(a045);
+  a046=(a004*a046);
+  a046=(a046/a026);
+  a042=(a042+a046);
+  a047=-5.0000000000000000e-01;
+  a048=casadi_sq(a021);
+  a048=(a047*a048);
+  a048=(a048/a003);
+  a042=(a042+a048);
+  a049=casadi_sq(a019);
+  a049=(a047*a049);
+  a049=(a049/a026);
+  a042=(a042+a049);
+  a050=casadi_sq(a018);
+  a050=(a047*a050);
+  a050=(a050/a026);
+  a042=(a042+a050);
+  a051=casadi_sq(a020);
+  a051=(a047*a051);
+  a051=(a051/a026);
+  a042=(a042+a051);
+  a052=5.3333333333333333e-01;
+  a053=casadi_sq(a009);
+  a053=(a004*a053);
+  a054=-3.1250000000000000e+00;
+  a055=casadi_sq(a029);
+  a055=(a054*a055);
+  a056=(a053+a055);
+  a057=casadi_sq(a007);
+  a057=(a047*a057);
+  a056=(a056+a057);
+  a058=3.1250000000000000e+00;
+  a059=casadi_sq(a011);
+  a059=(a058*a059);
+  a056=(a056+a059);
+  a021=(a021/a003);
+  a056=(a056+a021);
+  a060=casadi_sq(a014);
+  a060=(a004*a060);
+  a061=casadi_sq(a013);
+  a060=(a060*a061);
+  a056=(a056+a060);
+  a062=casadi_sq(a008);
+  a004=(a004*a062);
+  a063=(a009/a008);
+  a064=(a010/a008);
+  a065=(a064*a011);
+  a063=(a063+a065);
+  a065=(a014*a013);
+  a065=(a065/a008);
+  a063=(a063+a065);
+  a065=(a010*a013);
+  a065=(a065/a008);
+  a066=(a065*a015);
+  a063=(a063+a066);
+  a063=casadi_fmax(a017,a063);
+  a063=casadi_fmin(a016,a063);
+  a066=casadi_sq(a063);
+  a004=(a004*a066);
+  a056=(a056+a004);
+  a038=(a038/a003);
+  a066=(a056-a038);
+  a054=(a054*a061);
+  a067=casadi_sq(a005);
+  a054=(a054*a067);
+  a066=(a066+a054);
+  a067=(a010*a009);
+  a068=(a067*a011);
+  a066=(a066+a068);
+  a069=casadi_sq(a002);
+  a069=(a047*a069);
+  a069=(a069*a061);
+  a066=(a066+a069);
+  a062=(a047*a062);
+  a070=(a007/a008);
+  a064=(a064*a029);
+  a064=(a070+a064);
+  a071=(a002*a013);
+  a071=(a071/a008);
+  a064=(a064+a071);
+  a065=(a065*a005);
+  a064=(a064+a065);
+  a064=casadi_fmax(a017,a064);
+  a064=casadi_fmin(a016,a064);
+  a065=casadi_sq(a064);
+  a065=(a062*a065);
+  a072=(a066+a065);
+  a073=2.5000000000000000e+00;
+  a074=(a073*a007);
+  a075=(a074*a029);
+  a072=(a072+a075);
+  a058=(a058*a061);
+  a076=casadi_sq(a015);
+  a058=(a058*a076);
+  a072=(a072+a058);
+  a076=(a014*a009);
+  a076=(a076*a013);
+  a072=(a072+a076);
+  a077=(a007*a008);
+  a078=(a077*a064);
+  a072=(a072+a078);
+  a079=(a002*a007);
+  a079=(a079*a013);
+  a072=(a072-a079);
+  a080=(a009*a008);
+  a080=(a080*a063);
+  a072=(a072-a080);
+  a081=-6.2500000000000000e+00;
+  a081=(a081*a013);
+  a081=(a081*a029);
+  a081=(a081*a005);
+  a072=(a072+a081);
+  a082=(a010*a014);
+  a083=(a082*a013);
+  a083=(a083*a011);
+  a072=(a072+a083);
+  a082=(a082*a061);
+  a082=(a082*a015);
+  a072=(a072+a082);
+  a067=(a067*a013);
+  a067=(a067*a015);
+  a072=(a072+a067);
+  a084=(a010*a008);
+  a085=(a084*a029);
+  a086=(a085*a064);
+  a072=(a072+a086);
+  a087=(a073*a002);
+  a088=(a087*a013);
+  a088=(a088*a029);
+  a072=(a072+a088);
+  a087=(a087*a061);
+  a087=(a087*a005);
+  a072=(a072+a087);
+  a074=(a074*a013);
+  a074=(a074*a005);
+  a072=(a072+a074);
+  a089=(a073*a008);
+  a090=(a089*a011);
+  a090=(a090*a063);
+  a072=(a072+a090);
+  a091=6.2500000000000000e+00;
+  a091=(a091*a013);
+  a091=(a091*a011);
+  a091=(a091*a015);
+  a072=(a072+a091);
+  a011=(a002*a008);
+  a011=(a011*a013);
+  a092=(a011*a064);
+  a072=(a072+a092);
+  a093=(a014*a008);
+  a093=(a093*a013);
+  a093=(a093*a063);
+  a072=(a072-a093);
+  a084=(a084*a013);
+  a084=(a084*a064);
+  a084=(a084*a005);
+  a072=(a072+a084);
+  a089=(a089*a013);
+  a089=(a089*a063);
+  a089=(a089*a015);
+  a072=(a072+a089);
+  a064=(a052*a072);
+  a094=2.3529411764705883e+00;
+  a072=(a094*a072);
+  a064=casadi_fmin(a064,a072);
+  a064=casadi_fmin(a064,a072);
+  a064=(a042+a064);
+  a019=(a019/a026);
+  a040=(a040/a026);
+  a040=(a019-a040);
+  a072=(a035*a040);
+  a095=3.5294117647058822e+00;
+  a096=(a095*a040);
+  a072=casadi_fmin(a072,a096);
+  a096=casadi_fmin(a072,a096);
+  a064=(a064+a096);
+  a018=(a018/a026);
+  a043=(a043/a026);
+  a043=(a018-a043);
+  a097=(a035*a043);
+  a098=(a095*a043);
+  a097=casadi_fmin(a097,a098);
+  a098=casadi_fmin(a097,a098);
+  a064=(a064+a098);
+  a020=(a020/a026);
+  a045=(a045/a026);
+  a045=(a020-a045);
+  a099=(a035*a045);
+  a100=(a095*a045);
+  a099=casadi_fmin(a099,a100);
+  a100=casadi_fmin(a099,a100);
+  a064=(a064+a100);
+  a064=(a064+a000);
+  a064=(a024-a064);
+  if (res[1]!=0) res[1][0]=a064;
+  a039=(a039+a048);
+  a039=(a039+a049);
+  a039=(a039+a050);
+  a039=(a039+a051);
+  a064=(a055+a057);
+  a064=(a064+a021);
+  a038=(a064-a038);
+  a038=(a038+a054);
+  a038=(a038+a069);
+  a101=(a038+a065);
+  a101=(a101+a075);
+  a101=(a101+a078);
+  a101=(a101-a079);
+  a101=(a101+a081);
+  a101=(a101+a086);
+  a101=(a101+a088);
+  a101=(a101+a087);
+  a101=(a101+a074);
+  a101=(a101+a092);
+  a101=(a101+a084);
+  a102=(a052*a101);
+  a101=(a094*a101);
+  a102=casadi_fmin(a102,a101);
+  a102=casadi_fmin(a102,a101);
+  a102=(a039+a102);
+  a101=7.1111111111111125e-02;
+  a026=(a047/a026);
+  a103=(a101*a026);
+  a104=1.2456747404844291e+01;
+  a105=(a104*a026);
+  a103=casadi_fmin(a103,a105);
+  a105=casadi_fmin(a103,a105);
+  a102=(a102+a105);
+  a102=(a102+a105);
+  a102=(a102+a105);
+  a106=(a035*a019);
+  a107=(a095*a019);
+  a106=casadi_fmin(a106,a107);
+  a107=casadi_fmin(a106,a107);
+  a102=(a102+a107);
+  a108=(a035*a018);
+  a109=(a095*a018);
+  a108=casadi_fmin(a108,a109);
+  a109=casadi_fmin(a108,a109);
+  a102=(a102+a109);
+  a110=(a035*a020);
+  a111=(a095*a020);
+  a110=casadi_fmin(a110,a111);
+  a111=casadi_fmin(a110,a111);
+  a102=(a102+a111);
+  a102=(a024-a102);
+  if (res[1]!=0) res[1][1]=a102;
+  a041=(a041+a044);
+  a041=(a041+a046);
+  a041=(a041+a048);
+  a041=(a041+a049);
+  a041=(a041+a050);
+  a041=(a041+a051);
+  a064=(a064+a054);
+  a064=(a064+a069);
+  a064=(a064+a065);
+  a064=(a064+a075);
+  a064=(a064+a078);
+  a064=(a064-a079);
+  a064=(a064+a081);
+  a064=(a064+a086);
+  a064=(a064+a088);
+  a064=(a064+a087);
+  a064=(a064+a074);
+  a064=(a064+a092);
+  a064=(a064+a084);
+  a046=(a052*a064);
+  a064=(a094*a064);
+  a046=casadi_fmin(a046,a064);
+  a046=casadi_fmin(a046,a064);
+  a046=(a041+a046);
+  a064=2.8444444444444450e-01;
+  a047=(a047/a003);
+  a003=(a064*a047);
+  a044=5.5363321799307963e+00;
+  a102=(a044*a047);
+  a003=casadi_fmin(a003,a102);
+  a102=casadi_fmin(a003,a102);
+  a046=(a046+a102);
+  a046=(a046+a096);
+  a046=(a046+a098);
+  a046=(a046+a100);
+  a046=(a024-a046);
+  if (res[1]!=0) res[1][2]=a046;
+  a048=(a048+a049);
+  a048=(a048+a050);
+  a048=(a048+a051);
+  a056=(a056+a054);
+  a056=(a056+a068);
+  a056=(a056+a069);
+  a056=(a056+a065);
+  a056=(a056+a075);
+  a056=(a056+a058);
+  a056=(a056+a076);
+  a056=(a056+a078);
+  a056=(a056-a079);
+  a056=(a056-a080);
+  a056=(a056+a081);
+  a056=(a056+a083);
+  a056=(a056+a082);
+  a056=(a056+a067);
+  a056=(a056+a086);
+  a056=(a056+a088);
+  a056=(a056+a087);
+  a056=(a056+a074);
+  a056=(a056+a090);
+  a056=(a056+a091);
+  a056=(a056+a092);
+  a056=(a056-a093);
+  a056=(a056+a084);
+  a056=(a056+a089);
+  a089=(a052*a056);
+  a056=(a094*a056);
+  a089=casadi_fmin(a089,a056);
+  a089=casadi_fmin(a089,a056);
+  a089=(a048+a089);
+  a089=(a089+a102);
+  a089=(a089+a105);
+  a089=(a089+a105);
+  a089=(a089+a105);
+  a089=(a089+a107);
+  a089=(a089+a109);
+  a089=(a089+a111);
+  a024=(a024-a089);
+  if (res[1]!=0) res[1][3]=a024;
+  a025=(a022*a025);
+  a027=casadi_fmax(a027,a025);
+  a022=(a022*a023);
+  a027=casadi_fmax(a027,a022);
+  a027=casadi_fabs(a027);
+  a032=(a028*a032);
+  a033=casadi_fmax(a033,a032);
+  a028=(a028*a030);
+  a033=casadi_fmax(a033,a028);
+  a033=casadi_fabs(a033);
+  a027=(a027+a033);
+  a034=(a034*a031);
+  a037=casadi_fmax(a037,a034);
+  a037=casadi_fabs(a037);
+  a027=(a027+a037);
+  a027=casadi_fmax(a027,a036);
+  a027=casadi_fmax(a016,a027);
+  a012=(a012*a027);
+  a027=(a006+a012);
+  a036=(a010/a008);
+  a036=(a036*a029);
+  a070=(a070+a036);
+  a070=(a070+a071);
+  a071=(a010*a013);
+  a071=(a071/a008);
+  a071=(a071*a005);
+  a070=(a070+a071);
+  a017=casadi_fmax(a017,a070);
+  a017=casadi_fmin(a016,a017);
+  a070=casadi_sq(a017);
+  a062=(a062*a070);
+  a066=(a066+a062);
+  a066=(a066+a075);
+  a066=(a066+a058);
+  a066=(a066+a076);
+  a077=(a077*a017);
+  a066=(a066+a077);
+  a066=(a066-a079);
+  a066=(a066-a080);
+  a066=(a066+a081);
+  a066=(a066+a083);
+  a014=(a010*a014);
+  a014=(a014*a061);
+  a014=(a014*a015);
+  a066=(a066+a014);
+  a009=(a010*a009);
+  a009=(a009*a013);
+  a009=(a009*a015);
+  a066=(a066+a009);
+  a085=(a085*a017);
+  a066=(a066+a085);
+  a066=(a066+a088);
+  a002=(a073*a002);
+  a002=(a002*a061);
+  a002=(a002*a005);
+  a066=(a066+a002);
+  a007=(a073*a007);
+  a007=(a007*a013);
+  a007=(a007*a005);
+  a066=(a066+a007);
+  a066=(a066+a090);
+  a066=(a066+a091);
+  a011=(a011*a017);
+  a066=(a066+a011);
+  a066=(a066-a093);
+  a010=(a010*a008);
+  a010=(a010*a013);
+  a010=(a010*a017);
+  a010=(a010*a005);
+  a066=(a066+a010);
+  a073=(a073*a008);
+  a073=(a073*a013);
+  a073=(a073*a063);
+  a073=(a073*a015);
+  a066=(a066+a073);
+  a015=(a052*a066);
+  a063=(a094*a066);
+  a015=casadi_fmin(a015,a063);
+  a066=(a094*a066);
+  a015=casadi_fmin(a015,a066);
+  a042=(a042+a015);
+  a015=(a095*a040);
+  a072=casadi_fmin(a072,a015);
+  a042=(a042+a072);
+  a072=(a095*a043);
+  a097=casadi_fmin(a097,a072);
+  a042=(a042+a097);
+  a097=(a095*a045);
+  a099=casadi_fmin(a099,a097);
+  a042=(a042+a099);
+  a042=(a042+a000);
+  a027=(a027-a042);
+  a027=(a027<a001);
+  a016=(a027?a016:0);
+  a027=(!a027);
+  a042=(a006+a012);
+  a038=(a038+a062);
+  a038=(a038+a075);
+  a038=(a038+a077);
+  a038=(a038-a079);
+  a038=(a038+a081);
+  a038=(a038+a085);
+  a038=(a038+a088);
+  a038=(a038+a002);
+  a038=(a038+a007);
+  a038=(a038+a011);
+  a038=(a038+a010);
+  a000=(a052*a038);
+  a099=(a094*a038);
+  a000=casadi_fmin(a000,a099);
+  a038=(a094*a038);
+  a000=casadi_fmin(a000,a038);
+  a039=(a039+a000);
+  a000=(a104*a026);
+  a103=casadi_fmin(a103,a000);
+  a039=(a039+a103);
+  a103=(a101*a026);
+  a000=(a104*a026);
+  a103=casadi_fmin(a103,a000);
+  a000=(a104*a026);
+  a103=casadi_fmin(a103,a000);
+  a039=(a039+a103);
+  a103=(a101*a026);
+  a000=(a104*a026);
+  a103=casadi_fmin(a103,a000);
+  a000=(a104*a026);
+  a103=casadi_fmin(a103,a000);
+  a039=(a039+a103);
+  a103=(a095*a019);
+  a106=casadi_fmin(a106,a103);
+  a039=(a039+a106);
+  a106=(a095*a018);
+  a108=casadi_fmin(a108,a106);
+  a039=(a039+a108);
+  a108=(a095*a020);
+  a110=casadi_fmin(a110,a108);
+  a039=(a039+a110);
+  a042=(a042-a039);
+  a042=(a042<a001);
+  a039=2.;
+  a039=(a042?a039:0);
+  a042=(!a042);
+  a110=(a006+a012);
+  a108=(a055+a057);
+  a108=(a108+a021);
+  a108=(a108+a054);
+  a108=(a108+a069);
+  a108=(a108+a062);
+  a108=(a108+a075);
+  a108=(a108+a077);
+  a108=(a108-a079);
+  a108=(a108+a081);
+  a108=(a108+a085);
+  a108=(a108+a088);
+  a108=(a108+a002);
+  a108=(a108+a007);
+  a108=(a108+a011);
+  a108=(a108+a010);
+  a106=(a052*a108);
+  a103=(a094*a108);
+  a106=casadi_fmin(a106,a103);
+  a108=(a094*a108);
+  a106=casadi_fmin(a106,a108);
+  a041=(a041+a106);
+  a106=(a044*a047);
+  a003=casadi_fmin(a003,a106);
+  a041=(a041+a003);
+  a003=(a035*a040);
+  a106=(a095*a040);
+  a003=casadi_fmin(a003,a106);
+  a040=(a095*a040);
+  a003=casadi_fmin(a003,a040);
+  a041=(a041+a003);
+  a003=(a035*a043);
+  a040=(a095*a043);
+  a003=casadi_fmin(a003,a040);
+  a043=(a095*a043);
+  a003=casadi_fmin(a003,a043);
+  a041=(a041+a003);
+  a003=(a035*a045);
+  a043=(a095*a045);
+  a003=casadi_fmin(a003,a043);
+  a045=(a095*a045);
+  a003=casadi_fmin(a003,a045);
+  a041=(a041+a003);
+  a110=(a110-a041);
+  a110=(a110<a001);
+  a041=3.;
+  a041=(a110?a041:0);
+  a110=(!a110);
+  a006=(a006+a012);
+  a053=(a053+a055);
+  a053=(a053+a057);
+  a053=(a053+a059);
+  a053=(a053+a021);
+  a053=(a053+a060);
+  a053=(a053+a004);
+  a053=(a053+a054);
+  a053=(a053+a068);
+  a053=(a053+a069);
+  a053=(a053+a062);
+  a053=(a053+a075);
+  a053=(a053+a058);
+  a053=(a053+a076);
+  a053=(a053+a077);
+  a053=(a053-a079);
+  a053=(a053-a080);
+  a053=(a053+a081);
+  a053=(a053+a083);
+  a053=(a053+a014);
+  a053=(a053+a009);
+  a053=(a053+a085);
+  a053=(a053+a088);
+  a053=(a053+a002);
+  a053=(a053+a007);
+  a053=(a053+a090);
+  a053=(a053+a091);
+  a053=(a053+a011);
+  a053=(a053-a093);
+  a053=(a053+a010);
+  a053=(a053+a073);
+  a052=(a052*a053);
+  a073=(a094*a053);
+  a052=casadi_fmin(a052,a073);
+  a094=(a094*a053);
+  a052=casadi_fmin(a052,a094);
+  a048=(a048+a052);
+  a064=(a064*a047);
+  a052=(a044*a047);
+  a064=casadi_fmin(a064,a052);
+  a044=(a044*a047);
+  a064=casadi_fmin(a064,a044);
+  a048=(a048+a064);
+  a064=(a101*a026);
+  a044=(a104*a026);
+  a064=casadi_fmin(a064,a044);
+  a044=(a104*a026);
+  a064=casadi_fmin(a064,a044);
+  a048=(a048+a064);
+  a064=(a101*a026);
+  a044=(a104*a026);
+  a064=casadi_fmin(a064,a044);
+  a044=(a104*a026);
+  a064=casadi_fmin(a064,a044);
+  a048=(a048+a064);
+  a101=(a101*a026);
+  a064=(a104*a026);
+  a101=casadi_fmin(a101,a064);
+  a104=(a104*a026);
+  a101=casadi_fmin(a101,a104);
+  a048=(a048+a101);
+  a101=(a035*a019);
+  a104=(a095*a019);
+  a101=casadi_fmin(a101,a104);
+  a019=(a095*a019);
+  a101=casadi_fmin(a101,a019);
+  a048=(a048+a101);
+  a101=(a035*a018);
+  a019=(a095*a018);
+  a101=casadi_fmin(a101,a019);
+  a018=(a095*a018);
+  a101=casadi_fmin(a101,a018);
+  a048=(a048+a101);
+  a035=(a035*a020);
+  a101=(a095*a020);
+  a035=casadi_fmin(a035,a101);
+  a095=(a095*a020);
+  a035=casadi_fmin(a035,a095);
+  a048=(a048+a035);
+  a006=(a006-a048);
+  a006=(a006<a001);
+  a001=4.;
+  a006=(a006?a001:0);
+  a110=(a110?a006:0);
+  a041=(a041+a110);
+  a042=(a042?a041:0);
+  a039=(a039+a042);
+  a027=(a027?a039:0);
+  a016=(a016+a027);
+  if (res[2]!=0) res[2][0]=a016;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int wang2004_monitor(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f7(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int wang2004_monitor_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void wang2004_monitor_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void wang2004_monitor_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void wang2004_monitor_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int wang2004_monitor_n_in(void) { return 6;}
+
+CASADI_SYMBOL_EXPORT casadi_int wang2004_monitor_n_out(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_real wang2004_monitor_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* wang2004_monitor_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "mem";
+    case 1: return "t";
+    case 2: return "y";
+    case 3: return "xi";
+    case 4: return "q";
+    case 5: return "v";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* wang2004_monitor_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "mem_next";
+    case 1: return "margin";
+    case 2: return "failed";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* wang2004_monitor_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    case 1: return casadi_s0;
+    case 2: return casadi_s5;
+    case 3: return casadi_s3;
+    case 4: return casadi_s1;
+    case 5: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* wang2004_monitor_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    case 1: return casadi_s3;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int wang2004_monitor_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 6;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int wang2004_monitor_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 6*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;

@@ -128,6 +128,42 @@ int wang2004_rk4_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
 #define wang2004_rk4_step_SZ_RES 1
 #define wang2004_rk4_step_SZ_IW 0
 #define wang2004_rk4_step_SZ_W 0
+int wang2004_monitor_start(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int wang2004_monitor_start_checkout(void);
+void wang2004_monitor_start_release(int mem);
+void wang2004_monitor_start_incref(void);
+void wang2004_monitor_start_decref(void);
+casadi_int wang2004_monitor_start_n_in(void);
+casadi_int wang2004_monitor_start_n_out(void);
+casadi_real wang2004_monitor_start_default_in(casadi_int i);
+const char* wang2004_monitor_start_name_in(casadi_int i);
+const char* wang2004_monitor_start_name_out(casadi_int i);
+const casadi_int* wang2004_monitor_start_sparsity_in(casadi_int i);
+const casadi_int* wang2004_monitor_start_sparsity_out(casadi_int i);
+int wang2004_monitor_start_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int wang2004_monitor_start_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define wang2004_monitor_start_SZ_ARG 5
+#define wang2004_monitor_start_SZ_RES 1
+#define wang2004_monitor_start_SZ_IW 0
+#define wang2004_monitor_start_SZ_W 0
+int wang2004_monitor(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int wang2004_monitor_checkout(void);
+void wang2004_monitor_release(int mem);
+void wang2004_monitor_incref(void);
+void wang2004_monitor_decref(void);
+casadi_int wang2004_monitor_n_in(void);
+casadi_int wang2004_monitor_n_out(void);
+casadi_real wang2004_monitor_default_in(casadi_int i);
+const char* wang2004_monitor_name_in(casadi_int i);
+const char* wang2004_monitor_name_out(casadi_int i);
+const casadi_int* wang2004_monitor_sparsity_in(casadi_int i);
+const casadi_int* wang2004_monitor_sparsity_out(casadi_int i);
+int wang2004_monitor_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int wang2004_monitor_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define wang2004_monitor_SZ_ARG 6
+#define wang2004_monitor_SZ_RES 3
+#define wang2004_monitor_SZ_IW 0
+#define wang2004_monitor_SZ_W 0
 void wang2004_casadi_version(int* major, int* minor, int* patch);
 int wang2004_casadi_int_size(void);
 int wang2004_casadi_real_size(void);

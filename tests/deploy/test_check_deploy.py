@@ -8,7 +8,7 @@ import pytest
 
 from dzsym.codegen.build import find_c_compiler
 from dzsym.load import load_case
-from dzsym.pipeline import OPT_IN, SECTIONS, run_checks
+from dzsym.pipeline import DEPLOY_MONITOR_DRAWS, DEPLOY_PERIOD_DRAWS, OPT_IN, SECTIONS, run_checks
 from dzsym.report.html import render_html
 from dzsym.report.markdown import render_markdown
 from dzsym.testing.sampled import check_sampled
@@ -36,6 +36,11 @@ def test_deploy_is_asked_for_and_reports_each_law(results):
     assert 0 < law["command"]["at_same_state"] < 1e-4 * law["command"]["scale"]
     kept, broken = law["largest_period"]["kept"], law["largest_period"]["broken"]
     assert 0 < kept < broken and law["largest_period_delay"]["kept"] < kept  # the delay costs period
+    assert law["largest_period"]["draws"] == DEPLOY_PERIOD_DRAWS
+    monitor = law["monitor"]
+    assert monitor["samples"] == DEPLOY_MONITOR_DRAWS and monitor["false_alarms"] == []
+    assert set(monitor["out_of_model"]) == {"slope", "break points", "disturbance"}
+    assert all(run["fired"] for run in monitor["out_of_model"].values())  # the tour's law detects all three
     # what the section says is what a sampled run at those periods finds
     case = load_case(TOUR_LAW)
     assert check_sampled(case, period=kept, t_final=0.5).outcome == "holds"
@@ -43,8 +48,12 @@ def test_deploy_is_asked_for_and_reports_each_law(results):
 
 
 def test_deploy_is_in_both_reports(results):
-    assert "On a target: float32 and a sample period: pass" in render_markdown(results)
-    assert "On a target: float32 and a sample period" in render_html(results)
+    markdown, html = render_markdown(results), render_html(results)
+    assert "On a target: float32 and a sample period: pass" in markdown
+    assert "On a target: float32 and a sample period" in html
+    for page in (markdown, html):
+        assert "0 false alarms on 4 draws; out of the model (slope, break points, disturbance): detected slope, " \
+               "break points, disturbance" in page
 
 
 def test_without_deploy_the_section_says_how_to_ask_for_it():

@@ -17,10 +17,12 @@ from dzsym.codegen import fmu as fmu_module
 from dzsym.codegen.build import find_c_compiler
 from dzsym.codegen.evaluate import evaluate
 from dzsym.codegen.functions import loop_functions
+from dzsym.codegen.monitor import monitor_functions
 from dzsym.errors import CodegenError
 from dzsym.load import load_case
 from dzsym.simulate.integrate import simulate
 from dzsym.simulate.sampled import sampled_loop, simulate_sampled
+from dzsym.testing.monitor import watch_sampled
 
 REPOSITORY = Path(__file__).resolve().parents[2]
 TOUR_LAW = str(REPOSITORY / "docs" / "examples" / "first_order.py")
@@ -60,10 +62,11 @@ def test_the_fmu_passes_fmpys_validation(fmus, name):
     design = {v.name: float(v.start) for v in by_causality["parameter"] if not v.name.endswith("_start")}
     defaults = {str(p): float(v) for p, v in zip(loop.parameters, loop.parameter_vector())}
     assert design == {k: defaults[k] for k in split.parameters}  # the design values, and no true plant value
-    assert [v.name for v in by_causality["output"]] == ["v", *(str(loop.states[i]) for i in split.controller)]
+    assert [v.name for v in by_causality["output"]] == ["v", *(str(loop.states[i]) for i in split.controller),
+                                                        "monitor_failed", "monitor_alarm"]
 
 
-def _closed_loop(path, case, *, period, t_final, parameters=None):
+def _closed_loop(path, case, *, period, t_final, parameters=None, with_alarms=False):
     """The FMU closed around the plant: fmpy's FMU2Slave as the controller, dzsym's plant step between samples."""
     loop = case.loop
     split = sampled_loop(loop)
@@ -84,7 +87,7 @@ def _closed_loop(path, case, *, period, t_final, parameters=None):
     measured = [names.index(n) for n in split.measured]
     substeps = max(1, round(period / case.horizons.dt))
     h = period / substeps
-    states, commands = [x.copy()], []
+    states, commands, alarms = [x.copy()], [], []
     for k in range(round(t_final / period)):
         slave.setReal([refs[names[i]] for i in measured], [float(x[i]) for i in measured])
         v = slave.getReal([refs["v"]])[0]
@@ -95,8 +98,11 @@ def _closed_loop(path, case, *, period, t_final, parameters=None):
         x[list(split.controller)] = slave.getReal([refs[names[i]] for i in split.controller])
         states.append(x.copy())
         commands.append(v)
+        alarms.append(slave.getReal([refs["monitor_alarm"]])[0])
     slave.terminate()
     slave.freeInstance()
+    if with_alarms:
+        return np.array(states).T, np.array(commands), substeps, np.array(alarms)
     return np.array(states).T, np.array(commands), substeps
 
 
@@ -161,3 +167,22 @@ def test_without_fmpy_the_headers_are_asked_for_in_one_line(monkeypatch):
     monkeypatch.setitem(sys.modules, "fmpy", None)
     with pytest.raises(CodegenError, match="pip install fmpy"):
         fmu_module.fmi_headers()
+
+
+def test_the_fmus_monitor_is_the_generated_monitor(fmus):
+    """The FMU's monitor outputs: silent on the law's own draw, and on a dead zone below its slope bounds the
+    same first alarm, at the same sample, as dzsym's monitor along the same sampled loop."""
+    case = load_case(TOUR_LAW)
+    period, t_final = 0.01, 1.0
+    *_, alarms = _closed_loop(fmus["first_order"], case, period=period, t_final=t_final, with_alarms=True)
+    assert not alarms.any()
+    outside = {"m_r": 0.2, "m_l": 0.2}
+    *_, alarms = _closed_loop(fmus["first_order"], case, period=period, t_final=t_final, parameters=outside,
+                              with_alarms=True)
+    run = simulate_sampled(case.loop, t_final=t_final, period=period, substeps=round(period / case.horizons.dt),
+                           parameters=outside)
+    watched = watch_sampled(case, run)
+    assert watched.fired and alarms[-1] > 0
+    first = int(np.flatnonzero(alarms)[0])  # the step whose start sample fired
+    assert first * period == pytest.approx(watched.first_alarm[0])
+    assert monitor_functions(case).conditions[int(alarms[-1]) - 1] == watched.first_alarm[1]

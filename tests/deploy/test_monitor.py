@@ -1,20 +1,23 @@
 """The runtime monitor generated from the proof: silent on good draws, firing when the plant leaves the model.
 
-The tour's law with declared ranges of its true plant parameters (``a`` in [1, 2], ``b`` in [1.5, 2.5]:
-the declaration the monitor needs, docs/DEPLOY.md), sampled at ``T = 0.01 s`` (below its largest
-period, 0.125 s).
+The tour's law, with its declared ranges of the true plant parameters (``a`` in [1, 2], ``b`` in
+[1.5, 2.5]: the declaration the monitor needs, docs/DEPLOY.md), sampled at ``T = 0.01 s`` (below its
+largest period, 0.125 s).
 """
 
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 from pathlib import Path
 
+import casadi
 import numpy as np
 import pytest
 
+from dzsym.codegen.build import compile_shared_library
 from dzsym.codegen.monitor import monitor_functions
-from dzsym.errors import ModelError
+from dzsym.errors import DerivationError, ModelError
 from dzsym.load import load_case
 from dzsym.simulate.sampled import simulate_sampled
 from dzsym.sweep.search import DrawSpace
@@ -24,12 +27,13 @@ from dzsym.testing.sampled import check_sampled, substeps_for
 pytestmark = [pytest.mark.compiled, pytest.mark.simulation]
 
 TOUR = Path(__file__).resolve().parents[2] / "docs" / "examples" / "first_order.py"
+GENERATED = Path(__file__).resolve().parents[2] / "generated"
 PERIOD, HORIZON = 0.01, 5.0
 
 
 @pytest.fixture(scope="module")
 def case():
-    return replace(load_case(str(TOUR)), parameter_ranges={"a": (1.0, 2.0), "b": (1.5, 2.5)})
+    return load_case(str(TOUR))
 
 
 def _run(case, loop=None, **parameters):
@@ -45,14 +49,14 @@ def test_monitor_is_read_off_the_declaration(case):
     assert monitor.measured == ("x",) and monitor.controller == ("thetahat", "phihat")
 
 
-def test_monitor_needs_the_true_parameters_ranges():
-    bare = load_case(str(TOUR))
-    with pytest.raises(ModelError, match=r"reads \['a', 'b'\].*parameter_ranges"):
+def test_monitor_needs_the_true_parameters_ranges(case):
+    bare = replace(case, parameter_ranges={})
+    with pytest.raises(ModelError, match=r"reads \['a', 'b'\].*parameter_ranges=\{'a': \(low, high\), 'b'"):
         monitor_functions(bare)
 
 
 def test_a_range_must_hold_the_true_value(case):
-    with pytest.raises(Exception, match=r"parameter_ranges\['a'\].*true value 1.5"):
+    with pytest.raises(DerivationError, match=r"parameter_ranges\['a'\].*true value 1.5"):
         replace(case, parameter_ranges={"a": (2.0, 3.0)})
 
 
@@ -112,3 +116,29 @@ def test_the_out_of_model_runs_each_fire(case):
     for label, (loop, parameters) in runs.items():
         watched = watch_sampled(case, _run(case, loop, **parameters))
         assert watched.fired, (label, str(watched))
+
+
+@pytest.mark.parametrize("name", ["wang2004", "jasim_t2"])
+def test_the_generated_c_library_holds_the_monitor(tmp_path, name):
+    """generated/<law>/<law>.c, compiled as a user would, gives the monitor's margins (rounding apart)."""
+    case = load_case(name)
+    monitor = monitor_functions(case)
+    manifest = json.loads((GENERATED / name / "manifest.json").read_text())
+    assert manifest["monitor"]["conditions"] == list(monitor.conditions)
+    library = compile_shared_library(GENERATED / name / f"{name}.c", tmp_path / f"{name}.so")
+    start, step = (casadi.external(f.name(), str(library)) for f in (monitor.start, monitor.step))
+    rng = np.random.default_rng(1)
+    loop = case.loop
+    values = dict(zip(map(str, loop.states), loop.initial_state))
+    q = [float(loop.parameter_vector()[[str(p) for p in loop.parameters].index(n)]) for n in monitor.parameters]
+    y0 = [values[n] for n in monitor.measured]
+    xi0 = [values[n] for n in monitor.controller]
+    mems = [start(0.0, y0, xi0, q, 1.0), monitor.start(0.0, y0, xi0, q, 1.0)]
+    for k in range(1, 20):
+        y = np.asarray(y0) + 0.05 * k * rng.standard_normal(len(y0))
+        xi = np.asarray(xi0) + 1e-3 * k * rng.standard_normal(len(xi0))
+        (mem_c, margin_c, _), (mem_vm, margin_vm, _) = (f(m, 1e-3 * k, y, xi, q, 1.0 + k) for f, m in
+                                                        zip((step, monitor.step), mems))
+        mems = [mem_c, mem_vm]
+        c, vm = np.asarray(margin_c, dtype=float), np.asarray(margin_vm, dtype=float)
+        assert np.allclose(c, vm, rtol=1e-12, atol=1e-12 * max(1.0, float(np.max(np.abs(vm)))))
