@@ -51,9 +51,9 @@ from dzsym.prove.suite import claims_of, verify
 from dzsym.prove.weakest import run_weakest_studies
 from dzsym.status import STATUSES, combine_status
 from dzsym.status import exit_code as status_exit_code
-from dzsym.testing.properties import HOLDS, INCONCLUSIVE, check_draw, check_rate_at_states, combine_outcomes
 from dzsym.sweep.sampled import monitor_sweep
 from dzsym.sweep.search import DrawSpace
+from dzsym.testing.properties import HOLDS, INCONCLUSIVE, check_draw, check_rate_at_states, combine_outcomes
 from dzsym.testing.sampled import check_sampled, largest_period
 from dzsym.testing.strategies import case_samples
 
@@ -62,7 +62,6 @@ __all__ = [
     "SECTIONS",
     "STATUSES",
     "check_deploy",
-    "deploy_monitor_text",
     "check_experiments",
     "check_generated",
     "check_mutation",
@@ -70,6 +69,7 @@ __all__ = [
     "check_verify",
     "check_weakest",
     "combine_status",
+    "deploy_monitor_text",
     "exit_code",
     "figure_png",
     "results_from_verdicts",

@@ -11,8 +11,17 @@ from dataclasses import replace
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-from dzsym.cli.options import (MAX_SEED, add_preset, add_run_options, positive, ranges, run_options_text, seed,
-                               steps, with_run_options)
+from dzsym.cli.options import (
+    MAX_SEED,
+    add_preset,
+    add_run_options,
+    positive,
+    ranges,
+    run_options_text,
+    seed,
+    steps,
+    with_run_options,
+)
 from dzsym.cli.options import count as whole_number
 from dzsym.cli.sweep_cluster import EPILOG, add_options, check_options
 from dzsym.cli.sweep_cluster import run as run_chunked

@@ -61,7 +61,7 @@ from dzsym.codegen.interface import controller_interface, held_command_swap
 from dzsym.codegen.intervals import IntervalTranslator
 from dzsym.errors import ModelError
 
-__all__ = ["Monitor", "ROUNDING_ULPS", "monitor_functions"]
+__all__ = ["ROUNDING_ULPS", "Monitor", "monitor_functions"]
 
 #: Units in the last place, per sample, of the monitor's sums' rounding (the property checks' figure).
 ROUNDING_ULPS = 64

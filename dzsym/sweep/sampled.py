@@ -17,12 +17,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dzsym.errors import ModelError, SimulationError
+from dzsym.simulate.sampled import simulate_sampled
 from dzsym.sweep.local import Worst
 from dzsym.sweep.search import DrawSpace
 from dzsym.testing.monitor import out_of_model_runs, watch_sampled
-from dzsym.testing.properties import VIOLATED, combine_outcomes, relative_margin
-from dzsym.simulate.sampled import simulate_sampled
-from dzsym.testing.properties import check_run
+from dzsym.testing.properties import VIOLATED, check_run, combine_outcomes, relative_margin
 from dzsym.testing.sampled import NOT_SAMPLED, check_sampled, substeps_for
 
 __all__ = ["MonitorSweep", "SampledSweep", "monitor_sweep", "sweep_sampled"]

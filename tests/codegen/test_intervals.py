@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import casadi
 import pytest
 import sympy as sp
@@ -53,7 +55,7 @@ def test_every_value_in_the_box_is_enclosed(index, drawn):
         value = float(exact)
     except (TypeError, ZeroDivisionError):
         return  # undefined there (a division by zero): nothing to enclose
-    if value != value or abs(value) == float("inf"):
+    if not math.isfinite(value):
         return
     lo, hi = (float(v) for v in ENCLOSURES[index](x_at, [a_lo, a_hi, b_lo, b_hi]))
     slack = 1e-9 * max(1.0, abs(value))

@@ -96,7 +96,7 @@ _SPAN_COMMAND = re.compile(r"^(?:\.venv/bin/)?dzsym\s|^/usr/bin/time\s.*\bdzsym\
 _SHELL = {"sh", "bash", "shell", "console"}
 _SPAN = re.compile(r"`([^`\n]+)`")
 _PLACEHOLDERS = {"NAME", "FILE", "CLAIM", "ID", "N", "S", "K", "DIR", "PATH", "OP", "ADDR", "P", "R", "A",
-                 "k=v", "x=v", "PNG", "JSON", "COMMAND", "DT", "SIGNAL=BOUND"}
+                 "k=v", "x=v", "PNG", "JSON", "COMMAND", "DT", "SIGNAL=BOUND", "T"}
 _SLOW_COMMANDS = {"check", "mutate", "experiment", "bench"}
 
 
@@ -338,7 +338,10 @@ def _operators() -> list:
 
 _OPTION_VALUES = {"--samples": "3", "--seed": "1", "--jobs": "2", "--chunk": "2", "--workers": "1",
                   "--store": "store.sweep", "--sweep": "store.sweep", "--out": "out", "--output": "out",
-                  "--rtol": "1e-6", "--atol": "1e-8", "--plot": "out.png", "--write": "out.json"}
+                  "--rtol": "1e-6", "--atol": "1e-8", "--plot": "out.png", "--write": "out.json",
+                  "--fmu": "fmu",
+                  # a period of the tour's law's check horizon (1 s) below its largest (0.125 s, docs/DEPLOY.md)
+                  "--sample-period": "0.01"}
 
 
 def _instantiate(words, law):
@@ -386,8 +389,8 @@ def _given(words):
 
 def _writes_the_checkout(words) -> bool:
     """``dzsym generate`` of bundled laws without ``--output`` writes the checkout's generated/."""
-    if "generate" not in words or "--output" in words or "--check" in words:
-        return False
+    if "generate" not in words or "--output" in words or "--check" in words or "--fmu" in words:
+        return False  # --fmu writes its DIR, not the checkout
     after = words[words.index("generate") + 1:]
     return not any(w.endswith(".py") for w in after)
 
