@@ -31,6 +31,7 @@ passes ``max_regions`` is ``unknown`` with the count.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import math
 import time
@@ -448,8 +449,16 @@ class _RegionOutcome:
 def block_key(solver: str, expression, facts) -> str:
     """A digest of one block's question to one solver: equal digests, the same solver asked the same query
     (the expression and facts printed with every symbol's assumptions), so one ``unsat`` answers both."""
-    text = "\n".join([solver, sp.srepr(expression), *sorted(sp.srepr(f) for f in facts)])
+    text = "\n".join([solver, sp.srepr(expression), *sorted(_printed(f) for f in facts)])
     return hashlib.sha256(text.encode()).hexdigest()
+
+
+@functools.lru_cache(maxsize=8192)
+def _printed(fact) -> str:
+    """``sp.srepr(fact)``, remembered: a claim's blocks share most of their facts, and printing them for every
+    block's key was a tenth of theorem 2's decision. Keyed on the fact itself, whose equality is sympy's
+    structural one, symbols' assumptions included, so two facts printed alike are the same fact."""
+    return sp.srepr(fact)
 
 
 class _ClaimProver:
