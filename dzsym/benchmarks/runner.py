@@ -32,6 +32,10 @@ and interleaved (every repetition runs each variant once, in an order rotated by
 ``solve_ivp_compiled_rhs``
     ``solve_ivp`` (RK45, the same tolerances as ``lambdify_solve_ivp``) over dzsym's generated,
     compiled right-hand side (``casadi.external``, called through a reused ``Function.buffer``).
+``diffrax_tsit5``, ``numbalsoda_lsoda``
+    Other adaptive solvers on the same right-hand side (:mod:`dzsym.benchmarks.peers`), each at the
+    loosest tolerance of ``rtol_ladder`` no less accurate than ``lambdify_solve_ivp``; skipped, saying
+    why, where their optional packages (``dzsym[peers]``) are not installed.
 ``batch_threads`` / ``batch_serial``
     ``batch_draws`` dead-zone draws through ``Function.map`` with ``"thread"`` and ``"serial"``.
 
@@ -65,6 +69,7 @@ import sympy as sp
 
 from dzsym.benchmarks.events import events_study
 from dzsym.benchmarks.generated import compiled_trajectory
+from dzsym.benchmarks.peers import PEERS, available, prepare
 from dzsym.benchmarks.reference import load_reference
 from dzsym.codegen.adaptive import compiled_adaptive
 from dzsym.codegen.build import find_c_compiler
@@ -482,6 +487,28 @@ def run_problem(case, config: BenchConfig, directory: Path, progress=print) -> d
     ivp_compiled_call()
     calls["solve_ivp_compiled_rhs"] = (ivp_compiled_call, config.slow_reps)
 
+    # The peers (diffrax, numbalsoda) on the right-hand side solve_ivp integrates, where installed.
+    skipped = {}
+    for peer in PEERS:
+        reason = available(peer)
+        if reason is None:
+            progress(f"[{name}] {peer.label}: compiling")
+            run_peer, setup[f"{peer.label}_compile"] = prepare(peer, loop, [_stable_tuning_errors(e) for e in loop.rhs],
+                                                               x0, p, t_final)
+            rtol_peer = loosest(peer.label, lambda rtol, run_peer=run_peer: run_peer(rtol)[0])
+            if rtol_peer is None:
+                continue  # reported with its ladder: no tolerance as accurate as solve_ivp
+            tolerances[peer.label] = rtol_peer
+            extra[f"{peer.label}_stats"] = run_peer(rtol_peer)[1]
+
+            def peer_call(label=peer.label, run_peer=run_peer, rtol=rtol_peer):
+                finals[label] = run_peer(rtol)[0]
+            peer_call()
+            calls[peer.label] = (peer_call, config.slow_reps)
+        else:
+            skipped[peer.label] = reason
+            progress(f"[{name}] {peer.label}: skipped, {reason} (pip install 'dzsym[peers]')")
+
     progress(f"[{name}] timing {len(calls)} variants, interleaved ({config.reps} / {config.slow_reps} repetitions)")
     times = interleaved(calls)
 
@@ -501,6 +528,7 @@ def run_problem(case, config: BenchConfig, directory: Path, progress=print) -> d
                                    f"{dec} dt",
         "casadi_cvodes_vm": "casadi.integrator('cvodes') over the SX rhs (CasADi's virtual machine), final state",
         "solve_ivp_compiled_rhs": "scipy solve_ivp RK45 (rtol 1e-6, atol 1e-8) over dzsym's compiled rhs",
+        **{peer.label: peer.description for peer in PEERS},
     }
     c_base = {"c_reference": "c_reference", "dzsym_compiled": "c_reference",
               "dzsym_compiled_final_only": "c_reference_final_only", "dzsym_compiled_full": "c_reference_full",
@@ -508,7 +536,8 @@ def run_problem(case, config: BenchConfig, directory: Path, progress=print) -> d
               "dzsym_simulate": "c_reference", "dzsym_compiled_matched": "c_reference",
               "lambdify_solve_ivp": "c_reference", "dzsym_adaptive": "c_reference",
               "dzsym_adaptive_no_events": "c_reference", "dzsym_adaptive_simulate": "c_reference",
-              "casadi_cvodes_vm": "c_reference", "solve_ivp_compiled_rhs": "c_reference"}
+              "casadi_cvodes_vm": "c_reference", "solve_ivp_compiled_rhs": "c_reference",
+              **{peer.label: "c_reference" for peer in PEERS}}
     variants = {}
     for label, values in times.items():
         seconds = _median(values)
@@ -519,6 +548,13 @@ def run_problem(case, config: BenchConfig, directory: Path, progress=print) -> d
             calls_made = extra["rhs_calls" if label == "lambdify_solve_ivp" else "compiled_rhs_calls"]
             entry["rhs_calls"] = calls_made
             entry["us_per_rhs_call"] = seconds / calls_made * 1e6
+            entry["agreement"] = agreement(finals[label], x_ref, tolerance=config.accuracy_tolerance,
+                                           against_name="reference solution")
+        elif label in tolerances and not label.startswith(("dzsym_adaptive", "casadi_cvodes")):  # a peer
+            entry["rtol"], entry["atol"] = tolerances[label], tolerances[label] / 100
+            entry["ladder"] = tries[label]
+            entry["integrator"] = extra.get(f"{label}_stats") or {}
+            entry["switches"] = next(peer.switches for peer in PEERS if peer.label == label)
             entry["agreement"] = agreement(finals[label], x_ref, tolerance=config.accuracy_tolerance,
                                            against_name="reference solution")
         elif label.startswith(("dzsym_adaptive", "casadi_cvodes")):
@@ -550,7 +586,8 @@ def run_problem(case, config: BenchConfig, directory: Path, progress=print) -> d
         entry["ratio_to_c_against"] = c_base[label]
     ivp = variants["lambdify_solve_ivp"]
     for label in ("dzsym_compiled", "dzsym_compiled_matched", "dzsym_simulate", "c_reference", "dzsym_adaptive",
-                  "dzsym_adaptive_no_events", "dzsym_adaptive_simulate", "casadi_cvodes_vm", "solve_ivp_compiled_rhs"):
+                  "dzsym_adaptive_no_events", "dzsym_adaptive_simulate", "casadi_cvodes_vm", "solve_ivp_compiled_rhs",
+                  *(peer.label for peer in PEERS)):
         if label in variants:
             entry = variants[label]
             comparable = not (entry["void"] or ivp["void"])
@@ -578,7 +615,7 @@ def run_problem(case, config: BenchConfig, directory: Path, progress=print) -> d
                                "seconds": reference_seconds, "final_state": x_ref.tolist()},
         "variants": variants, "output_cost": output_cost, "batch": batch,
         "adaptive_speedup_target": getattr(case.benchmark, "adaptive_speedup_target", None),
-        "ladders": tries, "events_study": study,
+        "ladders": tries, "events_study": study, "peers_skipped": skipped,
     }
 
 

@@ -10,6 +10,7 @@ import tempfile
 from dataclasses import replace
 
 from dzsym.benchmarks.commands import COMMANDS, QUICK_COMMANDS, per_draw_ratio, run_commands
+from dzsym.benchmarks.peers import PEERS
 from dzsym.benchmarks.reference import reference_source
 from dzsym.benchmarks.runner import FULL, QUICK, machine_info, run_benchmarks
 from dzsym.benchmarks.sweep_scaling import FULL_SCALING, QUICK_SCALING, format_scaling, sweep_scaling
@@ -173,6 +174,16 @@ def format_report(results: dict) -> str:
                           f"{stats['rhs_calls']} RHS calls, {stats['events_located']} events located, "
                           f"{stats['sliding_phases']} sliding phases") if stats else ""
                 lines.append(f"  {label} at rtol = {entry['rtol']:g}, atol = {entry['atol']:g}{counts}")
+        for peer in PEERS:
+            entry = problem["variants"].get(peer.label)
+            if entry:
+                stats = entry.get("integrator") or {}
+                counts = (f"; {stats['accepted_steps']} steps, {stats['rejected_steps']} rejected"
+                          if "accepted_steps" in stats else "")
+                lines.append(f"  {peer.label} at rtol = {entry['rtol']:g}, atol = {entry['atol']:g}{counts}; switches: "
+                             f"{entry['switches']}")
+        for label, reason in (problem.get("peers_skipped") or {}).items():
+            lines.append(f"  {label}: skipped, {reason} (pip install 'dzsym[peers]')")
         for label, ladder in (problem.get("ladders") or {}).items():
             if label not in problem["variants"]:
                 tried = ", ".join(f"{row['rtol']:g}: {row['error_vs_reference']:.1e}" for row in ladder)

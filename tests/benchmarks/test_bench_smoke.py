@@ -8,6 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from dzsym.benchmarks.peers import PEERS as OPTIONAL_PEERS
 from dzsym.load import bundled_cases, load_case
 
 pytestmark = pytest.mark.compiled
@@ -98,7 +99,8 @@ def test_the_adaptive_peers_report_their_accuracy(results):
     for problem in results["problems"]:
         variants = problem["variants"]
         assert "solve_ivp_compiled_rhs" in variants
-        assert set(problem["ladders"]) == {"dzsym_adaptive", "casadi_cvodes_vm"}
+        installed = {peer.label for peer in OPTIONAL_PEERS if peer.label not in problem["peers_skipped"]}
+        assert set(problem["ladders"]) == {"dzsym_adaptive", "casadi_cvodes_vm", *installed}
         assert "dzsym_adaptive" in variants, problem["ladders"]["dzsym_adaptive"]
         for label in PEERS:
             if label in variants:
@@ -133,3 +135,19 @@ def test_the_commands_benchmark_reads_a_childs_own_wall_time_memory_and_exit_cod
                             "per_draw": {"law": "sato2005", "t_final": 1.0, "seconds_per_draw": 2e-3,
                                          "seconds_per_run": 1e-3, "ratio": 2.0, "target": 3.0, "met": True}})
     assert target.label in text and "MISSED" in text and "ratio 2.00" in text
+
+
+def test_every_peer_runs_or_is_skipped_saying_why(results):
+    """diffrax and numbalsoda are optional (dzsym[peers]): each is a variant as accurate as solve_ivp, at the
+    tolerance the ladder found, or it is listed as skipped with the reason its package did not import."""
+    for problem in results["problems"]:
+        for peer in OPTIONAL_PEERS:
+            entry = problem["variants"].get(peer.label)
+            if entry is None:
+                reason = problem["peers_skipped"].get(peer.label)
+                # skipped for its package, or run with no tolerance of the ladder as accurate as solve_ivp
+                assert (reason is not None and "does not import" in reason) or peer.label in problem["ladders"], (
+                    problem["name"], peer.label)
+            else:
+                assert entry["agreement"]["agrees"] and entry["as_accurate_as_solve_ivp"], (peer.label, entry)
+                assert entry["rtol"] in results["config"]["rtol_ladder"] and "blind" in entry["switches"]
