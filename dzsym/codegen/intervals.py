@@ -6,7 +6,8 @@ box may come from a Function's inputs). A subexpression free of unknowns is tran
 by :class:`~dzsym.codegen.to_casadi.CasadiTranslator` (exactly as the generated laws compute it);
 only the nodes that hold an unknown follow the rules of interval arithmetic (Moore's):
 
-* sums add the ends, products take the extremes of the four end products;
+* sums add the ends, products take the extremes of the four end products (an end product with 0
+  is 0, also against an unbounded end: the enclosure of a product of reals);
 * an integer power is monotone or (even power of an interval around 0) bounded below by 0; a
   negative power of an interval that contains 0 is unbounded; a rational power reads a base >= 0;
 * ``Abs``, ``Min``, ``Max`` and the monotone functions (``exp``, ``log``, ``tanh``, ``atan``,
@@ -122,7 +123,9 @@ class IntervalTranslator:
 
     @staticmethod
     def _product(a, b):
-        ends = [a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]]
+        def times(x, y):  # an end product with 0 is 0, also against an unbounded end (never 0 * inf = nan)
+            return casadi.if_else(casadi.logic_or(x == 0, y == 0), 0, x * y)
+        ends = [times(a[0], b[0]), times(a[0], b[1]), times(a[1], b[0]), times(a[1], b[1])]
         return _hull_min(ends), _hull_max(ends)
 
     def _power(self, expr):

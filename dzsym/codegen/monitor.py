@@ -330,7 +330,7 @@ def monitor_functions(case, *, precision: str = "double") -> Monitor:
         conditions.append(f"bounded:{_label(term, loop, controller_states, measured_states)}")
     failed = casadi.SX(0.0)
     for index in reversed(range(len(margins))):
-        failed = casadi.if_else(margins[index] < 0, index + 1, failed)
+        failed = casadi.if_else(casadi.logic_not(margins[index] >= 0), index + 1, failed)  # NaN: failed too
     mem_next = casadi.vertcat(D_next, S_next, count_next, t, v, mem[5:6 + n_y + n_xi], ends)
     outputs_now = casadi.Function("monitor_at", [t, y, xi, q, v, t0, y0, xi0, mem],
                                   [mem_next, casadi.vertcat(*margins), failed])
