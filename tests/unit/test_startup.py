@@ -45,3 +45,13 @@ def test_help_lists_every_command(capsys):
     assert main(["simulat", "wang2004"]) == 64  # a typo is told the choices, every command among them
     told = capsys.readouterr().err
     assert "choose from" in told and all(f"'{name}'" in told for name in COMMAND_MODULES), told
+
+
+def test_loading_theorem_2_does_not_declare_theorem_1():
+    """jasim_t2 imports jasim_t1 for its plant, update laws and claim; theorem 1's own case is declared on
+    first use (derivations/jasim_t1.py's module __getattr__), and then is the one the loader returns."""
+    code = ("import sys; from dzsym.load import load_case; load_case('jasim_t2'); "
+            "t1 = sys.modules['dzsym.bundled.jasim_t1']; print('CASE' in vars(t1)); "
+            "print(t1.CASE is t1.CASE, load_case('jasim_t1').name)")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.split() == ["False", "True", "jasim_t1"], result.stdout
