@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from dzsym.codegen.emit import source_hash
-from dzsym.sweep.distributed import SweepSpec, case_payload, run_chunk
+from dzsym.sweep.distributed import SweepSpec, case_payload, payload_spec, run_chunk
 from dzsym.sweep.runner import local_cluster, run_chunked_sweep
 
 __all__ = ["ScalingConfig", "QUICK_SCALING", "FULL_SCALING", "format_scaling", "sweep_scaling", "task_overhead",
@@ -72,8 +72,8 @@ def task_overhead(client, case, *, tasks: int) -> dict:
     key, payload = case_payload(case)
     shared = client.scatter(payload, broadcast=True, hash=False)
     loop = case.require_loop("swept")
-    spec = SweepSpec(seed=0, t_final=0.01, dt=case.horizons.dt, preset=None, parameters=(), initial_state=(),
-                     properties=tuple(case.properties), source_hash=source_hash(loop))
+    spec = payload_spec(SweepSpec(seed=0, t_final=0.01, dt=case.horizons.dt, preset=None, parameters=(), initial_state=(),
+                                  properties=tuple(case.properties), source_hash=source_hash(loop)), payload)
     client.gather(client.map(run_chunk, [shared] * 4, [key] * 4, [spec] * 4, range(4), [[]] * 4, pure=False))
     started = time.perf_counter()
     client.gather(client.map(run_chunk, [shared] * tasks, [key] * tasks, [spec] * tasks, range(tasks),

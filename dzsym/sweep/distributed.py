@@ -24,7 +24,7 @@ import re
 import sys
 import time
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cloudpickle
 import numpy as np
@@ -45,6 +45,7 @@ __all__ = [
     "Prepared",
     "SweepSpec",
     "case_payload",
+    "payload_spec",
     "draw_rng",
     "prepared",
     "rows_table",
@@ -77,6 +78,11 @@ class SweepSpec:
     properties: tuple
     source_hash: str
     version: str = dzsym.__version__
+    #: The source hash of the case as a worker unpickles it (:func:`payload_spec`), which the chunks check.
+    #: It can differ from ``source_hash`` (the live case's, which the rows and the store carry): sympy
+    #: re-evaluates an expression it rebuilds from a pickle, and ``Abs(1/m_r)`` in theorem 1's outputs
+    #: comes back as ``1/Abs(m_r)``.
+    payload_hash: str | None = None
 
 
 @dataclass(frozen=True)
@@ -107,6 +113,11 @@ def case_payload(case) -> tuple:
     """``(key, bytes)``: the case pickled for workers, and the key they keep it under."""
     payload = cloudpickle.dumps(case)
     return hashlib.sha256(payload).hexdigest()[:20], payload
+
+
+def payload_spec(spec: SweepSpec, payload: bytes) -> SweepSpec:
+    """``spec`` with the source hash a worker computes from ``payload`` (:attr:`SweepSpec.payload_hash`)."""
+    return replace(spec, payload_hash=source_hash(cloudpickle.loads(payload).require_loop("swept")))
 
 
 def worker_name() -> str:
@@ -197,9 +208,9 @@ def run_chunk(payload, key: str, spec: SweepSpec, chunk: int, indices) -> ChunkR
     """A Dask task: the draws ``indices`` of chunk ``chunk``, on the case of ``payload`` (see the module)."""
     started = time.perf_counter()
     ready = prepared(payload, key)
-    if ready.source_hash != spec.source_hash:  # a stale pickle must never write rows
-        raise CodegenError(f"the case received has source hash {ready.source_hash[:12]}, "
-                           f"not {spec.source_hash[:12]}")
+    expected = spec.payload_hash if isinstance(payload, bytes) and spec.payload_hash else spec.source_hash
+    if ready.source_hash != expected:  # a stale pickle must never write rows
+        raise CodegenError(f"the case received has source hash {ready.source_hash[:12]}, not {expected[:12]}")
     worker = worker_name()
     table = rows_table(run_draws(ready, spec, chunk, indices, worker=worker), spec)
     return ChunkResult(chunk, table, worker, ready.compiled, ready.note, time.perf_counter() - started)

@@ -44,6 +44,7 @@ from dzsym.files import deferred_interrupt
 from dzsym.sweep.distributed import (
     SweepSpec,
     case_payload,
+    payload_spec,
     draw_rng,
     prepared,
     rows_table,
@@ -395,6 +396,7 @@ def _run_on_dask(case, spec, tasks, opened, outcome, report, *, workers, schedul
                 own = _connect(scheduler, connect_timeout)
             client = own
         key, payload = case_payload(case)
+        spec = payload_spec(spec, payload)
         shared = client.scatter(payload, broadcast=True, hash=False)
         outcome.startup_seconds = time.perf_counter() - started
         def submit(task):

@@ -191,3 +191,23 @@ def test_ctrl_c_of_a_terminal_on_local_workers_stops_the_sweep_cleanly(tmp_path)
     assert "--workers 2" in err and "--resume" in err
     kept = _draws(store)
     assert 0 < len(kept) < 3000 and len(kept) == len(set(kept))
+
+
+def test_a_worker_accepts_a_case_sympy_rebuilds_differently_and_refuses_another():
+    """Theorem 1's outputs hold ``Abs(1/m_r)``, which sympy rebuilds from a pickle as ``1/Abs(m_r)``: the
+    unpickled case's source hash differs from the live case's, so a worker checks the hash of the payload
+    it was sent (``payload_spec``), and still refuses a payload that is not the one the spec was made for."""
+    from dzsym.codegen.emit import source_hash
+    from dzsym.errors import CodegenError
+    from dzsym.sweep.distributed import SweepSpec, case_payload, payload_spec, run_chunk
+
+    theorem_1 = load_case("jasim_t1")
+    key, payload = case_payload(theorem_1)
+    spec = SweepSpec(seed=0, t_final=0.01, dt=theorem_1.horizons.dt, preset=None, parameters=(), initial_state=(),
+                     properties=tuple(theorem_1.properties), source_hash=source_hash(theorem_1.loop))
+    checked = payload_spec(spec, payload)
+    assert checked.payload_hash != spec.source_hash  # the reason this spec carries two hashes
+    assert run_chunk(payload, key, checked, 0, []).table.num_rows == 0
+    other_key, other = case_payload(load_case("jasim_t2"))
+    with pytest.raises(CodegenError, match="source hash"):
+        run_chunk(other, other_key, checked, 0, [])
