@@ -57,6 +57,12 @@ _HOMES = {
     "initial_estimate_presets": "dzsym.derive.class_a",
     "class_b_signals": "dzsym.derive.class_b",
     "class_b_closed_loop": "dzsym.derive.class_b",
+    "manipulator_case": "dzsym.derive.manipulator",
+    "manipulator_law": "dzsym.derive.manipulator",
+    "manipulator_derivation": "dzsym.derive.manipulator",
+    "manipulator_signals": "dzsym.derive.manipulator",
+    "EulerLagrangePlant": "dzsym.model.mechanics",
+    "christoffel_coriolis": "dzsym.model.mechanics",
     # plants, dead zones and design conditions
     "PlantA": "dzsym.model.plants",
     "PlantB": "dzsym.model.plants",

@@ -160,6 +160,8 @@ def run(args) -> int:
                "samples": int(run_.t.size),
                "envelope_x_tilde_1_last_half": run_.envelope("x_tilde_1", t_final / 2) if "x_tilde_1" in run_
                else None,
+               **({"envelope_joints_last_half": joints} if (joints := {
+                   name: run_.envelope(name, t_final / 2) for name in _joint_errors(run_)}) else {}),
                "final": {k: float(v[-1]) for k, v in run_.signals.items()},
                "properties": {k: r.as_dict() for k, r in results.items()},
                "measured": {k: m.value for k, m in check.measurements.items()},
@@ -169,6 +171,9 @@ def run(args) -> int:
     else:
         envelope = summary["envelope_x_tilde_1_last_half"]
         shown = "" if envelope is None else f"; max|x_tilde_1| over the last half = {envelope:.4g}"
+        if summary.get("envelope_joints_last_half"):
+            shown += "; over the last half " + ", ".join(
+                f"max|{name}| = {value:.4g}" for name, value in summary["envelope_joints_last_half"].items())
         if check.method == "adaptive":
             taken = run_.metadata["adaptive"]["accepted_steps"]
             how = (f"adaptive at rtol={args.rtol:g} atol={args.atol:g} and {TOLERANCE_RATIO:g}x smaller "
@@ -259,3 +264,12 @@ def _run_sampled(case, args) -> int:
     if check.outcome == HOLDS:
         return EXIT_OK
     return EXIT_UNKNOWN if check.outcome == INCONCLUSIVE else EXIT_FAILED
+
+
+def _joint_errors(run_) -> list:
+    """A multi-input loop's joint tracking errors the run has: ``q_tilde_1``, ``q_tilde_2``, ..."""
+    names, j = [], 1
+    while f"q_tilde_{j}" in run_:
+        names.append(f"q_tilde_{j}")
+        j += 1
+    return names

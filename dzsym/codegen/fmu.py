@@ -210,6 +210,9 @@ def write_fmu(case, directory, *, config: CodegenConfig = DEFAULT_CONFIG, step: 
     if config.precision != "double":
         raise CodegenError("--fmu builds double precision only (FMI 2.0's fmi2Real is a double): drop --precision")
     loop = case.require_loop("exported")
+    if loop.multi_input:
+        raise CodegenError(f"case {case.name!r} has {len(loop.channels)} input channels; --fmu exports "
+                           "a single-input controller")
     interface = controller_interface(loop)
     identifier, command, update = _controller_functions(loop, interface)
     variables = _variables(loop, interface)

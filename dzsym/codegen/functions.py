@@ -229,7 +229,8 @@ def loop_functions(loop: ClosedLoop) -> LoopFunctions:
     t = casadi.SX.sym("t")
     x = casadi.SX.sym("x", len(loop.states))
     p = casadi.SX.sym("p", len(loop.parameters))
-    v = casadi.SX.sym("v")
+    channels = loop.channels
+    v = casadi.SX.sym("v") if len(channels) == 1 else casadi.SX.sym("v", len(channels))
     dt = casadi.SX.sym("dt")
     symbols = {loop.time: t}
     symbols.update({s: x[i] for i, s in enumerate(loop.states)})
@@ -242,13 +243,18 @@ def loop_functions(loop: ClosedLoop) -> LoopFunctions:
         return casadi.Function(function_name(loop.name, kind), inputs, [casadi.cse(output)], input_names,
                                [output_name])
 
-    dz_translator = CasadiTranslator({loop.command: v, **{s: p[i] for i, s in enumerate(loop.parameters)}})
-    dead_zone = named("dead_zone", [v, p], ["v", "p"], dz_translator.translate(loop.dead_zone), "u")
+    dz_translator = CasadiTranslator({**{c.command: v[j] for j, c in enumerate(channels)},
+                                      **{s: p[i] for i, s in enumerate(loop.parameters)}})
+    dead_zone = named("dead_zone", [v, p], ["v", "p"],
+                      casadi.vertcat(*[dz_translator.translate(c.dead_zone) for c in channels]), "u")
     # The command once, the dead zone applied to it: D(v(t, x, p)) in the rhs and the outputs is
     # translated as dead_zone(v_sx, p) instead of repeating v in the Piecewise's condition and branches.
-    command = loop.laws["controller"]["v"]
-    command_sx = translator.translate(command)
-    translator.bind(loop.dead_zone.xreplace({loop.command: command}), dead_zone(command_sx, p))
+    # A multi-input loop has one command per channel (v_1, v_2, ...), in and out as vectors.
+    commands = [loop.laws["controller"][c.law] for c in channels]
+    command_sx = casadi.vertcat(*[translator.translate(command) for command in commands])
+    applied = dead_zone(command_sx, p)
+    for j, (channel, command) in enumerate(zip(channels, commands)):
+        translator.bind(channel.dead_zone.xreplace({channel.command: command}), applied if len(channels) == 1 else applied[j])
 
     xdot = casadi.vertcat(*[translator.translate(e) for e in loop.rhs])
     rhs = named("rhs", txp, txp_names, xdot, "xdot")

@@ -221,8 +221,10 @@ class Case:
     loop : ClosedLoop, optional
         The closed loop in plant coordinates, its defaults the design values (stated once, in the
         law's module). Without one, only ``verify`` applies.
-    bounds : DeadZoneBounds, optional
+    bounds : DeadZoneBounds or tuple of DeadZoneBounds, optional
         The known dead-zone bounds; sweeps and property tests draw ``b_r``, ``b_l`` and ``m`` in them.
+        A loop with several input channels gives one per channel (:meth:`channel_bounds`), each
+        channel's dead zone drawn in its own, independently.
     state_box : dict
         ``{state name: (low, high)}``: where initial plant (and observer) states are drawn.
     tied_states : dict
@@ -369,6 +371,8 @@ class Case:
         self._check_design_ranges(parameters)
         if self.properties and (self.bounds is None or self.horizons is None):
             raise DerivationError(f"case {self.name!r} claims properties but has no dead-zone bounds or horizons")
+        if self.bounds is not None:
+            self.channel_bounds()
         needs = sorted(set(self.properties) - {"in_sets"})
         if needs and self.dissipation is None:
             raise DerivationError(f"case {self.name!r} claims {needs}, which follow from its rate inequality: "
@@ -581,6 +585,19 @@ class Case:
                     edges[name] = edge
                     by_name[name] = edge
         return edges
+
+    def channel_bounds(self) -> tuple:
+        """``((InputChannel, DeadZoneBounds), ...)``: each input channel of the loop with its known bounds.
+
+        A single-input loop's one channel takes ``bounds``; a multi-input loop's channels take
+        ``bounds[j]``, so a sweep draws each channel's dead zone in its own bounds.
+        """
+        channels = self.require_loop("drawn").channels
+        bounds = self.bounds if isinstance(self.bounds, tuple) else (self.bounds,)
+        if len(bounds) != len(channels) or not all(isinstance(b, DeadZoneBounds) for b in bounds):
+            raise DerivationError(f"case {self.name!r}: bounds={self.bounds!r} must be one DeadZoneBounds per input "
+                                  f"channel of the loop ({len(channels)}: {[c.law for c in channels]})")
+        return tuple(zip(channels, bounds))
 
     def require_loop(self, stage: str) -> ClosedLoop:
         """The closed loop, or a clear error saying the case has none for ``stage``."""

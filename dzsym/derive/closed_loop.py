@@ -17,7 +17,7 @@ from dzsym.errors import ModelError
 from dzsym.model.deadzone import dead_zone
 from dzsym.model.filtered_error import lambda_v_vector, lambda_vector, tuning_error
 
-__all__ = ["AdaptiveLaw", "ClosedLoop", "TrackingError", "tracking_error", "TrueDeadZone", "true_dead_zone",
+__all__ = ["AdaptiveLaw", "ClosedLoop", "InputChannel", "TrackingError", "tracking_error", "TrueDeadZone", "true_dead_zone",
            "tracking_outputs"]
 
 
@@ -33,8 +33,9 @@ class AdaptiveLaw:
         those classes, or any other name (``"strict-feedback"``, ``"pendulum"``) for a law whose case
         builds its derivations and loop itself (``Case.rebuild``): ``dzsym mutate`` edits every law
         alike.
-    command : Expr
-        The dead-zone command ``v``.
+    command : Expr or tuple of Expr
+        The dead-zone command ``v``; a multi-input plant's law gives one per input channel
+        (``(v_1, v_2)`` for a two-joint arm), each through its own dead zone.
     estimates : dict
         ``{estimate: rate}``, the update laws (projection written as ``Piecewise``).
     estimate_sets : dict
@@ -64,6 +65,33 @@ class AdaptiveLaw:
 
 
 @dataclass(frozen=True)
+class InputChannel:
+    """One input of a closed loop: the command symbol, its dead zone ``u_j = D_j(v_j)`` and its parameters.
+
+    Parameters
+    ----------
+    command : Symbol
+        The dead zone's input symbol ``v_j``.
+    dead_zone : Expr
+        ``D_j(v_j)`` in ``command`` and the channel's dead-zone parameters.
+    parameters : tuple of Symbol
+        ``(b_r, b_l, m_r, m_l)`` of this channel among the loop's parameters, or ``()``.
+    law : str
+        The name of this channel's command in ``laws["controller"]`` (``"v"``, ``"v_1"``, ...).
+    """
+
+    command: sp.Symbol
+    dead_zone: sp.Expr
+    parameters: tuple = ()
+    law: str = "v"
+
+    @property
+    def parameter_names(self) -> tuple:
+        """``("b_r", "b_l", "m_r", "m_l")`` (or the channel's own, ``("b_r_2", ...)``)."""
+        return tuple(str(p) for p in self.parameters)
+
+
+@dataclass(frozen=True)
 class ClosedLoop:
     """Plant + dead zone + controller + observer + adaptation, as sympy expressions.
 
@@ -87,10 +115,11 @@ class ClosedLoop:
         ``{name: Expr}``, the named signals (``x_tilde_1``, ``s``, ``s_eps``, ``v``, ``u``, ``V`` ...).
     laws : dict
         ``{"controller" | "observer" | "adaptation": {name: Expr}}``: the law pieces by themselves.
-    command : Symbol
-        The dead-zone input symbol used by ``dead_zone``.
-    dead_zone : Expr
-        ``u = D(v)`` in ``command`` and the dead-zone parameters.
+    command : Symbol or tuple of Symbol
+        The dead-zone input symbol used by ``dead_zone``; a tuple, one per input channel, for a
+        multi-input plant (each channel's command is then ``laws["controller"]["v_j"]``, j from 1).
+    dead_zone : Expr or tuple of Expr
+        ``u = D(v)`` in ``command`` and the dead-zone parameters; a tuple, one per channel.
     projection : dict
         ``{state: (lower, upper)}`` in parameters: the sets projected estimates must never leave.
     switching : dict
@@ -101,7 +130,8 @@ class ClosedLoop:
         :func:`dzsym.derive.case.check_agreement` can check the derivation's rates are this loop's.
     dead_zone_parameters : tuple of Symbol, optional
         ``(b_r, b_l, m_r, m_l)`` among ``parameters``: values must keep ``b_l < 0 < b_r`` and
-        positive slopes (:meth:`parameter_vector` refuses others).
+        positive slopes (:meth:`parameter_vector` refuses others); with several channels, one such
+        tuple per channel.
     """
 
     name: str
@@ -128,6 +158,7 @@ class ClosedLoop:
         missing = [str(p) for p in self.parameters if p not in self.defaults]
         if missing:
             raise ModelError(f"closed loop {self.name!r}: no default value for parameter(s) {missing}")
+        self._check_channels()
         allowed = set(self.states) | set(self.parameters) | {self.time}
         parts = [("rhs", e) for e in self.rhs] + list(self.outputs.items())
         parts += [(f"realization of {k}", v) for k, v in self.realization.items()]
@@ -138,6 +169,40 @@ class ClosedLoop:
                     f"closed loop {self.name!r}: {label} depends on {sorted(map(str, stray))}, "
                     "which are neither states, parameters nor time"
                 )
+
+    def _check_channels(self) -> None:
+        commands = self.command if isinstance(self.command, tuple) else (self.command,)
+        zones = self.dead_zone if isinstance(self.dead_zone, tuple) else (self.dead_zone,)
+        if isinstance(self.command, tuple) != isinstance(self.dead_zone, tuple) or len(commands) != len(zones):
+            raise ModelError(f"closed loop {self.name!r}: command={self.command!r} and dead_zone must both be one "
+                             "expression or both a tuple with one entry per input channel")
+        if isinstance(self.command, tuple):
+            groups = self.dead_zone_parameters
+            if groups and (len(groups) != len(commands) or not all(isinstance(g, tuple) and len(g) == 4 for g in groups)):
+                raise ModelError(f"closed loop {self.name!r}: dead_zone_parameters={groups!r} must hold one "
+                                 f"(b_r, b_l, m_r, m_l) per input channel ({len(commands)})")
+            laws = [f"v_{j + 1}" for j in range(len(commands))]
+            missing = [name for name in laws if name not in (self.laws.get("controller") or {})]
+            if missing:
+                raise ModelError(f"closed loop {self.name!r}: laws['controller'] has no {missing}: a loop with "
+                                 f"{len(commands)} input channels names each channel's command v_1, v_2, ...")
+
+    @cached_property
+    def channels(self) -> tuple:
+        """The loop's input channels (:class:`InputChannel`), one per dead-zone command.
+
+        A single-input loop has one, named ``"v"``, over ``dead_zone_parameters``.
+        """
+        if not isinstance(self.command, tuple):
+            return (InputChannel(self.command, self.dead_zone, tuple(self.dead_zone_parameters), "v"),)
+        groups = self.dead_zone_parameters or ((),) * len(self.command)
+        return tuple(InputChannel(c, z, tuple(g), f"v_{j + 1}")
+                     for j, (c, z, g) in enumerate(zip(self.command, self.dead_zone, groups)))
+
+    @property
+    def multi_input(self) -> bool:
+        """Whether the loop has more than one input channel."""
+        return isinstance(self.command, tuple)
 
     @cached_property
     def state_names(self) -> tuple:
@@ -182,8 +247,10 @@ class ClosedLoop:
             for assumption, holds, text in signs:
                 if getattr(symbol, f"is_{assumption}") and not holds(value):
                     raise ModelError(f"parameter {symbol}={value!r} must be {text} (it is declared {assumption})")
-        if self.dead_zone_parameters:
-            b_r, b_l, m_r, m_l = self.dead_zone_parameters
+        for channel in self.channels:
+            if not channel.parameters:
+                continue
+            b_r, b_l, m_r, m_l = channel.parameters
             for symbol, holds, what in ((b_r, lambda v: v > 0, "> 0 (the right break point)"),
                                         (b_l, lambda v: v < 0, "< 0 (the left break point)"),
                                         (m_r, lambda v: v > 0, "> 0 (the right slope)"),

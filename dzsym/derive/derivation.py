@@ -242,6 +242,11 @@ class Derivation:
         compares every derivation's rates with the loop's, and the candidate only of the one that
         says ``True``. Left ``None``, the candidate is compared unless another derivation of the case
         says ``True``; ``False`` never compares it.
+    mass : (tuple of Symbol, Matrix), optional
+        ``(states, M)``: the rates of ``states`` are ``M^{-1} f`` (a mechanical system's ``M(q) s' =
+        f``, ``M`` symmetric). ``V'`` then reads those states' part of the chain rule as ``(M^{-1}
+        dV/ds)^T (M s')``, each entry put over one denominator and cancelled (an exact identity), so
+        ``V = s^T M s / 2`` gives ``s^T f`` without ``M^{-1}`` for the provers to untangle.
     """
 
     name: str
@@ -256,6 +261,7 @@ class Derivation:
     claims: tuple = ()
     coordinates: dict = field(default_factory=dict)
     loop_candidate: bool | None = None
+    mass: tuple = ()
 
     def __post_init__(self):
         _text("derivation name", self.name, empty=False)
@@ -296,6 +302,7 @@ class Derivation:
             raise DerivationError(f"derivation {self.name!r}: coordinates={self.coordinates!r} must be a dict "
                                   "{new symbol: its value in the declared variables}")
         object.__setattr__(self, "coordinates", {k: exact(v) for k, v in self.coordinates.items()})
+        self._check_mass()
         self.validate()
 
     # -- declaration checks ------------------------------------------------------------------
@@ -433,9 +440,32 @@ class Derivation:
     def _repr_latex_(self) -> str:
         return derivation_latex(self)
 
+    def _check_mass(self) -> None:
+        if not self.mass:
+            return
+        try:
+            block, matrix = self.mass
+            block, matrix = tuple(block), sp.Matrix(matrix)
+        except (TypeError, ValueError, sp.SympifyError):
+            raise DerivationError(f"derivation {self.name!r}: mass={self.mass!r} must be (states, M)") from None
+        if matrix.shape != (len(block), len(block)) or any(s not in self.dynamics for s in block):
+            raise DerivationError(f"derivation {self.name!r}: mass names states {block} (each with a rate) and an "
+                                  f"{len(block)} x {len(block)} matrix, not {matrix.shape}")
+        if (matrix - matrix.T).applyfunc(sp.expand) != sp.zeros(len(block)):
+            raise DerivationError(f"derivation {self.name!r}: the mass matrix {matrix} is not symmetric")
+        self._check_symbols("the mass matrix", sp.Add(*matrix))
+        object.__setattr__(self, "mass", (block, matrix.applyfunc(exact)))
+
     def lyapunov_rate(self) -> sp.Expr:
-        """``V' = sum_i dV/dx_i x_i'`` along the closed loop."""
-        return sum(sp.diff(self.lyapunov, state) * rate for state, rate in self.dynamics.items())
+        """``V' = sum_i dV/dx_i x_i'`` along the closed loop (through ``M`` for a ``mass`` block)."""
+        if not self.mass:
+            return sum(sp.diff(self.lyapunov, state) * rate for state, rate in self.dynamics.items())
+        block, matrix = self.mass
+        rest = sum(sp.diff(self.lyapunov, state) * rate for state, rate in self.dynamics.items() if state not in block)
+        gradient = sp.Matrix([sp.diff(self.lyapunov, state) for state in block])
+        weights = matrix.LUsolve(gradient).applyfunc(sp.cancel)  # M^{-1} dV/ds (M symmetric)
+        forces = (matrix * sp.Matrix([self.dynamics[state] for state in block])).applyfunc(sp.cancel)  # M s'
+        return rest + sum(w * f for w, f in zip(weights, forces))
 
     def claim(self, claim_id: str) -> Claim:
         for claim in self.claims:
@@ -512,4 +542,5 @@ class Derivation:
             hypotheses=tuple(hypotheses),
             claims=tuple(claims),
             coordinates={k: sub(v) for k, v in self.coordinates.items()},
+            mass=(self.mass[0], self.mass[1].applyfunc(sub)) if self.mass else (),
         )

@@ -181,9 +181,12 @@ class DeadZoneBounds:
         """How much larger the papers' ``rho/m_min`` is than the tight ``max(b_r_max, -b_l_min)``."""
         return sp.simplify(self.paper_gain_bound / self.tight_bound)
 
-    def named_values(self) -> dict:
-        """``{"m_min", "m_max", "rho"}``: the known bounds as numbers, by the symbol names claims use for them."""
-        return {"m_min": float(self.m[0]), "m_max": float(self.m[1]), "rho": float(self.rho)}
+    def named_values(self, *, suffix: str = "") -> dict:
+        """``{"m_min", "m_max", "rho"}``: the known bounds as numbers, by the symbol names claims use for them.
+
+        ``suffix`` names one input channel's bounds of a multi-input plant (``"_2"``: ``rho_2``, ...).
+        """
+        return {f"m_min{suffix}": float(self.m[0]), f"m_max{suffix}": float(self.m[1]), f"rho{suffix}": float(self.rho)}
 
     def contains(self, dead_zone: DeadZone) -> bool:
         """Whether a numeric dead zone with equal slopes lies inside these bounds."""

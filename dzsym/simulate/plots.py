@@ -14,20 +14,37 @@ from dzsym.files import atomic_write_bytes
 
 __all__ = ["SIGNALS", "plot_formats", "plot_path", "plot_run", "run_png", "save_plot"]
 
-#: The signals a run's picture shows, those the run has, top to bottom.
-SIGNALS = ("x_tilde_1", "s", "v", "V")
+#: The signals a run's picture shows, those the run has, top to bottom. A multi-input loop has one
+#: signal per joint or channel (``q_tilde_1``, ``q_tilde_2``, ``s_1``, ...): each name without its
+#: ``_j`` is a panel with every ``name_j`` the run has.
+SIGNALS = ("x_tilde_1", "q_tilde", "s", "v", "V")
+
+
+def _panel(run, key) -> list:
+    """The run's signals in ``key``'s panel: ``key`` itself, or ``key_1``, ``key_2``, ... (one per joint)."""
+    if key in run:
+        return [key]
+    found, j = [], 1
+    while f"{key}_{j}" in run:
+        found.append(f"{key}_{j}")
+        j += 1
+    return found
 
 
 def plot_run(run, signals=SIGNALS) -> "matplotlib.figure.Figure":  # noqa: F821
-    """A figure with one panel per signal of ``signals`` that ``run`` has."""
+    """A figure with one panel per signal of ``signals`` that ``run`` has (one curve per joint)."""
     from matplotlib.figure import Figure  # deferred: matplotlib is 0.4 s of every dzsym command's start-up
 
-    keys = [key for key in signals if key in run]
-    fig = Figure(figsize=(7, 1.8 * len(keys)))
-    axes = fig.subplots(len(keys), 1, sharex=True, squeeze=False)
-    for ax, key in zip(axes.flat, keys):
-        ax.plot(run.t, run[key], lw=0.7)
+    panels = [(key, _panel(run, key)) for key in signals]
+    panels = [(key, names) for key, names in panels if names]
+    fig = Figure(figsize=(7, 1.8 * len(panels)))
+    axes = fig.subplots(len(panels), 1, sharex=True, squeeze=False)
+    for ax, (key, names) in zip(axes.flat, panels):
+        for name in names:
+            ax.plot(run.t, run[name], lw=0.7, label=name)
         ax.set_ylabel(key)
+        if len(names) > 1:
+            ax.legend(loc="upper right", fontsize=7)
     axes.flat[-1].set_xlabel("t [s]")
     fig.suptitle(run.name, fontsize=10)
     return fig

@@ -82,6 +82,9 @@ def sampled_loop(loop) -> SampledLoop:
         When a plant row depends on the controller's states other than through ``D(v)``, the loop
         cannot be sampled (its command is not the only link from controller to plant).
     """
+    if loop.multi_input:
+        raise ModelError(f"closed loop {loop.name!r} has {len(loop.channels)} input channels; a sampled run holds "
+                         "one command (the deploy section and --sample-period take single-input laws)")
     key = id(loop)
     if key in _SAMPLED and _SAMPLED[key][0] is loop:
         return _SAMPLED[key][1]

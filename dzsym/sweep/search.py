@@ -24,6 +24,7 @@ import numpy as np
 from dzsym.errors import ModelError, SimulationError
 from dzsym.simulate.integrate import projection_bounds
 from dzsym.testing.properties import check_draw, relative_margin
+from dzsym.testing.strategies import channel_parameters
 
 __all__ = ["Draw", "DrawSpace", "Evaluation", "SearchResult", "search", "SEARCHES"]
 
@@ -60,9 +61,12 @@ class DrawSpace:
         self.case = case
         self.loop = case.require_loop("drawn")
         self.preset = case.preset_values(preset)
-        bounds = case.bounds
-        dims = [("b_r", tuple(map(float, bounds.b_r))), ("b_l", tuple(map(float, bounds.b_l))),
-                ("m", tuple(map(float, bounds.m)))]
+        # One (b_r, b_l, m) triple per input channel, each in its own bounds (drawn independently).
+        self.channels = channel_parameters(self.loop, case.bounds)
+        dims = []
+        for (b_r, b_l, m_r, _), bounds in self.channels:
+            dims += [(b_r, tuple(map(float, bounds.b_r))), (b_l, tuple(map(float, bounds.b_l))),
+                     (m_r, tuple(map(float, bounds.m)))]
         names = [str(s) for s in self.loop.states]
         dims += [(k, (float(lo), float(hi))) for k, (lo, hi) in case.state_box.items()
                  if k in names and k not in case.tied_states]
@@ -82,8 +86,10 @@ class DrawSpace:
         if u.shape != (self.size,):
             raise ModelError(f"a draw of {self.case.name!r} has {self.size} coordinates {self.names}, not {u.shape}")
         values = {name: lo + float(x) * (hi - lo) for (name, (lo, hi)), x in zip(self.dimensions, u)}
-        m = values.pop("m")
-        params = {**self.preset.parameters, "b_r": values.pop("b_r"), "b_l": values.pop("b_l"), "m_r": m, "m_l": m}
+        params = dict(self.preset.parameters)
+        for (b_r, b_l, m_r, m_l), _ in self.channels:
+            m = values.pop(m_r)
+            params.update({b_r: values.pop(b_r), b_l: values.pop(b_l), m_r: m, m_l: m})
         params.update({k: values.pop(k) for k in self.designs})
         init = dict(self.preset.initial_state)
         init.update(values)
@@ -101,11 +107,14 @@ class DrawSpace:
         return rng.uniform(size=self.size)
 
     def corners(self) -> list:
-        """The dead-zone corners (``b_r``, ``b_l``, ``m`` at their bounds), other coordinates at the centre."""
+        """The dead-zone corners (``b_r``, ``b_l``, ``m`` at their bounds), other coordinates at the centre.
+
+        With several input channels, every channel takes the same corner of its own bounds.
+        """
         out = []
         for corner in _CORNER_ORDER:
             u = np.full(self.size, 0.5)
-            u[:3] = corner
+            u[:3 * len(self.channels)] = corner * len(self.channels)
             out.append(u)
         return out
 

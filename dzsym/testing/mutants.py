@@ -13,7 +13,8 @@ Single edits (:func:`mutants`, scored one by one by :mod:`dzsym.mutate`):
   command, or one update law): "eps changed in one place" is one of them;
 - ``swap``: ``s`` for ``s_eps`` in each update law (wherever sympy keeps ``s_eps``: as it is, negated
   inside ``Abs``, or among other terms of a sum);
-- ``drop``: each additive term of an update law, one at a time;
+- ``drop``: each additive term of an update law, one at a time, and, for a multi-input law (one command
+  per channel), each additive term of each channel's command (one joint's robust term removed);
 - ``unproject``: each projection removed (the rate without its switch, the set dropped);
 - ``zero``: each design value of the loop set to 0.
 
@@ -105,15 +106,26 @@ def _same_law(law, edited) -> bool:
 
 def _laws(law) -> dict:
     """The pieces of a law that can be edited: ``{label: expression}``."""
-    pieces = {"command": law.command}
+    if isinstance(law.command, tuple):  # a multi-input law: one command per channel
+        pieces = {f"command v_{j + 1}": c for j, c in enumerate(law.command)}
+    else:
+        pieces = {"command": law.command}
     pieces.update({f"rate of {e}": r for e, r in law.estimates.items()})
     pieces.update({f"rate of {z}": r for z, r in law.observer.items()})
     return pieces
 
 
+def _is_command(label: str) -> bool:
+    return label == "command" or label.startswith("command v_")
+
+
 def _with_piece(law, label, expr):
     if label == "command":
         return replace(law, command=expr)
+    if label.startswith("command v_"):
+        commands = list(law.command)
+        commands[int(label.removeprefix("command v_")) - 1] = expr
+        return replace(law, command=tuple(commands))
     for group in ("estimates", "observer"):
         rates = dict(getattr(law, group))
         for state in rates:
@@ -128,13 +140,22 @@ def _law_mutants(case) -> list:
     edits = []  # (operator, description, law)
     pieces = _laws(law)
     for label, expr in pieces.items():
-        if label != "command":
+        if not _is_command(label):
             edits.append(("flip", f"{label} with the wrong sign", _with_piece(law, label, -expr)))
-    terms = _terms(law.command)
-    if len(terms) > 1:
-        for index, term in enumerate(terms):
-            flipped = sp.Add(*[-t if i == index else t for i, t in enumerate(terms)])
-            edits.append(("flip", f"command term {term} with the wrong sign", _with_piece(law, "command", flipped)))
+    for label, command in pieces.items():
+        if not _is_command(label):
+            continue
+        terms = _terms(command)
+        which = "" if label == "command" else f" of {label.removeprefix('command ')}"
+        if len(terms) > 1:
+            for index, term in enumerate(terms):
+                flipped = sp.Add(*[-t if i == index else t for i, t in enumerate(terms)])
+                edits.append(("flip", f"command term {term}{which} with the wrong sign",
+                              _with_piece(law, label, flipped)))
+            if label != "command":  # a multi-input law: one channel's term gone (one joint's robust gain)
+                for index, term in enumerate(terms):
+                    kept = sp.Add(*[t for i, t in enumerate(terms) if i != index])
+                    edits.append(("drop", f"command term {term}{which} dropped", _with_piece(law, label, kept)))
     for gain in law.design:
         for label, expr in pieces.items():
             if gain in sp.sympify(expr).free_symbols:
@@ -142,7 +163,7 @@ def _law_mutants(case) -> list:
                     scaled = sp.sympify(expr).xreplace({gain: factor * gain})
                     edits.append(("scale", f"{gain} times {factor} in the {label}", _with_piece(law, label, scaled)))
     for label, expr in pieces.items():
-        if label == "command":
+        if _is_command(label):
             continue
         swapped = _without_tuning_error(expr)
         if _tuning_errors(expr):

@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 from dzsym.derive.case import STATE_SPREADS
 from dzsym.model.deadzone import DeadZone, DeadZoneBounds
 
-__all__ = ["finite_floats", "dead_zone_bounds", "dead_zones", "commands", "LoopDraw", "loop_draws", "case_draws", "case_samples",
+__all__ = ["channel_parameters", "finite_floats", "dead_zone_bounds", "dead_zones", "commands", "LoopDraw", "loop_draws", "case_draws", "case_samples",
            "edge_draws", "tight_hypothesis_values", "state_ranges", "state_points", "ESTIMATE_BOX", "EDGE_SPREAD",
            "EDGE_FRACTIONS"]
 
@@ -85,6 +85,22 @@ def _set_values(loop, parameters):
             for e, (lo, hi) in loop.projection.items()}
 
 
+#: The dead-zone parameters' names of a loop whose single channel does not list its own.
+DEAD_ZONE_NAMES = ("b_r", "b_l", "m_r", "m_l")
+
+
+def channel_parameters(loop, bounds) -> tuple:
+    """``((names, bounds), ...)``: per input channel of ``loop``, its ``(b_r, b_l, m_r, m_l)`` names and its bounds.
+
+    ``bounds`` is one :class:`DeadZoneBounds` (a single-input loop) or one per channel.
+    """
+    channels = loop.channels
+    per_channel = bounds if isinstance(bounds, tuple) else (bounds,)
+    if len(per_channel) != len(channels):
+        raise ValueError(f"closed loop {loop.name!r} has {len(channels)} input channels and {len(per_channel)} bounds")
+    return tuple((c.parameter_names or DEAD_ZONE_NAMES, b) for c, b in zip(channels, per_channel))
+
+
 @st.composite
 def loop_draws(draw, loop, *, bounds: DeadZoneBounds, state_box: dict, tied_states: dict | None = None,
                estimate_box=ESTIMATE_BOX, base: dict | None = None, vary_state=True, vary_estimates=True,
@@ -94,8 +110,9 @@ def loop_draws(draw, loop, *, bounds: DeadZoneBounds, state_box: dict, tied_stat
     Parameters
     ----------
     loop : ClosedLoop
-    bounds : DeadZoneBounds
-        The known bounds; ``b_r``, ``b_l`` and the common slope ``m_r = m_l`` are drawn in them.
+    bounds : DeadZoneBounds or tuple of DeadZoneBounds
+        The known bounds; ``b_r``, ``b_l`` and the common slope ``m_r = m_l`` are drawn in them (one
+        per input channel of a multi-input loop, each channel drawn independently).
     state_box : dict
         ``{state name: (low, high)}`` for the plant (and observer) states to vary.
     tied_states : dict, optional
@@ -109,9 +126,10 @@ def loop_draws(draw, loop, *, bounds: DeadZoneBounds, state_box: dict, tied_stat
     extra : dict, optional
         ``{parameter name: strategy}`` for further parameters to draw.
     """
-    zone = draw(dead_zones(bounds=bounds))
     parameters = dict(base or {})
-    parameters.update({"b_r": zone.b_r, "b_l": zone.b_l, "m_r": zone.m_r, "m_l": zone.m_l})
+    for names, channel_bounds in channel_parameters(loop, bounds):
+        zone = draw(dead_zones(bounds=channel_bounds))  # each channel's dead zone on its own
+        parameters.update(dict(zip(names, (zone.b_r, zone.b_l, zone.m_r, zone.m_l))))
     for name, strategy in (extra or {}).items():
         parameters[name] = draw(strategy)
     initial = {}
@@ -173,11 +191,21 @@ def tight_hypothesis_values(case, parameters: dict) -> dict:
     gain no conservatism: ``k* = rho/m_min`` becomes the dead zone's own ``|d|/m`` (0.7 for theorem 1's
     edge, against 1.03 at the declared bounds, whose ``m_max/m_min`` leaves 0.33 of slack).
     """
-    declared, values = case.bounds.named_values(), dict(case.hypothesis_values)
-    slopes = sorted((float(parameters["m_r"]), float(parameters["m_l"])))
-    exact = DeadZoneBounds(b_r=(parameters["b_r"],) * 2, b_l=(parameters["b_l"],) * 2, m=tuple(slopes)).named_values()
-    values.update({k: exact[k] for k, v in declared.items() if values.get(k) == v})
+    values = dict(case.hypothesis_values)
+    for (names, bounds), suffix in zip(channel_parameters(case.loop, case.bounds), _suffixes(case)):
+        b_r, b_l, m_r, m_l = names
+        declared = bounds.named_values(suffix=suffix)
+        slopes = sorted((float(parameters[m_r]), float(parameters[m_l])))
+        exact = DeadZoneBounds(b_r=(parameters[b_r],) * 2, b_l=(parameters[b_l],) * 2,
+                               m=tuple(slopes)).named_values(suffix=suffix)
+        values.update({k: exact[k] for k, v in declared.items() if values.get(k) == v})
     return values
+
+
+def _suffixes(case) -> tuple:
+    """The suffix of each channel's known-bound names: ``""`` for one channel (``rho``), ``_j`` for several (``rho_2``)."""
+    channels = case.loop.channels
+    return ("",) if len(channels) == 1 else tuple(f"_{j + 1}" for j in range(len(channels)))
 
 
 def edge_draws(case, *, preset: str | None = None) -> list:
@@ -204,8 +232,10 @@ def edge_draws(case, *, preset: str | None = None) -> list:
     """
     loop = case.require_loop("drawn")
     chosen = case.preset_values(preset)
-    b_r, b_l, m = (float(case.bounds.b_r[1]), float(case.bounds.b_l[0]), float(case.bounds.m[1]))
-    zone = {**chosen.parameters, "b_r": b_r, "b_l": b_l, "m_r": m, "m_l": m}
+    zone = dict(chosen.parameters)
+    for names, bounds in channel_parameters(loop, case.bounds):
+        b_r, b_l, m = (float(bounds.b_r[1]), float(bounds.b_l[0]), float(bounds.m[1]))
+        zone.update(dict(zip(names, (b_r, b_l, m, m))))
     names = [str(x) for x in loop.states]
     observers = set(loop.laws.get("observer") or ())
     wide = _widened(case.estimate_box, EDGE_SPREAD)
