@@ -23,8 +23,8 @@ import numpy as np
 
 from dzsym.errors import ModelError, SimulationError
 from dzsym.simulate.integrate import projection_bounds
+from dzsym.testing.draws import channel_parameters
 from dzsym.testing.properties import check_draw, relative_margin
-from dzsym.testing.strategies import channel_parameters
 
 __all__ = ["Draw", "DrawSpace", "Evaluation", "SearchResult", "search", "SEARCHES"]
 
