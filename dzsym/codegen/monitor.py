@@ -181,6 +181,9 @@ def monitor_functions(case, *, precision: str = "double") -> Monitor:
         return hit[1]
     if "V" not in loop.outputs or not case.dissipations:
         raise ModelError(f"case {case.name!r} has no V output or rate inequality: there is no proof to monitor")
+    if loop.multi_input:
+        raise ModelError(f"case {case.name!r} has {len(loop.channels)} input channels; the runtime monitor holds one "
+                         "command between samples (single-input laws)")
     law = case.dissipations[0]
     if law.decay is not None or law.offset is not None:
         raise ModelError(f"case {case.name!r}: the runtime monitor checks V(t) + D(t) <= V(0) + S(t); its rate "

@@ -54,8 +54,21 @@ def sweep_status(table, properties) -> str:
     return "FAIL" if verdicts - {"pass"} else "pass"
 
 
+def _pairs(parameters) -> list:
+    """The pairs plotted: :data:`PAIRS`, or per input channel of a multi-input law its break points
+    (``b_l_j`` against ``b_r_j``) and each channel's slope against the next's (``m_r_1`` against ``m_r_2``)."""
+    pairs = [(x, y) for x, y in PAIRS if x in parameters and y in parameters]
+    j = 1
+    while f"b_r_{j}" in parameters and f"b_l_{j}" in parameters:
+        pairs.append((f"b_l_{j}", f"b_r_{j}"))
+        if f"m_r_{j + 1}" in parameters:
+            pairs.append((f"m_r_{j}", f"m_r_{j + 1}"))
+        j += 1
+    return pairs
+
+
 def _scatter_figure(identity, table, margins, worst, name) -> str:
-    pairs = [(x, y) for x, y in PAIRS if x in identity.parameters and y in identity.parameters]
+    pairs = _pairs(identity.parameters)
     fig, axes = figure(1, max(1, len(pairs)), figsize=(6.4 * max(1, len(pairs)), 4.6), squeeze=False)
     finite = np.isfinite(margins)
     for ax, (x, y) in zip(axes.flat, pairs):
