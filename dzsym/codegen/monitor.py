@@ -112,13 +112,11 @@ class Monitor:
 
 def _unknown_box(case, loop, known) -> dict:
     """``{parameter symbol: (low, high)}`` for the loop's parameters the controller does not know."""
-    bounds = case.bounds
-    dead_zone = tuple(loop.dead_zone_parameters)
-    if bounds is not None and len(dead_zone) == 4:
-        b_r, b_l, m_r, m_l = dead_zone
-        box = {b_r: bounds.b_r, b_l: bounds.b_l, m_r: bounds.m, m_l: bounds.m}
-    else:
-        box = {}
+    box = {}
+    for channel, bounds in (case.channel_bounds() if case.bounds is not None else ()):  # each input's dead zone
+        if len(channel.parameters) == 4:
+            b_r, b_l, m_r, m_l = channel.parameters
+            box.update({b_r: bounds.b_r, b_l: bounds.b_l, m_r: bounds.m, m_l: bounds.m})
     by_name = {str(p): p for p in loop.parameters}
     box.update({by_name[k]: v for k, v in case.parameter_ranges.items()})
     return {p: (float(lo), float(hi)) for p, (lo, hi) in box.items() if p not in known}
@@ -183,6 +181,9 @@ def monitor_functions(case, *, precision: str = "double") -> Monitor:
         return hit[1]
     if "V" not in loop.outputs or not case.dissipations:
         raise ModelError(f"case {case.name!r} has no V output or rate inequality: there is no proof to monitor")
+    if loop.multi_input:
+        raise ModelError(f"case {case.name!r} has {len(loop.channels)} input channels; the runtime monitor holds one "
+                         "command between samples (single-input laws)")
     law = case.dissipations[0]
     if law.decay is not None or law.offset is not None:
         raise ModelError(f"case {case.name!r}: the runtime monitor checks V(t) + D(t) <= V(0) + S(t); its rate "
