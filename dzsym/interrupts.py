@@ -14,13 +14,14 @@ from __future__ import annotations
 
 import _thread
 import concurrent.futures
+import ctypes
 import gc
 import multiprocessing
 import signal
 import sys
 import threading
 
-__all__ = ["ProcessPool", "ignore_interrupt", "install", "received", "uninstall"]
+__all__ = ["ProcessPool", "ignore_interrupt", "install", "raise_if_interrupted", "received", "uninstall"]
 
 _state = {"received": 0, "installed": None, "pending": False, "redelivering": False}
 
@@ -122,6 +123,35 @@ def uninstall() -> None:
 def received() -> int:
     """How many Ctrl-Cs the handler has received since it was installed."""
     return _state["received"]
+
+
+def _disguised(error: BaseException) -> bool:
+    seen = set()
+    while error is not None and id(error) not in seen:
+        seen.add(id(error))
+        if isinstance(error, KeyboardInterrupt):
+            return True
+        # ctypes turns any exception raised while it converts a call's arguments into ArgumentError,
+        # keeping only its name in the message ("argument 1: KeyboardInterrupt: ").
+        if isinstance(error, ctypes.ArgumentError) and "KeyboardInterrupt" in str(error):
+            return True
+        error = error.__cause__ or error.__context__
+    return False
+
+
+def raise_if_interrupted(error: BaseException, *, since: int) -> None:
+    """Raise :class:`KeyboardInterrupt` (from ``error``) when ``error`` is a Ctrl-C in disguise.
+
+    z3's bindings are ctypes, and a KeyboardInterrupt raised while ctypes converts a call's arguments
+    comes out as ``ctypes.ArgumentError``; one raised in a ``try`` whose ``finally`` fails is replaced
+    by the later error. Code that turns a failure into a verdict ("no crash loses a claim") calls this
+    first, so that an interrupted claim stops the run instead of being reported as failed, and the run
+    does not go on with a library the interrupt left half-updated (z3 then aborts on a reference
+    count). ``since`` is :func:`received` when the guarded work began: any Ctrl-C the handler took
+    since then counts, whatever the exception became.
+    """
+    if received() != since or _disguised(error):
+        raise KeyboardInterrupt from error
 
 
 def ignore_interrupt() -> None:

@@ -40,6 +40,7 @@ from fractions import Fraction
 import sympy as sp
 import z3
 
+from dzsym import interrupts
 from dzsym.derive.derivation import ERROR, PROVED, REFUTED, UNKNOWN, VACUOUS, Assumption, Claim, Derivation
 from dzsym.errors import ModelError
 from dzsym.model.semantics import holds_for, sign_assumptions
@@ -614,6 +615,7 @@ def prove_claim(derivation: Derivation, claim: Claim | str, settings: ProverSett
     claim = derivation.claim(claim) if isinstance(claim, str) else claim
     decision = ClaimDecision(derivation, claim, settings)
     proved_blocks = set() if proved_blocks is None else proved_blocks
+    interrupts_before = interrupts.received()
     try:
         decision.prepare()
         if decision.final is not None:
@@ -625,6 +627,7 @@ def prove_claim(derivation: Derivation, claim: Claim | str, settings: ProverSett
                 break
         return decision.conclude(results)
     except Exception as error:  # no crash loses a claim: report it and let the others go on
+        interrupts.raise_if_interrupted(error, since=interrupts_before)
         return decision.failed(" ".join(f"{type(error).__name__}: {error}".split()))
 
 

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import multiprocessing
 
+from dzsym.interrupts import ignore_interrupt
+
 __all__ = ["within_deadline", "DeadlineMissed"]
 
 
@@ -22,6 +24,9 @@ class DeadlineMissed(Exception):
 
 
 def _child(call, writer) -> None:
+    # Ctrl-C is the parent's to act on (a terminal sends it to the whole group): the parent stops
+    # waiting and kills this child, whose own KeyboardInterrupt would come back as an error text.
+    ignore_interrupt()
     try:
         writer.send((True, call()))
     except BaseException as error:  # noqa: BLE001 - whatever the call raised goes back to the parent as text

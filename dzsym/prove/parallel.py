@@ -34,6 +34,7 @@ from concurrent.futures.process import BrokenProcessPool
 import sympy as sp
 
 from dzsym.derive.derivation import REFUTED
+from dzsym import interrupts
 from dzsym.interrupts import ProcessPool
 from dzsym.model.semantics import SPLITTABLE
 from dzsym.prove.check import ClaimDecision, ProverSettings, prove_claim
@@ -190,6 +191,7 @@ def decide_in_pool(pairs, settings: ProverSettings | None = None, *, jobs: int, 
 def _run(claims, schedule, settings, jobs, progress):
     proved_blocks: set = set()
     suspects: list = []  # tasks in flight when a worker died: each is run again alone
+    interrupts_before = interrupts.received()
     context = multiprocessing.get_context("fork")
 
     def finish(index, verdict):
@@ -238,6 +240,7 @@ def _run(claims, schedule, settings, jobs, progress):
             try:
                 verdict = claim.decision.conclude(needed, claim.cross)
             except Exception as error:  # noqa: BLE001 - the claim's failure: an error verdict for it alone
+                interrupts.raise_if_interrupted(error, since=interrupts_before)
                 verdict = claim.decision.failed(_reason(error))
             finish(index, verdict)
 

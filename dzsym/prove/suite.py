@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import multiprocessing
 
+from dzsym import interrupts
 from dzsym.errors import DerivationError
 from dzsym.prove.chain import chain_order, decide_chain
 from dzsym.prove.check import ClaimDecision, ProverSettings, prove_claim
@@ -52,6 +53,7 @@ def verify(pairs, *, settings: ProverSettings | None = None, progress=None, jobs
         raise DerivationError(f"jobs={jobs!r} must be an integer >= 1")
     ordered = chain_order(pairs)
     decided, reported = {}, set()
+    interrupts_before = interrupts.received()
 
     def finish(derivation, claim, verdict, wanted):
         decided[(id(derivation), claim.id)] = verdict
@@ -82,6 +84,7 @@ def verify(pairs, *, settings: ProverSettings | None = None, progress=None, jobs
             try:
                 verdict = decide_chain(derivation, claim, links, settings)
             except Exception as error:  # noqa: BLE001 - no crash loses a claim, as in prove_claim
+                interrupts.raise_if_interrupted(error, since=interrupts_before)
                 verdict = ClaimDecision(derivation, claim, settings or ProverSettings()).failed(
                     " ".join(f"{type(error).__name__}: {error}".split()))
             finish(derivation, claim, verdict, wanted)
