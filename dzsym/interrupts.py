@@ -21,7 +21,7 @@ import signal
 import sys
 import threading
 
-__all__ = ["ProcessPool", "ignore_interrupt", "install", "raise_if_interrupted", "received", "uninstall"]
+__all__ = ["ProcessPool", "ignore_interrupt", "install", "is_interrupt", "raise_if_interrupted", "received", "uninstall"]
 
 _state = {"received": 0, "installed": None, "pending": False, "redelivering": False}
 
@@ -139,6 +139,11 @@ def _disguised(error: BaseException) -> bool:
     return False
 
 
+def is_interrupt(error: BaseException, *, since: int) -> bool:
+    """Whether ``error`` is a Ctrl-C in disguise (see :func:`raise_if_interrupted`)."""
+    return received() != since or _disguised(error)
+
+
 def raise_if_interrupted(error: BaseException, *, since: int) -> None:
     """Raise :class:`KeyboardInterrupt` (from ``error``) when ``error`` is a Ctrl-C in disguise.
 
@@ -150,7 +155,7 @@ def raise_if_interrupted(error: BaseException, *, since: int) -> None:
     count). ``since`` is :func:`received` when the guarded work began: any Ctrl-C the handler took
     since then counts, whatever the exception became.
     """
-    if received() != since or _disguised(error):
+    if is_interrupt(error, since=since):
         raise KeyboardInterrupt from error
 
 

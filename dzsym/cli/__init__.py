@@ -105,6 +105,7 @@ def _main(argv) -> int:
     if args.command is None:
         parser.print_help()
         return EXIT_USAGE
+    interrupts_before = interrupts.received()
     try:
         code = args.handler(args)
         sys.stdout.flush()  # a closed stdout shows now, not in the interpreter's last flush
@@ -114,7 +115,7 @@ def _main(argv) -> int:
     except DzsymError as error:
         return _report(args, f"error: {error}", EXIT_USAGE)
     except KeyboardInterrupt:
-        return _report(args, "interrupted; " + getattr(args, "kept", "nothing was written"), EXIT_INTERRUPTED)
+        return _interrupted(args)
     except BrokenPipeError as error:
         if not _stdout_closed():  # another pipe (a worker's, a solver's): a bug, not the reader's choice
             return _report(args, f"internal error: BrokenPipeError: {error} (rerun with --debug for the "
@@ -126,8 +127,14 @@ def _main(argv) -> int:
         os.close(devnull)
         return EXIT_STDOUT_CLOSED
     except Exception as error:  # the one boundary: a bug is one line, not a traceback, unless --debug
+        if interrupts.is_interrupt(error, since=interrupts_before):  # a Ctrl-C that ctypes or a finally disguised
+            return _interrupted(args)
         return _report(args, f"internal error: {type(error).__name__}: {error} (rerun with --debug for the "
                        "traceback, and report it)", EXIT_INTERNAL)
+
+
+def _interrupted(args) -> int:
+    return _report(args, "interrupted; " + getattr(args, "kept", "nothing was written"), EXIT_INTERRUPTED)
 
 
 def _stdout_closed() -> bool:

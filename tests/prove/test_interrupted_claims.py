@@ -11,16 +11,20 @@ from __future__ import annotations
 import ctypes
 import os
 import signal
+from pathlib import Path
 
 import pytest
 import sympy as sp
 
 from dzsym import interrupts
+from dzsym.cli import main
+from dzsym.cli import verify as cli_verify
 from dzsym.derive.derivation import Claim, Derivation
 from dzsym.prove import check
 from dzsym.prove.check import ProverSettings, prove_claim
 from dzsym.prove.deadline import within_deadline
 
+FIRST_ORDER = Path(__file__).resolve().parents[2] / "docs" / "examples" / "first_order.py"
 x = sp.Symbol("x", real=True)
 TOY = Derivation(name="toy", title="toy", source="test", dynamics={x: -x}, lyapunov=x**2 / 2,
                  claims=(Claim("C", -x**2),))
@@ -98,3 +102,12 @@ def test_a_deadline_child_leaves_ctrl_c_to_its_parent():
         return "answered"
 
     assert within_deadline(interrupted_then_answers, 30) == "answered"
+
+
+def test_the_command_line_reports_a_disguised_ctrl_c_as_interrupted(monkeypatch, capsys):
+    def interrupted(*args, **kwargs):
+        raise _argument_error_from_a_ctrl_c()
+
+    monkeypatch.setattr(cli_verify, "verify", interrupted)
+    assert main(["verify", str(FIRST_ORDER)]) == 130
+    assert "interrupted" in capsys.readouterr().err
