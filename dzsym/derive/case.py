@@ -16,6 +16,7 @@ random points and compares it with the derivation's rate there. The class A and 
 
 from __future__ import annotations
 
+import functools
 import math
 import random
 from dataclasses import dataclass, field
@@ -221,8 +222,10 @@ class Case:
     loop : ClosedLoop, optional
         The closed loop in plant coordinates, its defaults the design values (stated once, in the
         law's module). Without one, only ``verify`` applies.
-    bounds : DeadZoneBounds, optional
+    bounds : DeadZoneBounds or tuple of DeadZoneBounds, optional
         The known dead-zone bounds; sweeps and property tests draw ``b_r``, ``b_l`` and ``m`` in them.
+        A loop with several input channels gives one per channel (:meth:`channel_bounds`), each
+        channel's dead zone drawn in its own, independently.
     state_box : dict
         ``{state name: (low, high)}``: where initial plant (and observer) states are drawn.
     tied_states : dict
@@ -239,6 +242,11 @@ class Case:
         (``epsilon``, a gain), each within its range; both ends must keep every hypothesis of the
         claims that the design values keep (:meth:`design_check`), so a draw tests the claims, not a
         broken design.
+    parameter_ranges : dict
+        ``{true plant parameter name: (low, high)}``: what a controller on its target may assume of
+        the plant's unknown parameters (the dead zone's are ``bounds``). The runtime monitor
+        (:mod:`dzsym.codegen.monitor`) bounds ``V`` over them; each range holds the parameter's true
+        value.
     properties : tuple of str
         The claimed properties to test along runs (:data:`PROPERTY_NAMES`).
     property_values : dict
@@ -291,6 +299,7 @@ class Case:
     estimate_box: tuple = (0.35, 0.85)
     state_spreads: tuple = STATE_SPREADS
     design_ranges: dict = field(default_factory=dict)
+    parameter_ranges: dict = field(default_factory=dict)
     properties: tuple = ()
     property_values: dict = field(default_factory=dict)
     dissipation: Dissipation | tuple | None = None
@@ -314,7 +323,7 @@ class Case:
             if value is None or isinstance(value, (str, bytes, dict)) or not hasattr(value, "__iter__"):
                 raise DerivationError(f"case {self.name!r}: {role}={value!r} must be a tuple (or list)")
             object.__setattr__(self, role, tuple(value))
-        for role in ("state_box", "tied_states", "design_ranges", "presets", "property_values", "hypothesis_values"):
+        for role in ("state_box", "tied_states", "design_ranges", "parameter_ranges", "presets", "property_values", "hypothesis_values"):
             if not isinstance(getattr(self, role), dict):
                 raise DerivationError(f"case {self.name!r}: {role}={getattr(self, role)!r} must be a dict")
         for label, box in [*((f"state_box[{k!r}]", v) for k, v in self.state_box.items()),
@@ -367,8 +376,11 @@ class Case:
                 raise DerivationError(f"case {self.name!r}: preset {label!r} names {bad}, which are neither "
                                       "parameters nor states of the loop")
         self._check_design_ranges(parameters)
+        self._check_parameter_ranges(parameters)
         if self.properties and (self.bounds is None or self.horizons is None):
             raise DerivationError(f"case {self.name!r} claims properties but has no dead-zone bounds or horizons")
+        if self.bounds is not None:
+            self.channel_bounds()
         needs = sorted(set(self.properties) - {"in_sets"})
         if needs and self.dissipation is None:
             raise DerivationError(f"case {self.name!r} claims {needs}, which follow from its rate inequality: "
@@ -427,6 +439,23 @@ class Case:
                 return law
         raise ModelError(f"case {self.name!r} has no dissipation inequality {which!r}; it has "
                          f"{[law.id for law in laws]}")
+
+    def _check_parameter_ranges(self, parameters) -> None:
+        dead_zone = {str(p) for p in self.loop.dead_zone_parameters}
+        for name, bounds in self.parameter_ranges.items():
+            label = f"case {self.name!r}: parameter_ranges[{name!r}]"
+            if name not in parameters or name in dead_zone:
+                raise DerivationError(f"{label}: {name!r} is not a true plant parameter of the loop (the dead "
+                                      "zone's ranges are bounds=DeadZoneBounds(...))")
+            try:
+                low, high = (float(b) for b in bounds)
+            except (TypeError, ValueError):
+                raise DerivationError(f"{label}={bounds!r} must be (low, high) numbers") from None
+            if not (math.isfinite(low) and math.isfinite(high) and low < high):
+                raise DerivationError(f"{label}=({low!r}, {high!r}) must be finite with low < high")
+            true = float(self.loop.parameter_vector()[[str(p) for p in self.loop.parameters].index(name)])
+            if not low <= true <= high:
+                raise DerivationError(f"{label}=({low!r}, {high!r}) does not hold the parameter's true value {true!r}")
 
     def _check_design_ranges(self, parameters) -> None:
         # A case is rebuilt with dataclasses.replace often (presets, mutants' rebuilds) around one loop:
@@ -529,7 +558,7 @@ class Case:
                 seen.add(hypothesis.name)
                 relation = sp.sympify(hypothesis.relation).xreplace(loop.realization)
                 numbers = {s: by_name[str(s)] for s in relation.free_symbols if str(s) in by_name}
-                decided = relation.xreplace({s: sp.nsimplify(v, rational=True) for s, v in numbers.items()})
+                decided = relation.xreplace({s: _rational(v) for s, v in numbers.items()})
                 if decided.free_symbols or decided not in (sp.true, sp.false):
                     continue
                 rows.append(DesignCheck(hypothesis.name, derivation.name, str(hypothesis.relation),
@@ -564,7 +593,7 @@ class Case:
                     symbol = next((s for s in relation.free_symbols if str(s) == name), None)
                     if symbol is None:
                         continue
-                    others = {s: sp.nsimplify(by_name[str(s)], rational=True) for s in relation.free_symbols
+                    others = {s: _rational(by_name[str(s)]) for s in relation.free_symbols
                               if s is not symbol and str(s) in by_name}
                     alone = relation.xreplace(others)
                     if alone.free_symbols != {symbol}:
@@ -581,6 +610,19 @@ class Case:
                     edges[name] = edge
                     by_name[name] = edge
         return edges
+
+    def channel_bounds(self) -> tuple:
+        """``((InputChannel, DeadZoneBounds), ...)``: each input channel of the loop with its known bounds.
+
+        A single-input loop's one channel takes ``bounds``; a multi-input loop's channels take
+        ``bounds[j]``, so a sweep draws each channel's dead zone in its own bounds.
+        """
+        channels = self.require_loop("drawn").channels
+        bounds = self.bounds if isinstance(self.bounds, tuple) else (self.bounds,)
+        if len(bounds) != len(channels) or not all(isinstance(b, DeadZoneBounds) for b in bounds):
+            raise DerivationError(f"case {self.name!r}: bounds={self.bounds!r} must be one DeadZoneBounds per input "
+                                  f"channel of the loop ({len(channels)}: {[c.law for c in channels]})")
+        return tuple(zip(channels, bounds))
 
     def require_loop(self, stage: str) -> ClosedLoop:
         """The closed loop, or a clear error saying the case has none for ``stage``."""
@@ -601,6 +643,13 @@ class Case:
             raise ModelError(f"case {self.name!r} has no preset {name!r}; it has {sorted(self.presets) or 'none'}")
         return self.presets[name]
 
+
+
+@functools.lru_cache(maxsize=4096, typed=True)
+def _rational(value):
+    """``sp.nsimplify(value, rational=True)``, remembered: every hypothesis and every design check reads the
+    same few design values, and the search behind nsimplify (mpmath's identify) is slow."""
+    return sp.nsimplify(value, rational=True)
 
 @dataclass(frozen=True)
 class DesignCheck:

@@ -27,7 +27,7 @@ import sympy as sp
 
 from dzsym.codegen.evaluate import evaluate
 from dzsym.codegen.functions import loop_functions
-from dzsym.codegen.interface import controller_interface
+from dzsym.codegen.interface import controller_interface, held_command_swap
 from dzsym.codegen.single import single_precision_functions
 from dzsym.codegen.to_casadi import CasadiTranslator
 from dzsym.errors import ModelError, SimulationError
@@ -82,16 +82,17 @@ def sampled_loop(loop) -> SampledLoop:
         When a plant row depends on the controller's states other than through ``D(v)``, the loop
         cannot be sampled (its command is not the only link from controller to plant).
     """
+    if loop.multi_input:
+        raise ModelError(f"closed loop {loop.name!r} has {len(loop.channels)} input channels; a sampled run holds "
+                         "one command (the deploy section and --sample-period take single-input laws)")
     key = id(loop)
     if key in _SAMPLED and _SAMPLED[key][0] is loop:
         return _SAMPLED[key][1]
     names = [str(s) for s in loop.states]
     interface = controller_interface(loop)
     plant, controller = interface.plant, interface.controller
-    command = loop.laws["controller"]["v"]
     held = sp.Symbol(f"{loop.command}_held", real=True)
-    swap = {loop.dead_zone.xreplace({loop.command: command}): loop.dead_zone.xreplace({loop.command: held}),
-            command: held}
+    swap = held_command_swap(loop, held)
     controller_symbols = {loop.states[i] for i in controller}
     plant_rows = []
     for i in plant:
