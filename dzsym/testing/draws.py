@@ -16,7 +16,7 @@ import numpy as np
 from dzsym.derive.case import STATE_SPREADS
 from dzsym.model.deadzone import DeadZoneBounds
 
-__all__ = ["LoopDraw", "edge_draws", "tight_hypothesis_values", "state_ranges", "state_points", "ESTIMATE_BOX",
+__all__ = ["DEAD_ZONE_NAMES", "channel_parameters", "LoopDraw", "edge_draws", "tight_hypothesis_values", "state_ranges", "state_points", "ESTIMATE_BOX",
            "EDGE_SPREAD", "EDGE_FRACTIONS", "set_values"]
 
 
@@ -53,6 +53,28 @@ def set_values(loop, parameters):
             for e, (lo, hi) in loop.projection.items()}
 
 
+#: The dead-zone parameters' names of a loop whose single channel does not list its own.
+DEAD_ZONE_NAMES = ("b_r", "b_l", "m_r", "m_l")
+
+
+def channel_parameters(loop, bounds) -> tuple:
+    """``((names, bounds), ...)``: per input channel of ``loop``, its ``(b_r, b_l, m_r, m_l)`` names and its bounds.
+
+    ``bounds`` is one :class:`DeadZoneBounds` (a single-input loop) or one per channel.
+    """
+    channels = loop.channels
+    per_channel = bounds if isinstance(bounds, tuple) else (bounds,)
+    if len(per_channel) != len(channels):
+        raise ValueError(f"closed loop {loop.name!r} has {len(channels)} input channels and {len(per_channel)} bounds")
+    return tuple((c.parameter_names or DEAD_ZONE_NAMES, b) for c, b in zip(channels, per_channel))
+
+
+def _suffixes(case) -> tuple:
+    """The suffix of each channel's known-bound names: ``""`` for one channel (``rho``), ``_j`` for several (``rho_2``)."""
+    channels = case.loop.channels
+    return ("",) if len(channels) == 1 else tuple(f"_{j + 1}" for j in range(len(channels)))
+
+
 def tight_hypothesis_values(case, parameters: dict) -> dict:
     """The case's :attr:`~dzsym.derive.case.Case.hypothesis_values` with the known dead-zone bounds among them
     (``m_min``, ``m_max``, ``rho``: :meth:`~dzsym.model.deadzone.DeadZoneBounds.named_values` of its
@@ -62,10 +84,14 @@ def tight_hypothesis_values(case, parameters: dict) -> dict:
     gain no conservatism: ``k* = rho/m_min`` becomes the dead zone's own ``|d|/m`` (0.7 for theorem 1's
     edge, against 1.03 at the declared bounds, whose ``m_max/m_min`` leaves 0.33 of slack).
     """
-    declared, values = case.bounds.named_values(), dict(case.hypothesis_values)
-    slopes = sorted((float(parameters["m_r"]), float(parameters["m_l"])))
-    exact = DeadZoneBounds(b_r=(parameters["b_r"],) * 2, b_l=(parameters["b_l"],) * 2, m=tuple(slopes)).named_values()
-    values.update({k: exact[k] for k, v in declared.items() if values.get(k) == v})
+    values = dict(case.hypothesis_values)
+    for (names, bounds), suffix in zip(channel_parameters(case.loop, case.bounds), _suffixes(case)):
+        b_r, b_l, m_r, m_l = names
+        declared = bounds.named_values(suffix=suffix)
+        slopes = sorted((float(parameters[m_r]), float(parameters[m_l])))
+        exact = DeadZoneBounds(b_r=(parameters[b_r],) * 2, b_l=(parameters[b_l],) * 2,
+                               m=tuple(slopes)).named_values(suffix=suffix)
+        values.update({k: exact[k] for k, v in declared.items() if values.get(k) == v})
     return values
 
 
@@ -93,8 +119,10 @@ def edge_draws(case, *, preset: str | None = None) -> list:
     """
     loop = case.require_loop("drawn")
     chosen = case.preset_values(preset)
-    b_r, b_l, m = (float(case.bounds.b_r[1]), float(case.bounds.b_l[0]), float(case.bounds.m[1]))
-    zone = {**chosen.parameters, "b_r": b_r, "b_l": b_l, "m_r": m, "m_l": m}
+    zone = dict(chosen.parameters)
+    for names, bounds in channel_parameters(loop, case.bounds):  # every channel at its largest disturbance
+        b_r, b_l, m = (float(bounds.b_r[1]), float(bounds.b_l[0]), float(bounds.m[1]))
+        zone.update(dict(zip(names, (b_r, b_l, m, m))))
     names = [str(x) for x in loop.states]
     observers = set(loop.laws.get("observer") or ())
     wide = _widened(case.estimate_box, EDGE_SPREAD)

@@ -17,6 +17,7 @@ from dzsym.testing.draws import (
     EDGE_SPREAD,
     ESTIMATE_BOX,
     LoopDraw,
+    channel_parameters,
     edge_draws,
     set_values,
     state_points,
@@ -68,8 +69,9 @@ def loop_draws(draw, loop, *, bounds: DeadZoneBounds, state_box: dict, tied_stat
     Parameters
     ----------
     loop : ClosedLoop
-    bounds : DeadZoneBounds
-        The known bounds; ``b_r``, ``b_l`` and the common slope ``m_r = m_l`` are drawn in them.
+    bounds : DeadZoneBounds or tuple of DeadZoneBounds
+        The known bounds; ``b_r``, ``b_l`` and the common slope ``m_r = m_l`` are drawn in them (one
+        per input channel of a multi-input loop, each channel drawn independently).
     state_box : dict
         ``{state name: (low, high)}`` for the plant (and observer) states to vary.
     tied_states : dict, optional
@@ -83,9 +85,10 @@ def loop_draws(draw, loop, *, bounds: DeadZoneBounds, state_box: dict, tied_stat
     extra : dict, optional
         ``{parameter name: strategy}`` for further parameters to draw.
     """
-    zone = draw(dead_zones(bounds=bounds))
     parameters = dict(base or {})
-    parameters.update({"b_r": zone.b_r, "b_l": zone.b_l, "m_r": zone.m_r, "m_l": zone.m_l})
+    for names, channel_bounds in channel_parameters(loop, bounds):
+        zone = draw(dead_zones(bounds=channel_bounds))  # each channel's dead zone on its own
+        parameters.update(dict(zip(names, (zone.b_r, zone.b_l, zone.m_r, zone.m_l))))
     for name, strategy in (extra or {}).items():
         parameters[name] = draw(strategy)
     initial = {}
