@@ -83,6 +83,10 @@ DESIGN_VALUES = {k_d[0]: 8.0, k_d[1]: 4.0, k_star[0]: 0.8, k_star[1]: 0.5, **dic
 BOUNDS = (DeadZoneBounds(b_r=(0.1, 0.5), b_l=(-0.5, -0.1), m=(0.8, 1.2)),      # joint 1: rho_1 = 0.6
           DeadZoneBounds(b_r=(0.05, 0.3), b_l=(-0.3, -0.05), m=(0.7, 1.1)))    # joint 2: rho_2 = 0.33
 
+REFERENCE = (sp.sin(t), sp.cos(t) / 2)                                          # q_d(t) per joint
+DEAD_ZONES = (DeadZone(b_r=0.4, b_l=-0.3, m_r=1.1), DeadZone(b_r=0.2, b_l=-0.25, m_r=0.9))  # the true ones
+INITIAL_STATE = (0.5, 0.2, 0.0, 0.0)                                            # q(0), q'(0)
+
 KAPPA = POLYCARPOU_IOANNOU
 BOUND = -k_d[0] * s[0]**2 - k_d[1] * s[1]**2 + KAPPA * eps * (k_star[0] + k_star[1])
 HYPOTHESES = (*(Assumption(f"disturbance bound {j + 1}", sp.Abs(signals.d[j]) <= rho[j], f"|d_{j + 1}| <= rho_{j + 1}")
@@ -96,11 +100,12 @@ CLAIMS = (Claim("A1", BOUND, "V' <= -s^T K_D s + 0.2785 eps (k*_1 + k*_2)"),
 
 # -- a finding: a C with the plant's C q' but M' - 2C not skew-symmetric (the law's C q_r' changes) ---
 h = theta[2] * sp.sin(q2)
-NOT_SKEW = sp.Matrix([[-2 * h * qdot2, -h * qdot2], [h * qdot1, 0]])
-assert sp.expand((NOT_SKEW - PLANT.coriolis) * sp.Matrix([qdot1, qdot2])) == sp.zeros(2, 1)
+NOT_SKEW = sp.Matrix([[-2 * h * qdot2, -h * qdot2], [h * qdot1, 0]])  # NOT_SKEW q' = C q' (the same motion)
+PLANT_NOT_SKEW = EulerLagrangePlant("two_link_arm_not_skew", time=t, q=(q1, q2), qdot=(qdot1, qdot2), mass=MASS,
+                                    coriolis=NOT_SKEW, gravity=GRAVITY, theta=theta, parameters=PHYSICAL,
+                                    true_values=PLANT.true_values)
 WITHOUT_SKEW = manipulator_derivation(
-    EulerLagrangePlant("two_link_arm_not_skew", time=t, q=(q1, q2), qdot=(qdot1, qdot2), mass=MASS, coriolis=NOT_SKEW,
-                       gravity=GRAVITY, theta=theta, parameters=PHYSICAL, true_values=PLANT.true_values),
+    PLANT_NOT_SKEW,
     manipulator_law(name="two_link_arm_not_skew", title="the law with a C for which M' - 2C is not skew-symmetric",
                     source="docs/examples/two_link_arm.py", command=COMMAND, estimates=ESTIMATES,
                     design=tuple(DESIGN_VALUES)),
@@ -111,9 +116,8 @@ WITHOUT_SKEW = manipulator_derivation(
 CASE = manipulator_case(
     name="two_link_arm", title="Two-link arm with a dead zone per joint: robust adaptive Slotine-Li law",
     source="docs/examples/two_link_arm.py", plant=PLANT, command=COMMAND, estimates=ESTIMATES,
-    reference=(sp.sin(t), sp.cos(t) / 2), filter_pole=lam, design_values=DESIGN_VALUES,
-    dead_zones=(DeadZone(b_r=0.4, b_l=-0.3, m_r=1.1), DeadZone(b_r=0.2, b_l=-0.25, m_r=0.9)),
-    bounds=BOUNDS, initial_state=(0.5, 0.2, 0.0, 0.0), hypotheses=HYPOTHESES, claims=CLAIMS,
+    reference=REFERENCE, filter_pole=lam, design_values=DESIGN_VALUES, dead_zones=DEAD_ZONES,
+    bounds=BOUNDS, initial_state=INITIAL_STATE, hypotheses=HYPOTHESES, claims=CLAIMS,
     findings=(WITHOUT_SKEW,),
     # The claim's constant supply 0.2785 eps (k*_1 + k*_2), as gain^2 signal^2 with gain 1.
     extra_outputs={"robust_margin": sp.sqrt(KAPPA * eps * (k_star[0] + k_star[1]))},

@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from dzsym.derive.manipulator import manipulator_loop
 from dzsym.load import load_case
 from dzsym.model.deadzone import DeadZoneBounds
 from dzsym.sweep.search import DrawSpace
@@ -90,6 +91,19 @@ def test_plant_facts_are_checked_for_the_declared_M_and_C(case):
     names = [check.name for check in case.design_conditions()]
     assert names == ["symmetric inertia", "skew-symmetry of M' - 2C", "disturbance bound 1", "disturbance bound 2"]
     assert all(check.holds for check in case.design_conditions())
+
+
+def test_law_on_a_C_without_skew_symmetry_fails_at_sampled_states(case):
+    """The same law on the plant written with NOT_SKEW (the same motion, C' q' = C q'): its loop breaks the
+    claimed rate between the states runs visit, where the law on the plant's own C holds it."""
+    module = _module()
+    loop = manipulator_loop(module.PLANT_NOT_SKEW, case.law, estimates=module.ESTIMATES, reference=module.REFERENCE,
+                            filter_pole=module.lam, design_values=module.DESIGN_VALUES, dead_zones=module.DEAD_ZONES,
+                            initial_state=module.INITIAL_STATE,
+                            extra_outputs={"robust_margin": case.loop.outputs["robust_margin"]})
+    draws = case_samples(case, 2, seed=3)
+    assert all(check_rate_at_states(case, draw).outcome == "holds" for draw in draws)
+    assert all(check_rate_at_states(case, draw, loop=loop).outcome == "violated" for draw in draws)
 
 
 def test_regressor_is_refused_when_the_dynamics_are_not_linear_in_theta():
