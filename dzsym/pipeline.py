@@ -416,6 +416,11 @@ def check_deploy(cases, *, progress=None) -> dict:
     deployed = [case for case in cases if case.loop is not None and case.horizons is not None and case.properties]
     if not deployed:
         return _skipped("no case declares a loop with horizons and properties")
+    # A sampled controller holds one command between samples: laws with several input channels are not run.
+    several = [case.name for case in deployed if case.loop.multi_input]
+    deployed = [case for case in deployed if not case.loop.multi_input]
+    if not deployed:
+        return _skipped(f"the sampled runs hold one command; {', '.join(several)} has several input channels")
     if find_c_compiler() is None:
         return _skipped("no C compiler: the float32 controller is compiled C")
     started = time.perf_counter()
