@@ -306,7 +306,7 @@ def _law_values(target: str) -> dict:
     case = load_case(str(REPOSITORY / "docs" / "examples" / target) if target.endswith(".py") else target)
     claims = [c.id for d in case.derivations for c in d.claims]
     loop = case.loop
-    values = {"ID": claims[0], "CLAIM": claims[0]}
+    values = {"ID": claims[0], "CLAIM": claims[0], "benchmark": case.benchmark is not None}
     if loop is not None:
         parameter = next(iter(case.preset_values(None).parameters.items()), None)
         if parameter is None:
@@ -347,6 +347,8 @@ _OPTION_VALUES = {"--samples": "3", "--seed": "1", "--jobs": "2", "--chunk": "2"
 def _instantiate(words, law):
     """The words with every placeholder given a value on ``law``; ``None`` when ``law`` lacks one."""
     values = _law_values(law if {"NAME", "FILE"} & set(words) else BUNDLED_LAW)
+    if _times_the_hand_written_c(words) and not values["benchmark"]:
+        return None  # `dzsym bench LAW` is for laws that declare a benchmark (the others exit 64, saying so)
     out = []
     for k, word in enumerate(words):
         option = words[k - 1] if k else ""
@@ -371,6 +373,10 @@ def _instantiate(words, law):
         else:
             out.append(word)
     return out
+
+
+def _times_the_hand_written_c(words) -> bool:
+    return "bench" in words and bool({"NAME", "FILE"} & set(words)) and "--sweep-scaling" not in words
 
 
 def _given(words):
