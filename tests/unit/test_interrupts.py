@@ -118,7 +118,9 @@ def _peak_mib(pid: int) -> float:
 @pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads the peak memory from /proc")
 def test_a_huge_sweep_into_a_store_starts_at_the_memory_of_a_small_one(tmp_path):
     peaks = {}
-    for samples in (10, 10**9):
+    # The small sweep is 1,000 draws, not 10: since start-up got faster, 10 draws could end before the
+    # Ctrl-C, and a signal that lands while the interpreter shuts down ends the process by SIGINT.
+    for samples in (1000, 10**9):
         store = tmp_path / f"{samples}.sweep"
         process = _start(["sweep", FIRST_ORDER, "--samples", str(samples), "--chunk", "1", "--t-final", "0.2",
                           "--store", str(store)])
@@ -127,11 +129,9 @@ def test_a_huge_sweep_into_a_store_starts_at_the_memory_of_a_small_one(tmp_path)
             time.sleep(0.05)
         peaks[samples] = _peak_mib(process.pid)
         code, err = _interrupt(process, timeout=60)
-        assert code in (0, 130), err
-        if samples > 10:
-            assert code == 130 and "--resume" in err
-    # 64 MiB: far above one chunk's list of indices, far below the gigabytes a list of 10**9 draws' tasks takes
-    assert peaks[10**9] < peaks[10] + 64, peaks
+        assert code == 130 and "--resume" in err, err
+    # 64 MiB: far above a list of 1,000 draws' tasks, far below the gigabytes a list of 10**9 draws' tasks takes
+    assert peaks[10**9] < peaks[1000] + 64, peaks
 
 
 @pytest.mark.parametrize("attempt", range(3))
