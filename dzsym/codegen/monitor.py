@@ -59,6 +59,7 @@ import sympy as sp
 from dzsym.codegen.config import function_name
 from dzsym.codegen.interface import controller_interface, held_command_swap
 from dzsym.codegen.intervals import IntervalTranslator
+from dzsym.derive.case import property_terms
 from dzsym.errors import ModelError
 
 __all__ = ["ROUNDING_ULPS", "Monitor", "monitor_functions"]
@@ -122,26 +123,6 @@ def _unknown_box(case, loop, known) -> dict:
     return {p: (float(lo), float(hi)) for p, (lo, hi) in box.items() if p not in known}
 
 
-def _resolver(case, loop, swap):
-    """``term(name)``: a rate, gain or signal of the dissipation inequality as an expression of the loop."""
-    by_name = {str(p): p for p in loop.parameters} | {str(x): x for x in loop.states}
-    outputs = {name: sp.sympify(expr).xreplace(swap) for name, expr in loop.outputs.items()}
-    numbers = {k: v for k, v in case.property_values.items() if not sp.sympify(v).free_symbols}
-
-    def term(name):
-        if name in by_name:
-            return by_name[name]
-        if name in outputs:
-            return outputs[name]
-        if name not in case.property_values:
-            raise ModelError(f"case {case.name!r}: the monitor reads {name!r}, which is neither a loop parameter, "
-                             "output nor property value")
-        expr = sp.sympify(case.property_values[name])
-        return expr.xreplace({s: sp.sympify(numbers[str(s)]) if str(s) in numbers else
-                              by_name.get(str(s), outputs.get(str(s), s)) for s in expr.free_symbols})
-    return term, outputs
-
-
 def _terms(V) -> list:
     """The terms of ``V``, its sum distributed one level (``c (A^2 + B^2)`` gives ``c A^2`` and ``c B^2``)."""
     expanded = sp.expand(V, deep=False, mul=True, multinomial=False, power_exp=False, power_base=False, log=False)
@@ -196,7 +177,7 @@ def monitor_functions(case, *, precision: str = "double") -> Monitor:
     unobserved = [loop.states[i] for i in interface.plant if i not in interface.measured]
     held = sp.Symbol(f"{loop.command}_monitored", real=True)
     swap = held_command_swap(loop, held)
-    term_of, outputs = _resolver(case, loop, swap)
+    term_of, outputs = property_terms(case, loop, swap)
     box = _unknown_box(case, loop, set(known_parameters))
 
     t, v = casadi.SX.sym("t"), casadi.SX.sym("v")

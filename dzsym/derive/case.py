@@ -43,6 +43,7 @@ __all__ = [
     "Study",
     "check_agreement",
     "property_parts",
+    "property_terms",
 ]
 
 #: The claimed properties a case may name (see :mod:`dzsym.testing.properties`): each follows from
@@ -804,3 +805,30 @@ def check_agreement(derivation: Derivation, loop: ClosedLoop, *, points: int = 1
     gap, state, point, claimed, expected, claimed_value, expected_value = worst
     return Agreement(bool(gap <= tolerance), float(gap), derivation.name, state, point, points, tolerance,
                      _shown(claimed), _shown(expected), claimed_value, expected_value, lyapunov is not None)
+
+
+def property_terms(case, loop, swap=None):
+    """``(term, outputs)``: the case's dissipation inequality read on ``loop``.
+
+    ``term(name)`` is a rate, gain or signal the inequality names as an expression of the loop (a loop
+    parameter or state, a loop output, or a property value with its names resolved the same way);
+    ``outputs`` are the loop's outputs, with ``swap`` applied to them (``{symbol: replacement}``). The
+    property checks along runs and the runtime monitor both read the inequality through this one map.
+    """
+    swap = swap or {}
+    by_name = {str(p): p for p in loop.parameters} | {str(x): x for x in loop.states}
+    outputs = {name: sp.sympify(expr).xreplace(swap) for name, expr in loop.outputs.items()}
+    numbers = {k: v for k, v in case.property_values.items() if not sp.sympify(v).free_symbols}
+
+    def term(name):
+        if name in by_name:
+            return by_name[name]
+        if name in outputs:
+            return outputs[name]
+        if name not in case.property_values:
+            raise ModelError(f"case {case.name!r}: the dissipation inequality names {name!r}, which is neither a "
+                             "loop parameter, state, output nor property value")
+        expr = sp.sympify(case.property_values[name])
+        return expr.xreplace({s: sp.sympify(numbers[str(s)]) if str(s) in numbers else
+                              by_name.get(str(s), outputs.get(str(s), s)) for s in expr.free_symbols})
+    return term, outputs

@@ -71,7 +71,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import sympy as sp
 
-from dzsym.derive.case import property_parts
+from dzsym.derive.case import property_parts, property_terms
 from dzsym.errors import IntegratorStalled, ModelError, SimulationError
 from dzsym.model.filtered_error import omega_eps_bounds
 from dzsym.simulate.integrate import MEMORY_LIMIT, adaptive_for, at_states, simulate
@@ -695,19 +695,7 @@ def rate_excess(case, loop, t, state, *, parameters=None) -> float:
     """
     law = case.dissipations[0]
     values = dict(zip(loop.parameters, loop.parameter_vector(parameters)))
-    by_name = {str(p): p for p in loop.parameters} | {str(x): x for x in loop.states}
-    outputs = {name: sp.sympify(expr) for name, expr in loop.outputs.items()}
-    numbers = {k: v for k, v in case.property_values.items() if not sp.sympify(v).free_symbols}
-
-    def term(name):
-        if name in by_name:
-            return by_name[name]
-        if name in outputs:
-            return outputs[name]
-        expr = sp.sympify(case.property_values[name])
-        return expr.xreplace({s: sp.sympify(numbers[str(s)]) if str(s) in numbers else
-                              by_name.get(str(s), outputs.get(str(s), s)) for s in expr.free_symbols})
-
+    term, outputs = property_terms(case, loop)
     V = outputs["V"]
     claimed = -sum(term(rate) * term(signal) ** 2 for rate, signal in law.rates)
     if law.supply:
